@@ -1,0 +1,11 @@
+# The VTK-free core of the codec: transform, quantization, metrics.
+add_library(twc_core STATIC
+  twcLifting.cxx
+  twcMetrics.cxx
+  twcParallel.cxx
+  twcQuantizer.cxx
+  twcSequence.cxx)
+target_include_directories(twc_core PUBLIC "${CMAKE_CURRENT_SOURCE_DIR}")
+# vtkSMPTools is the thread pool behind twc::parallelFor (twcParallel.cxx only).
+target_link_libraries(twc_core PRIVATE VTK::CommonCore)
+target_compile_options(twc_core PRIVATE $<$<CXX_COMPILER_ID:GNU,Clang>:-Wall -Wextra -O3>)

@@ -1,0 +1,45 @@
+// SPDX-License-Identifier: BSD-3-Clause
+// Quality and rate measures: the KG error of Karni & Gotsman as the paper uses
+// it (§7, eq. 12-13), plus the plain error measures simulation users ask for.
+#ifndef twcMetrics_h
+#define twcMetrics_h
+
+#include "twcSequence.h"
+
+#include <cstddef>
+#include <vector>
+
+namespace twc
+{
+
+struct ErrorStats
+{
+  std::size_t frames = 0;  ///< frames compared
+  std::size_t points = 0;
+  double kgError = 0;      ///< 100 ||G - G'|| / ||G - E(G)||, in percent
+  double rmse = 0;         ///< sqrt(mean over points and frames of |p - p'|^2)
+  double maxError = 0;     ///< largest error of any single coordinate
+  double diagonal = 0;     ///< bounding-box diagonal of the original, all frames
+  double maxErrorRelative() const { return diagonal > 0 ? maxError / diagonal : 0; }
+};
+
+/// Compares `decoded` with `original`. decoded frame m is matched with
+/// original frame originalFrame[m] (all frames in order when empty), so that
+/// a sequence decoded at a reduced frame rate is compared with the frames it
+/// stands for. E(G) is the per-frame mean of each coordinate over the points.
+ErrorStats compareSequences(const Sequence& original, const Sequence& decoded,
+  const std::vector<std::size_t>& originalFrame = {});
+
+/// For each decoded time value, the original frame with the nearest time.
+std::vector<std::size_t> matchFramesByTime(
+  const std::vector<double>& originalTimes, const std::vector<double>& decodedTimes);
+
+/// Bits per vertex per frame of a file of `bytes` bytes: 8 bytes / (V T).
+inline double bitsPerVertexPerFrame(std::size_t bytes, std::size_t numPoints, std::size_t numFrames)
+{
+  return 8.0 * static_cast<double>(bytes) / (static_cast<double>(numPoints) * numFrames);
+}
+
+} // namespace twc
+
+#endif

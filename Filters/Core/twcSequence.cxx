@@ -1,0 +1,87 @@
+// SPDX-License-Identifier: BSD-3-Clause
+#include "twcSequence.h"
+
+#include <cmath>
+
+namespace twc
+{
+
+void CellArray::validate(std::size_t numPoints) const
+{
+  if (offsets.size() != types.size() + 1 || offsets.front() != 0)
+  {
+    throw Error("The cell offsets do not match the number of cells.");
+  }
+  for (std::size_t c = 0; c + 1 < offsets.size(); ++c)
+  {
+    if (offsets[c + 1] < offsets[c])
+    {
+      throw Error("Cell " + std::to_string(c) + " has a negative number of points.");
+    }
+  }
+  if (static_cast<std::size_t>(offsets.back()) != connectivity.size())
+  {
+    throw Error("The cell offsets do not match the connectivity array.");
+  }
+  for (std::int64_t id : connectivity)
+  {
+    if (id < 0 || static_cast<std::size_t>(id) >= numPoints)
+    {
+      throw Error("A cell refers to point " + std::to_string(id) + " but there are only " +
+        std::to_string(numPoints) + " points.");
+    }
+  }
+}
+
+void Sequence::allocatePoints()
+{
+  points32.clear();
+  points64.clear();
+  visitPoints(*this, [&](auto& p) { p.assign(numValues(), 0); });
+}
+
+void Sequence::validate() const
+{
+  if (numFrames == 0)
+  {
+    throw Error("The sequence has no time steps.");
+  }
+  if (numPoints == 0)
+  {
+    throw Error("The sequence has no points.");
+  }
+  if (times.size() != numFrames)
+  {
+    throw Error("The sequence has " + std::to_string(numFrames) + " frames but " +
+      std::to_string(times.size()) + " time values.");
+  }
+  for (std::size_t t = 1; t < times.size(); ++t)
+  {
+    if (!(times[t] > times[t - 1]))
+    {
+      throw Error("The time values must increase; step " + std::to_string(t) + " (" +
+        std::to_string(times[t]) + ") does not.");
+    }
+  }
+  const std::size_t stored = scalar == ScalarKind::Float32 ? points32.size() : points64.size();
+  if (stored != numValues())
+  {
+    throw Error("The sequence should hold " + std::to_string(numValues()) +
+      " coordinates but holds " + std::to_string(stored) + ".");
+  }
+  visitPoints(*this, [&](const auto& p) {
+    for (std::size_t i = 0; i < p.size(); ++i)
+    {
+      if (!std::isfinite(p[i]))
+      {
+        const std::size_t frame = i / valuesPerFrame();
+        const std::size_t point = (i % valuesPerFrame()) / 3;
+        throw Error("Point " + std::to_string(point) + " of time step " + std::to_string(frame) +
+          " has a coordinate that is not a finite number (NaN or infinity).");
+      }
+    }
+  });
+  cells.validate(numPoints);
+}
+
+} // namespace twc

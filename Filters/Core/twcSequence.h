@@ -1,0 +1,100 @@
+// SPDX-License-Identifier: BSD-3-Clause
+// The description of a time-varying point set with fixed connectivity: what the
+// codec compresses. Kept apart from the codec settings (twcEncoderOptions.h),
+// as zfp keeps zfp_field apart from zfp_stream.
+#ifndef twcSequence_h
+#define twcSequence_h
+
+#include <cstddef>
+#include <cstdint>
+#include <stdexcept>
+#include <string>
+#include <vector>
+
+namespace twc
+{
+
+/// Every error the codec reports: a sentence a user can act on.
+class Error : public std::runtime_error
+{
+public:
+  using std::runtime_error::runtime_error;
+};
+
+/// The VTK dataset type the sequence came from and is returned as.
+enum class DatasetKind : std::uint8_t
+{
+  PolyData = 0,
+  UnstructuredGrid = 1,
+};
+
+/// The precision of the point coordinates; the codec computes in the same one.
+enum class ScalarKind : std::uint8_t
+{
+  Float32 = 0,
+  Float64 = 1,
+};
+
+/// Cells as VTK stores them: one VTK cell type per cell, offsets (size
+/// numCells+1, offsets[0] == 0) into a flat array of point ids.
+struct CellArray
+{
+  std::vector<std::uint8_t> types;
+  std::vector<std::int64_t> offsets{ 0 };
+  std::vector<std::int64_t> connectivity;
+
+  std::size_t numCells() const { return types.size(); }
+  bool operator==(const CellArray& o) const
+  {
+    return types == o.types && offsets == o.offsets && connectivity == o.connectivity;
+  }
+  /// Throws twc::Error unless offsets and ids are consistent with numPoints.
+  void validate(std::size_t numPoints) const;
+};
+
+/// T frames of V points in 3D sharing one set of cells. Coordinates are stored
+/// frame-major with xyz interleaved (as vtkPoints does), so that one frame is
+/// a contiguous run of 3V values: the lifting steps are axpys over frames.
+/// Exactly one of points32 / points64 holds data, as `scalar` says.
+struct Sequence
+{
+  DatasetKind kind = DatasetKind::PolyData;
+  ScalarKind scalar = ScalarKind::Float32;
+  std::size_t numPoints = 0;
+  std::size_t numFrames = 0;
+  std::vector<double> times; ///< one per frame, increasing
+  std::vector<float> points32;
+  std::vector<double> points64;
+  CellArray cells;
+
+  std::size_t valuesPerFrame() const { return 3 * numPoints; }
+  std::size_t numValues() const { return 3 * numPoints * numFrames; }
+
+  /// Allocates the coordinate storage of the current scalar kind (zeros).
+  void allocatePoints();
+  /// Coordinate (frame t, point v, axis c) as double, whatever the storage.
+  double coordinate(std::size_t t, std::size_t v, int c) const
+  {
+    const std::size_t i = (t * numPoints + v) * 3 + c;
+    return scalar == ScalarKind::Float32 ? points32[i] : points64[i];
+  }
+  /// Throws twc::Error with a sentence if the sequence cannot be coded:
+  /// sizes that disagree, NaN or infinite coordinates, times that do not increase.
+  void validate() const;
+};
+
+/// Calls f(points) with the typed coordinate vector (float or double).
+template <class F>
+decltype(auto) visitPoints(Sequence& s, F&& f)
+{
+  return s.scalar == ScalarKind::Float32 ? f(s.points32) : f(s.points64);
+}
+template <class F>
+decltype(auto) visitPoints(const Sequence& s, F&& f)
+{
+  return s.scalar == ScalarKind::Float32 ? f(s.points32) : f(s.points64);
+}
+
+} // namespace twc
+
+#endif

@@ -1,0 +1,7 @@
+find_package(GTest REQUIRED)
+include(GoogleTest)
+
+# Tests that read ../shared/data skip (GTEST_SKIP / exit code 77) when it is absent.
+add_subdirectory(Core)
+add_subdirectory(CLI)
+add_subdirectory(Benchmarks)
