@@ -3,6 +3,9 @@
 
 #include <vtkSMPTools.h>
 
+#include <exception>
+#include <mutex>
+
 namespace twc
 {
 
@@ -18,10 +21,29 @@ void parallelFor(std::size_t n, std::size_t grain,
     body(0, n);
     return;
   }
+  // An exception must not escape a worker thread (that would terminate the
+  // program): keep the first one and rethrow it in the caller's thread.
+  std::exception_ptr failure;
+  std::mutex lock;
   vtkSMPTools::For(static_cast<vtkIdType>(0), static_cast<vtkIdType>(n),
     static_cast<vtkIdType>(grain), [&](vtkIdType b, vtkIdType e) {
-      body(static_cast<std::size_t>(b), static_cast<std::size_t>(e));
+      try
+      {
+        body(static_cast<std::size_t>(b), static_cast<std::size_t>(e));
+      }
+      catch (...)
+      {
+        std::lock_guard<std::mutex> guard(lock);
+        if (!failure)
+        {
+          failure = std::current_exception();
+        }
+      }
     });
+  if (failure)
+  {
+    std::rethrow_exception(failure);
+  }
 }
 
 } // namespace twc

@@ -9,6 +9,7 @@
 #include <cstdint>
 #include <stdexcept>
 #include <string>
+#include <type_traits>
 #include <vector>
 
 namespace twc
@@ -82,6 +83,24 @@ struct Sequence
   /// sizes that disagree, NaN or infinite coordinates, times that do not increase.
   void validate() const;
 };
+
+/// The coordinate vector of type Real (float: points32, double: points64).
+template <class Real>
+std::vector<Real>& pointsOf(Sequence& s)
+{
+  if constexpr (std::is_same<Real, float>::value)
+    return s.points32;
+  else
+    return s.points64;
+}
+template <class Real>
+const std::vector<Real>& pointsOf(const Sequence& s)
+{
+  if constexpr (std::is_same<Real, float>::value)
+    return s.points32;
+  else
+    return s.points64;
+}
 
 /// Calls f(points) with the typed coordinate vector (float or double).
 template <class F>

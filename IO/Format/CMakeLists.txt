@@ -1,1 +1,10 @@
-# (filled in below)
+# The VTK-free .twc format: entropy coding, connectivity, container, codec.
+add_library(twc_format STATIC
+  twcBandCoder.cxx
+  twcCodec.cxx
+  twcConnectivityCoder.cxx
+  twcContainer.cxx
+  twcHeader.cxx)
+target_include_directories(twc_format PUBLIC "${CMAKE_CURRENT_SOURCE_DIR}")
+target_link_libraries(twc_format PUBLIC twc_core PRIVATE zstd::libzstd_shared ZLIB::ZLIB)
+target_compile_options(twc_format PRIVATE $<$<CXX_COMPILER_ID:GNU,Clang>:-Wall -Wextra -O3>)

@@ -1,0 +1,47 @@
+// SPDX-License-Identifier: BSD-3-Clause
+// Context-based arithmetic coding of the quantization indices of one subband
+// (paper §4, after Payan & Antonini's context coder). Each index is binarized
+// as zero flag, sign, "greater than 1", "greater than 2", then an Exp-Golomb
+// remainder, which also serves as the escape for arbitrarily large values.
+// The contexts come from indices already coded: the same vertex in the
+// previous frame of the band, the previous vertex, and the previous
+// coordinate of the same vertex.
+#ifndef twcBandCoder_h
+#define twcBandCoder_h
+
+#include <cstddef>
+#include <cstdint>
+#include <vector>
+
+namespace twc
+{
+
+/// The indices of one subband: `frames` frames of `points` xyz triples,
+/// frame-major, as the transform lays them out.
+struct BandView
+{
+  std::size_t frames = 0;
+  std::size_t points = 0;
+  std::size_t size() const { return frames * points * 3; }
+};
+
+/// Appends the coded band to `out`: a flag byte per coordinate (0: every
+/// index is zero, nothing more is coded for it) and one range-coded stream.
+/// With `differential` the indices of each frame are coded as differences
+/// along the vertex order (paper §5.5, for the approximation frames).
+void encodeBand(const std::int32_t* q, const BandView& band, bool differential,
+  std::vector<std::uint8_t>& out);
+
+/// The inverse; q must hold band.size() values. Throws twc::Error if the
+/// data cannot be what encodeBand wrote for this band (too short for the
+/// symbols it claims, or ending early).
+void decodeBand(const std::uint8_t* data, std::size_t size, const BandView& band, bool differential,
+  std::int32_t* q);
+
+/// The zeroth-order entropy, in bits, of the symbols encodeBand codes (the
+/// indices, or their differences): the yardstick for the coder's contexts.
+double zerothOrderEntropyBits(const std::int32_t* q, const BandView& band, bool differential);
+
+} // namespace twc
+
+#endif

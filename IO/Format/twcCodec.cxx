@@ -1,0 +1,491 @@
+// SPDX-License-Identifier: BSD-3-Clause
+#include "twcCodec.h"
+
+#include "twcBandCoder.h"
+#include "twcByteIO.h"
+#include "twcConnectivityCoder.h"
+#include "twcFormat.h"
+#include "twcMetrics.h"
+#include "twcParallel.h"
+#include "twcQuantizer.h"
+
+#include <algorithm>
+#include <cerrno>
+#include <cmath>
+#include <cstdio>
+#include <cstring>
+#include <filesystem>
+#include <fstream>
+#include <limits>
+
+#include <sys/stat.h>
+#include <unistd.h>
+
+namespace twc
+{
+
+double EncodeResult::bitsPerVertexPerFrame() const
+{
+  return twc::bitsPerVertexPerFrame(bytes.size(), header.numPoints, header.numFrames);
+}
+
+namespace
+{
+
+void report(const EncoderOptions& o, double fraction)
+{
+  if (o.progress)
+  {
+    o.progress(fraction);
+  }
+}
+
+/// The bytes of a decoded sequence must fit in this machine's memory; a
+/// header that asks for more is refused before anything is allocated.
+void checkMemory(std::uint64_t values, std::size_t bytesPerValue)
+{
+  const long pages = sysconf(_SC_PHYS_PAGES), pageSize = sysconf(_SC_PAGE_SIZE);
+  if (pages <= 0 || pageSize <= 0)
+  {
+    return;
+  }
+  const double needed = static_cast<double>(values) * static_cast<double>(bytesPerValue);
+  const double available = static_cast<double>(pages) * static_cast<double>(pageSize);
+  if (needed > available)
+  {
+    throw Error("Decoding this file needs " + std::to_string(needed / (1u << 30)) +
+      " GiB, more than this machine's " + std::to_string(available / (1u << 30)) + " GiB.");
+  }
+}
+
+/// Everything the encoder fixes before choosing steps, and the coding of
+/// the bands for one global step.
+template <class Real>
+class BandEncoder
+{
+public:
+  BandEncoder(const Sequence& seq, const EncoderOptions& opt, int levels)
+    : Layout(seq.numFrames, levels)
+    , FrameSize(seq.valuesPerFrame())
+    , Opt(opt)
+  {
+    Coefficients = pointsOf<Real>(seq);
+    forwardTransform(Coefficients.data(), seq.numFrames, FrameSize, opt.scheme, levels);
+    Gains = synthesisGains(seq.numFrames, opt.scheme, levels);
+    Indices.resize(Coefficients.size());
+    Payloads.resize(Layout.numBands());
+    Quantizers.resize(Layout.numBands());
+  }
+
+  /// Quantizes and codes every band for global step `step`; returns the
+  /// bytes of all band payloads, or nothing if the step is too fine for the
+  /// quantizer's index range.
+  bool code(double step, std::size_t& bytes)
+  {
+    const int nb = Layout.numBands();
+    std::vector<char> ok(nb, 1);
+    parallelFor(nb, 1, [&](std::size_t b0, std::size_t b1) {
+      for (std::size_t b = b0; b < b1; ++b)
+      {
+        for (QuantizerParams& q : Quantizers[b])
+        {
+          q.step = step / std::sqrt(Gains[b]);
+          q.rounding = Opt.rounding;
+          q.offset = 0;
+        }
+        const std::size_t first = Layout.begin[b] * FrameSize, n = Layout.count[b] * FrameSize;
+        ok[b] = quantize(Coefficients.data() + first, n, Quantizers[b].data(), Indices.data() + first);
+        if (!ok[b])
+        {
+          continue;
+        }
+        std::vector<std::uint8_t>& out = Payloads[b];
+        out.clear();
+        out.push_back(static_cast<std::uint8_t>(b));
+        out.push_back(static_cast<std::uint8_t>(format::BandCoding::Contextual));
+        encodeBand(Indices.data() + first, BandView{ Layout.count[b], FrameSize / 3 }, b == 0, out);
+      }
+    });
+    bytes = 0;
+    for (int b = 0; b < nb; ++b)
+    {
+      if (!ok[b])
+      {
+        return false;
+      }
+      bytes += Payloads[b].size();
+    }
+    return true;
+  }
+
+  /// A first step to try: a 1/1000 of the spread of the coordinates.
+  double initialStep() const
+  {
+    double lo = std::numeric_limits<double>::infinity(), hi = -lo;
+    for (std::size_t i = 0; i < Layout.count[0] * FrameSize; ++i)
+    {
+      lo = std::min(lo, double(Coefficients[i]));
+      hi = std::max(hi, double(Coefficients[i]));
+    }
+    return hi > lo ? (hi - lo) * 1e-3 : 1e-3;
+  }
+
+  SubbandLayout Layout;
+  std::size_t FrameSize;
+  const EncoderOptions& Opt;
+  std::vector<Real> Coefficients;
+  std::vector<double> Gains;
+  std::vector<std::int32_t> Indices;
+  std::vector<std::vector<std::uint8_t>> Payloads;
+  std::vector<std::array<QuantizerParams, 3>> Quantizers;
+};
+
+template <class Real>
+EncodeResult encodeTyped(const Sequence& seq, const EncoderOptions& opt, int levels)
+{
+  BandEncoder<Real> bands(seq, opt, levels);
+  report(opt, 0.1);
+
+  EncodeResult result;
+  Header& h = result.header;
+  h.kind = seq.kind;
+  h.scalar = seq.scalar;
+  h.scheme = opt.scheme;
+  h.levels = levels;
+  h.numPoints = seq.numPoints;
+  h.numFrames = seq.numFrames;
+  h.quantizers.resize(bands.Layout.numBands());
+
+  std::vector<std::uint8_t> head, times, conn;
+  writeHeader(h, head);
+  writeTimes(seq.times, times);
+  encodeConnectivity(seq.cells, conn);
+  const std::size_t fixed = containerOverhead(3 + bands.Layout.numBands()) + head.size() +
+    times.size() + conn.size();
+
+  std::size_t bandBytes = 0;
+  if (opt.control == RateControl::Step)
+  {
+    result.step = opt.step;
+    result.iterations = 1;
+    if (!bands.code(opt.step, bandBytes))
+    {
+      throw Error("The step " + std::to_string(opt.step) +
+        " is too small for these coordinates: choose a larger one.");
+    }
+  }
+  else
+  {
+    // Bisection on the logarithm of the global step, with the real coder:
+    // the size of a file is (nearly) monotonic in the step.
+    const double target = opt.rate * static_cast<double>(seq.numPoints * seq.numFrames) / 8.0;
+    const double bandTarget = target - static_cast<double>(fixed);
+    if (bandTarget <= 0)
+    {
+      throw Error("A rate of " + std::to_string(opt.rate) +
+        " bits per vertex per frame cannot be met: the header, time values and connectivity "
+        "alone take " +
+        std::to_string(bitsPerVertexPerFrame(fixed, seq.numPoints, seq.numFrames)) + ".");
+    }
+    double fine = 0, coarse = 0; // steps known to give too many / few enough bytes
+    double bestStep = 0, bestDistance = std::numeric_limits<double>::infinity();
+    double step = bands.initialStep();
+    const int maxIterations = 60;
+    for (int it = 0; it < maxIterations; ++it)
+    {
+      std::size_t bytes = 0;
+      const bool ok = bands.code(step, bytes);
+      ++result.iterations;
+      const double distance = ok ? std::abs(double(bytes) - bandTarget) : bestDistance;
+      if (ok && distance < bestDistance)
+      {
+        bestDistance = distance;
+        bestStep = step;
+      }
+      if (ok && double(bytes) <= bandTarget)
+      {
+        coarse = step;
+      }
+      else
+      {
+        fine = step;
+      }
+      report(opt, 0.1 + 0.8 * (it + 1) / maxIterations);
+      if (bestDistance <= opt.rateTolerance * target)
+      {
+        break;
+      }
+      if (coarse == 0)
+      {
+        step *= 4; // not yet small enough
+        if (step > 1e300)
+        {
+          break;
+        }
+      }
+      else if (fine == 0)
+      {
+        step /= 4; // not yet large enough
+        if (step < 1e-300)
+        {
+          break;
+        }
+      }
+      else
+      {
+        if (coarse / fine < 1 + 1e-9)
+        {
+          break;
+        }
+        step = std::sqrt(fine * coarse);
+      }
+    }
+    if (bestStep == 0)
+    {
+      throw Error("No quantization step could be found for this sequence.");
+    }
+    if (coarse == 0 && bestDistance > 0.05 * target)
+    {
+      throw Error("A rate of " + std::to_string(opt.rate) +
+        " bits per vertex per frame cannot be met: even the coarsest quantization needs more.");
+    }
+    result.step = bestStep;
+    bands.code(bestStep, bandBytes);
+  }
+
+  h.quantizers = bands.Quantizers;
+  head.clear();
+  writeHeader(h, head);
+  std::vector<std::uint8_t>& out = result.bytes;
+  out.reserve(fixed + bandBytes);
+  writePreamble(out);
+  appendSection(out, format::TagHeader, head.data(), head.size());
+  appendSection(out, format::TagTimes, times.data(), times.size());
+  appendSection(out, format::TagConnectivity, conn.data(), conn.size());
+  for (const auto& p : bands.Payloads)
+  {
+    appendSection(out, format::TagBand, p.data(), p.size());
+  }
+  appendEnd(out);
+  report(opt, 1.0);
+  return result;
+}
+
+/// The sections of a parsed file, by role, checked for order and count.
+struct FileSections
+{
+  const Section* head = nullptr;
+  const Section* times = nullptr;
+  const Section* conn = nullptr;
+  std::vector<const Section*> bands;
+};
+
+FileSections classify(const std::vector<Section>& sections)
+{
+  FileSections f;
+  if (sections.empty() || sections[0].tag != format::TagHeader)
+  {
+    throw Error("The file does not start with a header section: it is corrupt.");
+  }
+  for (const Section& s : sections)
+  {
+    const Section** slot = nullptr;
+    if (s.tag == format::TagHeader)
+      slot = &f.head;
+    else if (s.tag == format::TagTimes)
+      slot = &f.times;
+    else if (s.tag == format::TagConnectivity)
+      slot = &f.conn;
+    else if (s.tag == format::TagBand)
+    {
+      f.bands.push_back(&s);
+      continue;
+    }
+    else
+    {
+      continue; // a section of a later minor version: skipped
+    }
+    if (*slot)
+    {
+      throw Error("The file has two " + tagName(s.tag) + " sections: it is corrupt.");
+    }
+    *slot = &s;
+  }
+  if (!f.times || !f.conn)
+  {
+    throw Error(std::string("The file has no ") + (f.times ? "connectivity" : "time") +
+      " section: it is corrupt.");
+  }
+  return f;
+}
+
+template <class Real>
+void decodeBands(const Header& h, const FileSections& f, int keptBands, std::vector<Real>& out)
+{
+  const SubbandLayout layout(h.numFrames, h.levels);
+  const std::size_t fs = 3 * h.numPoints;
+  std::vector<std::int32_t> q(layout.framesUpToBand(keptBands - 1) * fs);
+  out.assign(q.size(), Real(0));
+  parallelFor(keptBands, 1, [&](std::size_t b0, std::size_t b1) {
+    for (std::size_t b = b0; b < b1; ++b)
+    {
+      const Section& s = *f.bands[b];
+      if (s.size < format::BandPreambleSize || s.data[0] != b ||
+        s.data[1] != static_cast<std::uint8_t>(format::BandCoding::Contextual))
+      {
+        throw Error("Subband section " + std::to_string(b) +
+          " is out of order or uses an unknown coding: the file is corrupt.");
+      }
+      const std::size_t first = layout.begin[b] * fs;
+      decodeBand(s.data + 2, s.size - 2, BandView{ layout.count[b], h.numPoints }, b == 0,
+        q.data() + first);
+      dequantize(q.data() + first, layout.count[b] * fs, h.quantizers[b].data(), out.data() + first);
+    }
+  });
+  inverseTransform(out.data(), h.numFrames, fs, h.scheme, h.levels, keptBands);
+}
+
+} // namespace
+
+EncodeResult encode(const Sequence& seq, const EncoderOptions& opt)
+{
+  seq.validate();
+  const int levels = opt.levels < 0 ? defaultLevels(seq.numFrames) : opt.levels;
+  if (levels > maxLevels(seq.numFrames))
+  {
+    throw Error("A sequence of " + std::to_string(seq.numFrames) + " time steps allows at most " +
+      std::to_string(maxLevels(seq.numFrames)) + " wavelet levels, not " + std::to_string(levels) +
+      ".");
+  }
+  if (opt.control == RateControl::Step && !(std::isfinite(opt.step) && opt.step > 0))
+  {
+    throw Error("The quantization step must be a positive number.");
+  }
+  if (opt.control == RateControl::Rate && !(std::isfinite(opt.rate) && opt.rate > 0))
+  {
+    throw Error("The target rate must be a positive number of bits per vertex per frame.");
+  }
+  if (!(opt.rounding > 0 && opt.rounding <= 0.5))
+  {
+    throw Error("The quantizer rounding must lie in (0, 1/2].");
+  }
+  return seq.scalar == ScalarKind::Float32 ? encodeTyped<float>(seq, opt, levels)
+                                           : encodeTyped<double>(seq, opt, levels);
+}
+
+DecodeResult decode(const std::uint8_t* data, std::size_t size, const DecoderOptions& opt)
+{
+  const std::vector<Section> sections = parseContainer(data, size);
+  const FileSections f = classify(sections);
+  const Header h = readHeader(f.head->data, f.head->size);
+  if (f.bands.size() != static_cast<std::size_t>(h.numBands()))
+  {
+    throw Error("The file should hold " + std::to_string(h.numBands()) + " subbands but holds " +
+      std::to_string(f.bands.size()) + ": it is corrupt.");
+  }
+  if (opt.detailLevels > h.levels)
+  {
+    throw Error("The file has " + std::to_string(h.levels) + " detail levels; " +
+      std::to_string(opt.detailLevels) + " cannot be decoded.");
+  }
+  const int keptBands = opt.detailLevels < 0 ? h.numBands() : opt.detailLevels + 1;
+  const SubbandLayout layout(h.numFrames, h.levels);
+  const std::size_t outFrames = layout.framesUpToBand(keptBands - 1);
+  const std::size_t realSize = h.scalar == ScalarKind::Float32 ? 4 : 8;
+  // Coefficients, indices and the transform's scratch copy.
+  checkMemory(3 * h.numPoints * outFrames, 2 * realSize + 4);
+
+  DecodeResult result;
+  Sequence& seq = result.sequence;
+  const std::vector<double> times = readTimes(f.times->data, f.times->size, h.numFrames);
+  seq.cells = decodeConnectivity(f.conn->data, f.conn->size, h.numPoints);
+  seq.kind = h.kind;
+  seq.scalar = h.scalar;
+  seq.numPoints = h.numPoints;
+  seq.numFrames = outFrames;
+  if (h.scalar == ScalarKind::Float32)
+  {
+    decodeBands(h, f, keptBands, seq.points32);
+  }
+  else
+  {
+    decodeBands(h, f, keptBands, seq.points64);
+  }
+  const int skipped = h.levels - (keptBands - 1); // frame m stands for frame m * 2^skipped
+  for (std::size_t m = 0; m < outFrames; ++m)
+  {
+    result.originalFrames.push_back(m << skipped);
+    seq.times.push_back(times[m << skipped]);
+  }
+  return result;
+}
+
+FileInfo inspect(const std::uint8_t* data, std::size_t size)
+{
+  FileInfo info;
+  info.sections = parseContainer(data, size);
+  const FileSections f = classify(info.sections);
+  info.header = readHeader(f.head->data, f.head->size);
+  info.times = readTimes(f.times->data, f.times->size, info.header.numFrames);
+  info.numCells = decodeConnectivity(f.conn->data, f.conn->size, info.header.numPoints).numCells();
+  info.fileBytes = size;
+  return info;
+}
+
+std::vector<std::uint8_t> readFileBytes(const std::string& path)
+{
+  std::ifstream in(path, std::ios::binary | std::ios::ate);
+  if (!in)
+  {
+    throw Error("Cannot open '" + path + "': " + std::strerror(errno) + ".");
+  }
+  const std::streamoff n = in.tellg();
+  in.seekg(0);
+  std::vector<std::uint8_t> bytes(static_cast<std::size_t>(n));
+  if (n > 0 && !in.read(reinterpret_cast<char*>(bytes.data()), n))
+  {
+    throw Error("Cannot read '" + path + "'.");
+  }
+  return bytes;
+}
+
+void writeFileAtomically(const std::string& path, const std::vector<std::uint8_t>& bytes)
+{
+  namespace fs = std::filesystem;
+  const fs::path target(path);
+  const fs::path dir = target.has_parent_path() ? target.parent_path() : fs::path(".");
+  std::string pattern = (dir / ("." + target.filename().string() + ".XXXXXX")).string();
+  const int fd = mkstemp(pattern.data());
+  if (fd < 0)
+  {
+    throw Error("Cannot create a file in '" + dir.string() + "': " + std::strerror(errno) + ".");
+  }
+  std::size_t done = 0;
+  while (done < bytes.size())
+  {
+    const ssize_t n = ::write(fd, bytes.data() + done, bytes.size() - done);
+    if (n <= 0)
+    {
+      const std::string why = std::strerror(errno);
+      ::close(fd);
+      std::remove(pattern.c_str());
+      throw Error("Cannot write '" + path + "': " + why + ".");
+    }
+    done += static_cast<std::size_t>(n);
+  }
+  if (::fsync(fd) != 0 || ::close(fd) != 0)
+  {
+    std::remove(pattern.c_str());
+    throw Error("Cannot write '" + path + "': " + std::strerror(errno) + ".");
+  }
+  ::chmod(pattern.c_str(), 0644);
+  std::error_code ec;
+  fs::rename(pattern, target, ec);
+  if (ec)
+  {
+    std::remove(pattern.c_str());
+    throw Error("Cannot write '" + path + "': " + ec.message() + ".");
+  }
+}
+
+} // namespace twc

@@ -1,0 +1,88 @@
+// SPDX-License-Identifier: BSD-3-Clause
+// The whole codec: Sequence -> .twc bytes -> Sequence. The command-line tool,
+// the VTK writer and reader call these and nothing below them.
+#ifndef twcCodec_h
+#define twcCodec_h
+
+#include "twcContainer.h"
+#include "twcHeader.h"
+#include "twcLifting.h"
+#include "twcSequence.h"
+
+#include <cstdint>
+#include <functional>
+#include <string>
+#include <vector>
+
+namespace twc
+{
+
+/// How the encoder chooses its quantization steps.
+enum class RateControl
+{
+  Step, ///< one given step: every band is quantized as finely as a uniform
+        ///< grid of that step on the coordinates would be (step / sqrt(gain))
+  Rate, ///< bisection on that step until the file meets a bits-per-vertex-per-frame target
+};
+
+/// The codec settings, apart from the data (twc::Sequence).
+struct EncoderOptions
+{
+  WaveletScheme scheme = WaveletScheme::W42;
+  int levels = -1; ///< -1: defaultLevels(T)
+  RateControl control = RateControl::Rate;
+  double step = 0;  ///< for RateControl::Step, in coordinate units
+  double rate = 2;  ///< for RateControl::Rate, bits per vertex per frame, all bytes counted
+  double rateTolerance = 0.005; ///< stop the bisection within this relative distance
+  double rounding = 0.5;        ///< quantizer rounding (1/2 = uniform, less = dead zone)
+  /// Called with the fraction of work done; may be empty.
+  std::function<void(double)> progress;
+};
+
+struct EncodeResult
+{
+  std::vector<std::uint8_t> bytes;
+  Header header;
+  double step = 0;    ///< the global step finally used
+  int iterations = 0; ///< coding passes the rate control made
+  double bitsPerVertexPerFrame() const;
+};
+
+EncodeResult encode(const Sequence& seq, const EncoderOptions& options);
+
+struct DecoderOptions
+{
+  /// Decode the approximation and this many detail levels (coarse first);
+  /// -1 for all. Fewer levels give the sequence at 1/2^(N-k) of the frame rate.
+  int detailLevels = -1;
+};
+
+struct DecodeResult
+{
+  Sequence sequence;
+  /// For each decoded frame, the original frame it stands for.
+  std::vector<std::size_t> originalFrames;
+};
+
+DecodeResult decode(const std::uint8_t* data, std::size_t size, const DecoderOptions& options = {});
+
+/// What `twc info` shows: the header, the sections and their sizes.
+struct FileInfo
+{
+  Header header;
+  std::size_t fileBytes = 0;
+  std::size_t numCells = 0;
+  std::vector<Section> sections;
+  std::vector<double> times;
+};
+FileInfo inspect(const std::uint8_t* data, std::size_t size);
+
+/// Reads a whole file into memory; throws twc::Error in words.
+std::vector<std::uint8_t> readFileBytes(const std::string& path);
+/// Writes to `path` through a temporary file in the same folder and a
+/// rename, so that a failure never leaves a half-written file behind.
+void writeFileAtomically(const std::string& path, const std::vector<std::uint8_t>& bytes);
+
+} // namespace twc
+
+#endif

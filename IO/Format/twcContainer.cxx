@@ -1,0 +1,125 @@
+// SPDX-License-Identifier: BSD-3-Clause
+#include "twcContainer.h"
+
+#include "twcByteIO.h"
+#include "twcFormat.h"
+
+#include <zlib.h>
+
+#include <algorithm>
+
+namespace twc
+{
+
+namespace
+{
+std::uint32_t crc32Of(const std::uint8_t* p, std::size_t n)
+{
+  uLong crc = crc32(0L, Z_NULL, 0);
+  // zlib takes uInt lengths: feed large payloads in pieces.
+  while (n > 0)
+  {
+    const uInt piece = static_cast<uInt>(std::min<std::size_t>(n, 1u << 30));
+    crc = crc32(crc, p, piece);
+    p += piece;
+    n -= piece;
+  }
+  return static_cast<std::uint32_t>(crc);
+}
+} // namespace
+
+std::string tagName(std::uint32_t tag)
+{
+  std::string s;
+  for (int i = 0; i < 4; ++i)
+  {
+    const char c = static_cast<char>((tag >> (8 * i)) & 0xFF);
+    s += (c >= 32 && c < 127) ? c : '?';
+  }
+  return s;
+}
+
+void writePreamble(std::vector<std::uint8_t>& out)
+{
+  ByteWriter w(out);
+  w.bytes(format::Magic, sizeof(format::Magic));
+  w.u16(format::VersionMajor);
+  w.u16(format::VersionMinor);
+}
+
+void appendSection(
+  std::vector<std::uint8_t>& out, std::uint32_t tag, const std::uint8_t* payload, std::size_t size)
+{
+  ByteWriter w(out);
+  w.u32(tag);
+  w.u64(size);
+  w.u32(crc32Of(payload, size));
+  w.bytes(payload, size);
+}
+
+void appendEnd(std::vector<std::uint8_t>& out)
+{
+  appendSection(out, format::TagEnd, nullptr, 0);
+}
+
+std::size_t containerOverhead(std::size_t numSections)
+{
+  return format::PreambleSize + (numSections + 1) * format::SectionHeaderSize;
+}
+
+std::vector<Section> parseContainer(const std::uint8_t* data, std::size_t size)
+{
+  if (size < format::PreambleSize ||
+    !std::equal(format::Magic, format::Magic + sizeof(format::Magic), data))
+  {
+    throw Error("This is not a .twc file (its first bytes are not the TWC signature).");
+  }
+  ByteReader r(data, size, "file");
+  r.take(sizeof(format::Magic));
+  const std::uint16_t major = r.u16();
+  const std::uint16_t minor = r.u16();
+  if (major != format::VersionMajor)
+  {
+    throw Error("This .twc file has format version " + std::to_string(major) + "." +
+      std::to_string(minor) + "; this reader reads version " +
+      std::to_string(format::VersionMajor) + ".x.");
+  }
+  std::vector<Section> sections;
+  for (;;)
+  {
+    if (r.remaining() < format::SectionHeaderSize)
+    {
+      throw Error("The file ends in the middle of a section header: it is truncated.");
+    }
+    Section s;
+    s.tag = r.u32();
+    const std::uint64_t n = r.u64();
+    const std::uint32_t crc = r.u32();
+    if (n > r.remaining())
+    {
+      throw Error("Section " + tagName(s.tag) + " claims " + std::to_string(n) +
+        " bytes but only " + std::to_string(r.remaining()) +
+        " remain: the file is truncated or corrupt.");
+    }
+    s.offset = r.position();
+    s.size = static_cast<std::size_t>(n);
+    s.data = r.take(s.size);
+    if (crc32Of(s.data, s.size) != crc)
+    {
+      throw Error("Section " + tagName(s.tag) + " at byte " + std::to_string(s.offset) +
+        " is damaged (its checksum does not match).");
+    }
+    if (s.tag == format::TagEnd)
+    {
+      if (s.size != 0 || r.remaining() != 0)
+      {
+        throw Error("There are " + std::to_string(r.remaining()) +
+          " unexpected bytes after the end of the .twc data.");
+      }
+      return sections;
+    }
+    sections.push_back(s);
+  }
+}
+
+} // namespace twc

@@ -1,0 +1,65 @@
+// SPDX-License-Identifier: BSD-3-Clause
+// Every number the .twc format writes is defined here, once (as draco keeps
+// its in compression_shared.h). docs/FORMAT.md describes the layout in words.
+#ifndef twcFormat_h
+#define twcFormat_h
+
+#include <cstddef>
+#include <cstdint>
+
+namespace twc
+{
+namespace format
+{
+
+/// 8 bytes, PNG-style: a high byte to catch 7-bit transfers, the name, CR LF
+/// to catch line-ending conversion, ^Z to stop DOS `type`, LF.
+constexpr std::uint8_t Magic[8] = { 0x89, 'T', 'W', 'C', 0x0D, 0x0A, 0x1A, 0x0A };
+constexpr std::uint16_t VersionMajor = 1; ///< a reader refuses other majors
+constexpr std::uint16_t VersionMinor = 0; ///< additions a 1.x reader may skip
+
+/// Sections follow the 12-byte preamble (magic, major, minor): each is
+/// tag (u32), payload size (u64), CRC-32 of the payload (u32), payload.
+constexpr std::size_t PreambleSize = 12;
+constexpr std::size_t SectionHeaderSize = 16;
+
+constexpr std::uint32_t makeTag(char a, char b, char c, char d)
+{
+  return std::uint32_t(std::uint8_t(a)) | std::uint32_t(std::uint8_t(b)) << 8 |
+    std::uint32_t(std::uint8_t(c)) << 16 | std::uint32_t(std::uint8_t(d)) << 24;
+}
+constexpr std::uint32_t TagHeader = makeTag('H', 'E', 'A', 'D');       ///< first, once
+constexpr std::uint32_t TagTimes = makeTag('T', 'I', 'M', 'E');        ///< once
+constexpr std::uint32_t TagConnectivity = makeTag('C', 'O', 'N', 'N'); ///< once
+constexpr std::uint32_t TagBand = makeTag('B', 'A', 'N', 'D');         ///< one per subband, coarse to fine
+constexpr std::uint32_t TagEnd = makeTag('T', 'E', 'N', 'D');          ///< last, empty
+
+/// HEAD payload size: kind u8, scalar u8, scheme u8, levels u8, points u64,
+/// frames u64, then per band and coordinate a step (f64) and an offset (f64).
+constexpr std::size_t HeaderFixedSize = 4 + 8 + 8;
+constexpr std::size_t HeaderPerQuantizer = 16;
+
+/// Limits a decoder checks before allocating anything.
+constexpr std::uint64_t MaxPoints = std::uint64_t(1) << 32;
+constexpr std::uint64_t MaxFrames = std::uint64_t(1) << 24;
+constexpr std::uint64_t MaxValues = std::uint64_t(1) << 36; ///< 3 V T coordinates
+constexpr int MaxLevels = 24;
+
+/// CONN payload: coder id (u8), then that coder's data.
+enum class ConnectivityCoder : std::uint8_t
+{
+  Zstd = 0, ///< general lossless coder: delta + varint streams, zstd
+};
+
+/// BAND payload: band index (u8), coding (u8), a u8 per coordinate (1 = coded,
+/// 0 = all indices zero), then one arithmetic-coded stream to the end.
+enum class BandCoding : std::uint8_t
+{
+  Contextual = 0, ///< adaptive binary arithmetic coding with neighbour contexts
+};
+constexpr std::size_t BandPreambleSize = 5;
+
+} // namespace format
+} // namespace twc
+
+#endif
