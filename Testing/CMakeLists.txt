@@ -3,5 +3,6 @@ include(GoogleTest)
 
 # Tests that read ../shared/data skip (GTEST_SKIP / exit code 77) when it is absent.
 add_subdirectory(Core)
+add_subdirectory(Format)
 add_subdirectory(CLI)
 add_subdirectory(Benchmarks)

@@ -32,6 +32,14 @@ double EncodeResult::bitsPerVertexPerFrame() const
 namespace
 {
 
+/// A number as a person writes it (4, 0.25, 1.5e-06), for messages.
+std::string str(double v)
+{
+  char buf[32];
+  std::snprintf(buf, sizeof buf, "%.4g", v);
+  return buf;
+}
+
 void report(const EncoderOptions& o, double fraction)
 {
   if (o.progress)
@@ -53,8 +61,8 @@ void checkMemory(std::uint64_t values, std::size_t bytesPerValue)
   const double available = static_cast<double>(pages) * static_cast<double>(pageSize);
   if (needed > available)
   {
-    throw Error("Decoding this file needs " + std::to_string(needed / (1u << 30)) +
-      " GiB, more than this machine's " + std::to_string(available / (1u << 30)) + " GiB.");
+    throw Error("Decoding this file needs " + str(needed / (1u << 30)) +
+      " GiB, more than this machine's " + str(available / (1u << 30)) + " GiB.");
   }
 }
 
@@ -170,7 +178,7 @@ EncodeResult encodeTyped(const Sequence& seq, const EncoderOptions& opt, int lev
     result.iterations = 1;
     if (!bands.code(opt.step, bandBytes))
     {
-      throw Error("The step " + std::to_string(opt.step) +
+      throw Error("The step " + str(opt.step) +
         " is too small for these coordinates: choose a larger one.");
     }
   }
@@ -182,10 +190,10 @@ EncodeResult encodeTyped(const Sequence& seq, const EncoderOptions& opt, int lev
     const double bandTarget = target - static_cast<double>(fixed);
     if (bandTarget <= 0)
     {
-      throw Error("A rate of " + std::to_string(opt.rate) +
+      throw Error("A rate of " + str(opt.rate) +
         " bits per vertex per frame cannot be met: the header, time values and connectivity "
         "alone take " +
-        std::to_string(bitsPerVertexPerFrame(fixed, seq.numPoints, seq.numFrames)) + ".");
+        str(bitsPerVertexPerFrame(fixed, seq.numPoints, seq.numFrames)) + ".");
     }
     double fine = 0, coarse = 0; // steps known to give too many / few enough bytes
     double bestStep = 0, bestDistance = std::numeric_limits<double>::infinity();
@@ -246,7 +254,7 @@ EncodeResult encodeTyped(const Sequence& seq, const EncoderOptions& opt, int lev
     }
     if (coarse == 0 && bestDistance > 0.05 * target)
     {
-      throw Error("A rate of " + std::to_string(opt.rate) +
+      throw Error("A rate of " + str(opt.rate) +
         " bits per vertex per frame cannot be met: even the coarsest quantization needs more.");
     }
     result.step = bestStep;

@@ -45,6 +45,7 @@ void writePreamble(std::vector<std::uint8_t>& out)
   w.bytes(format::Magic, sizeof(format::Magic));
   w.u16(format::VersionMajor);
   w.u16(format::VersionMinor);
+  w.u32(crc32Of(out.data() + out.size() - 12, 12));
 }
 
 void appendSection(
@@ -78,6 +79,10 @@ std::vector<Section> parseContainer(const std::uint8_t* data, std::size_t size)
   r.take(sizeof(format::Magic));
   const std::uint16_t major = r.u16();
   const std::uint16_t minor = r.u16();
+  if (r.u32() != crc32Of(data, 12))
+  {
+    throw Error("The first bytes of this .twc file are damaged (their checksum does not match).");
+  }
   if (major != format::VersionMajor)
   {
     throw Error("This .twc file has format version " + std::to_string(major) + "." +

@@ -18,9 +18,10 @@ constexpr std::uint8_t Magic[8] = { 0x89, 'T', 'W', 'C', 0x0D, 0x0A, 0x1A, 0x0A 
 constexpr std::uint16_t VersionMajor = 1; ///< a reader refuses other majors
 constexpr std::uint16_t VersionMinor = 0; ///< additions a 1.x reader may skip
 
-/// Sections follow the 12-byte preamble (magic, major, minor): each is
-/// tag (u32), payload size (u64), CRC-32 of the payload (u32), payload.
-constexpr std::size_t PreambleSize = 12;
+/// Sections follow the 16-byte preamble (magic, major u16, minor u16, CRC-32
+/// of those 12 bytes): each is tag (u32), payload size (u64), CRC-32 of the
+/// payload (u32), payload. All integers little-endian.
+constexpr std::size_t PreambleSize = 16;
 constexpr std::size_t SectionHeaderSize = 16;
 
 constexpr std::uint32_t makeTag(char a, char b, char c, char d)

@@ -1,0 +1,464 @@
+// SPDX-License-Identifier: BSD-3-Clause
+// The .twc format: arithmetic coder, band coder, connectivity, container and
+// the whole codec, including hostile input.
+#include "twcBandCoder.h"
+#include "twcCodec.h"
+#include "twcConnectivityCoder.h"
+#include "twcContainer.h"
+#include "twcFormat.h"
+#include "twcMetrics.h"
+#include "twcQuantizer.h"
+#include "twcRangeCoder.h"
+
+#include <gtest/gtest.h>
+
+#include <zlib.h>
+
+#include <cmath>
+#include <cstring>
+#include <random>
+
+namespace
+{
+
+/// A small deforming sheet: nx*ny points, triangles, T frames of a wave.
+twc::Sequence makeSheet(std::size_t nx, std::size_t ny, std::size_t T,
+  twc::ScalarKind scalar = twc::ScalarKind::Float32)
+{
+  twc::Sequence s;
+  s.scalar = scalar;
+  s.numPoints = nx * ny;
+  s.numFrames = T;
+  s.allocatePoints();
+  for (std::size_t t = 0; t < T; ++t)
+  {
+    s.times.push_back(0.5 * t);
+    for (std::size_t j = 0; j < ny; ++j)
+    {
+      for (std::size_t i = 0; i < nx; ++i)
+      {
+        const double x = double(i) / nx, y = double(j) / ny, ph = 0.15 * t;
+        const double p[3] = { x + 0.05 * std::sin(3 * y + ph), y,
+          0.2 * std::sin(6 * x + ph) * std::cos(4 * y - 0.5 * ph) };
+        for (int c = 0; c < 3; ++c)
+        {
+          const std::size_t k = (t * s.numPoints + j * nx + i) * 3 + c;
+          if (scalar == twc::ScalarKind::Float32)
+            s.points32[k] = static_cast<float>(p[c]);
+          else
+            s.points64[k] = p[c];
+        }
+      }
+    }
+  }
+  for (std::size_t j = 0; j + 1 < ny; ++j)
+  {
+    for (std::size_t i = 0; i + 1 < nx; ++i)
+    {
+      const std::int64_t a = j * nx + i, b = a + 1, c = a + nx, d = c + 1;
+      for (auto tri : { std::array<std::int64_t, 3>{ a, b, d }, std::array<std::int64_t, 3>{ a, d, c } })
+      {
+        s.cells.types.push_back(5);
+        s.cells.connectivity.insert(s.cells.connectivity.end(), tri.begin(), tri.end());
+        s.cells.offsets.push_back(static_cast<std::int64_t>(s.cells.connectivity.size()));
+      }
+    }
+  }
+  return s;
+}
+
+std::vector<std::int32_t> roundTripBand(const std::vector<std::int32_t>& q, const twc::BandView& v,
+  bool differential, std::size_t* bytes = nullptr)
+{
+  std::vector<std::uint8_t> out;
+  twc::encodeBand(q.data(), v, differential, out);
+  if (bytes)
+  {
+    *bytes = out.size();
+  }
+  std::vector<std::int32_t> back(q.size(), 12345);
+  twc::decodeBand(out.data(), out.size(), v, differential, back.data());
+  return back;
+}
+
+} // namespace
+
+TEST(RangeCoder, RoundTripsSkewedAndDirectBits)
+{
+  std::mt19937 rng(7);
+  for (double p1 : { 0.0, 0.001, 0.05, 0.5, 0.9, 0.9999, 1.0 })
+  {
+    std::bernoulli_distribution bit(p1);
+    std::vector<int> bits(20000);
+    for (int& b : bits)
+      b = bit(rng);
+    std::vector<std::uint8_t> out;
+    {
+      twc::RangeEncoder enc(out);
+      twc::BitModel m[4];
+      for (std::size_t i = 0; i < bits.size(); ++i)
+      {
+        if (i % 7 == 3)
+          enc.encodeDirect(bits[i]);
+        else
+          enc.encode(m[i % 4], bits[i]);
+      }
+      enc.finish();
+    }
+    twc::RangeDecoder dec(out.data(), out.size());
+    twc::BitModel m[4];
+    for (std::size_t i = 0; i < bits.size(); ++i)
+    {
+      const int b = i % 7 == 3 ? dec.decodeDirect() : dec.decode(m[i % 4]);
+      ASSERT_EQ(b, bits[i]) << "p1=" << p1 << " i=" << i;
+    }
+    EXPECT_FALSE(dec.overrun());
+    // A constant stream costs little: the models adapt to near-certainty.
+    if (p1 == 0.0 || p1 == 1.0)
+    {
+      EXPECT_LT(out.size(), 20000 / 7 / 8 + 200u);
+    }
+  }
+}
+
+TEST(BandCoder, ExactRoundTripsOnRandomAndAdversarialInput)
+{
+  const twc::BandView v{ 9, 101 };
+  std::mt19937 rng(11);
+  std::vector<std::vector<std::int32_t>> cases;
+  {
+    std::vector<std::int32_t> q(v.size(), 0);
+    cases.push_back(q); // all zeros
+    q[v.size() / 2] = twc::MaxQuantizedMagnitude; // one huge value
+    cases.push_back(q);
+    q[v.size() / 2 + 1] = -twc::MaxQuantizedMagnitude; // the largest difference of all
+    cases.push_back(q);
+    for (std::size_t i = 0; i < q.size(); ++i) // alternating signs
+      q[i] = (i % 2 ? 1 : -1) * static_cast<std::int32_t>(1 + i % 5);
+    cases.push_back(q);
+    for (std::size_t i = 0; i < q.size(); ++i) // long runs
+      q[i] = static_cast<std::int32_t>((i / 500) % 3) - 1;
+    cases.push_back(q);
+    std::geometric_distribution<int> geo(0.3); // Laplacian-like
+    for (auto& x : q)
+      x = geo(rng) * (rng() % 2 ? 1 : -1);
+    cases.push_back(q);
+    std::uniform_int_distribution<std::int32_t> any(-twc::MaxQuantizedMagnitude, twc::MaxQuantizedMagnitude);
+    for (auto& x : q)
+      x = any(rng);
+    cases.push_back(q);
+  }
+  for (std::size_t k = 0; k < cases.size(); ++k)
+  {
+    for (bool differential : { false, true })
+    {
+      EXPECT_EQ(roundTripBand(cases[k], v, differential), cases[k])
+        << "case " << k << " differential " << differential;
+    }
+  }
+}
+
+TEST(BandCoder, CostsNoMoreThanTheZerothOrderEntropyOnIidData)
+{
+  // On memoryless data contexts cannot help; the adaptive coder must still
+  // come within a few percent of the entropy (the models' learning cost).
+  const twc::BandView v{ 20, 2000 };
+  std::mt19937 rng(5);
+  std::geometric_distribution<int> geo(0.4);
+  std::vector<std::int32_t> q(v.size());
+  for (auto& x : q)
+    x = geo(rng) * (rng() % 2 ? 1 : -1);
+  std::size_t bytes = 0;
+  roundTripBand(q, v, false, &bytes);
+  const double entropy = twc::zerothOrderEntropyBits(q.data(), v, false);
+  EXPECT_LT(8.0 * bytes, 1.03 * entropy);
+  EXPECT_GT(8.0 * bytes, 0.97 * entropy);
+}
+
+TEST(BandCoder, RejectsTruncatedStreams)
+{
+  const twc::BandView v{ 4, 300 };
+  std::mt19937 rng(3);
+  std::geometric_distribution<int> geo(0.2);
+  std::vector<std::int32_t> q(v.size());
+  for (auto& x : q)
+    x = geo(rng);
+  std::vector<std::uint8_t> out;
+  twc::encodeBand(q.data(), v, false, out);
+  std::vector<std::int32_t> back(q.size());
+  int rejected = 0;
+  for (std::size_t n = 0; n + 8 < out.size(); ++n) // the last bytes may be padding
+  {
+    try
+    {
+      twc::decodeBand(out.data(), n, v, false, back.data());
+    }
+    catch (const twc::Error&)
+    {
+      ++rejected;
+    }
+  }
+  EXPECT_EQ(rejected, static_cast<int>(out.size()) - 8);
+}
+
+TEST(BandCoder, RefusesAbsurdSymbolCounts)
+{
+  // Three bytes of flags and two of stream cannot hold 10^9 coded values.
+  const std::uint8_t tiny[] = { 1, 1, 1, 0, 0 };
+  std::vector<std::int32_t> q(1);
+  EXPECT_THROW(twc::decodeBand(tiny, sizeof tiny, twc::BandView{ 1000, 1000000 }, false, q.data()),
+    twc::Error);
+}
+
+TEST(Connectivity, RoundTripsMixedCellsExactly)
+{
+  twc::CellArray cells;
+  std::mt19937 rng(2);
+  const std::uint8_t types[] = { 5, 9, 7, 10, 12, 13, 14, 3, 1 };
+  const int sizes[] = { 3, 4, 6, 4, 8, 6, 5, 2, 1 };
+  for (int c = 0; c < 500; ++c)
+  {
+    const int k = c % 9;
+    cells.types.push_back(types[k]);
+    for (int i = 0; i < sizes[k]; ++i)
+      cells.connectivity.push_back(static_cast<std::int64_t>(rng() % 1000));
+    cells.offsets.push_back(static_cast<std::int64_t>(cells.connectivity.size()));
+  }
+  std::vector<std::uint8_t> out;
+  twc::encodeConnectivity(cells, out);
+  EXPECT_EQ(twc::decodeConnectivity(out.data(), out.size(), 1000), cells);
+  EXPECT_THROW(twc::decodeConnectivity(out.data(), out.size(), 999), twc::Error);
+  for (std::size_t n = 0; n < out.size(); ++n)
+  {
+    EXPECT_THROW(twc::decodeConnectivity(out.data(), n, 1000), twc::Error) << n;
+  }
+}
+
+TEST(Codec, DecodesExactlyTheQuantizedCoefficients)
+{
+  // The decoded coordinates must equal, bit for bit, the inverse transform of
+  // the dequantized indices computed here without the file.
+  for (auto scalar : { twc::ScalarKind::Float32, twc::ScalarKind::Float64 })
+  {
+    const twc::Sequence s = makeSheet(13, 11, 37, scalar);
+    twc::EncoderOptions opt;
+    opt.control = twc::RateControl::Step;
+    opt.step = 2e-3;
+    opt.levels = 3;
+    const twc::EncodeResult r = twc::encode(s, opt);
+    const twc::DecodeResult d = twc::decode(r.bytes.data(), r.bytes.size());
+    ASSERT_EQ(d.sequence.numFrames, s.numFrames);
+    EXPECT_EQ(d.sequence.times, s.times);
+    EXPECT_EQ(d.sequence.cells, s.cells);
+
+    auto check = [&](auto real) {
+      using Real = decltype(real);
+      std::vector<Real> c = twc::pointsOf<Real>(s);
+      twc::forwardTransform(c.data(), s.numFrames, s.valuesPerFrame(), opt.scheme, opt.levels);
+      const twc::SubbandLayout layout(s.numFrames, opt.levels);
+      std::vector<std::int32_t> q(c.size());
+      for (int b = 0; b < layout.numBands(); ++b)
+      {
+        const std::size_t first = layout.begin[b] * s.valuesPerFrame();
+        const std::size_t n = layout.count[b] * s.valuesPerFrame();
+        ASSERT_TRUE(twc::quantize(c.data() + first, n, r.header.quantizers[b].data(), q.data() + first));
+        twc::dequantize(q.data() + first, n, r.header.quantizers[b].data(), c.data() + first);
+      }
+      twc::inverseTransform(c.data(), s.numFrames, s.valuesPerFrame(), opt.scheme, opt.levels);
+      EXPECT_EQ(0, std::memcmp(c.data(), twc::pointsOf<Real>(d.sequence).data(), c.size() * sizeof(Real)));
+    };
+    if (scalar == twc::ScalarKind::Float32)
+      check(float());
+    else
+      check(double());
+  }
+}
+
+TEST(Codec, MeetsTheRateTarget)
+{
+  const twc::Sequence s = makeSheet(40, 30, 64);
+  for (double rate : { 1.0, 3.0, 8.0 })
+  {
+    twc::EncoderOptions opt;
+    opt.rate = rate;
+    const twc::EncodeResult r = twc::encode(s, opt);
+    EXPECT_NEAR(r.bitsPerVertexPerFrame(), rate, 0.02 * rate) << rate;
+    const twc::DecodeResult d = twc::decode(r.bytes.data(), r.bytes.size());
+    const double kg = twc::compareSequences(s, d.sequence).kgError;
+    EXPECT_GT(kg, 0.0);
+    EXPECT_LT(kg, 20.0 / rate); // more bits, less error (loose, data-independent bound)
+  }
+  twc::EncoderOptions tooLow;
+  tooLow.rate = 0.01; // less than the connectivity alone
+  EXPECT_THROW(twc::encode(s, tooLow), twc::Error);
+}
+
+TEST(Codec, HandlesOneFrameTwoFramesAndOddLengths)
+{
+  for (std::size_t T : { 1, 2, 3, 17 })
+  {
+    const twc::Sequence s = makeSheet(6, 5, T);
+    twc::EncoderOptions opt;
+    opt.control = twc::RateControl::Step;
+    opt.step = 1e-4;
+    const twc::EncodeResult r = twc::encode(s, opt);
+    const twc::DecodeResult d = twc::decode(r.bytes.data(), r.bytes.size());
+    const twc::ErrorStats e = twc::compareSequences(s, d.sequence);
+    EXPECT_EQ(d.sequence.numFrames, T);
+    EXPECT_LT(e.maxError, 5e-4) << "T=" << T;
+  }
+}
+
+TEST(Codec, DecodesAtReducedFrameRates)
+{
+  const twc::Sequence s = makeSheet(20, 20, 50);
+  twc::EncoderOptions opt;
+  opt.control = twc::RateControl::Step;
+  opt.step = 1e-4;
+  opt.levels = 3;
+  const twc::EncodeResult r = twc::encode(s, opt);
+  for (int k = 0; k <= 3; ++k)
+  {
+    twc::DecoderOptions dopt;
+    dopt.detailLevels = k;
+    const twc::DecodeResult d = twc::decode(r.bytes.data(), r.bytes.size(), dopt);
+    const std::size_t expected = (50 + (1u << (3 - k)) - 1) >> (3 - k);
+    ASSERT_EQ(d.sequence.numFrames, expected) << k;
+    for (std::size_t m = 0; m < expected; ++m)
+    {
+      ASSERT_EQ(d.originalFrames[m], m << (3 - k));
+      ASSERT_EQ(d.sequence.times[m], s.times[m << (3 - k)]);
+    }
+    // The smooth wave is well approximated by its low-pass frames.
+    EXPECT_LT(twc::compareSequences(s, d.sequence, d.originalFrames).kgError, k == 3 ? 0.1 : 10.0);
+  }
+  twc::DecoderOptions tooMany;
+  tooMany.detailLevels = 4;
+  EXPECT_THROW(twc::decode(r.bytes.data(), r.bytes.size(), tooMany), twc::Error);
+}
+
+TEST(Codec, RejectsBadSequences)
+{
+  twc::Sequence s = makeSheet(5, 5, 4);
+  s.points32[7] = std::nanf("");
+  twc::EncoderOptions opt;
+  EXPECT_THROW(twc::encode(s, opt), twc::Error);
+  s.points32[7] = INFINITY;
+  EXPECT_THROW(twc::encode(s, opt), twc::Error);
+  twc::Sequence empty;
+  EXPECT_THROW(twc::encode(empty, opt), twc::Error);
+  twc::Sequence tooManyLevels = makeSheet(5, 5, 4);
+  opt.levels = 3;
+  EXPECT_THROW(twc::encode(tooManyLevels, opt), twc::Error);
+}
+
+class CorruptFile : public ::testing::Test
+{
+protected:
+  void SetUp() override
+  {
+    twc::EncoderOptions opt;
+    opt.control = twc::RateControl::Step;
+    opt.step = 1e-3;
+    Bytes = twc::encode(makeSheet(8, 7, 12), opt).bytes;
+  }
+  std::vector<std::uint8_t> Bytes;
+};
+
+TEST_F(CorruptFile, EveryTruncationIsRejected)
+{
+  for (std::size_t n = 0; n < Bytes.size(); ++n)
+  {
+    EXPECT_THROW(twc::decode(Bytes.data(), n), twc::Error) << "prefix of " << n << " bytes";
+  }
+}
+
+TEST_F(CorruptFile, TrailingGarbageIsRejected)
+{
+  std::vector<std::uint8_t> b = Bytes;
+  b.push_back(0);
+  EXPECT_THROW(twc::decode(b.data(), b.size()), twc::Error);
+}
+
+TEST_F(CorruptFile, EveryBitFlipIsRejected)
+{
+  std::vector<std::uint8_t> b = Bytes;
+  for (std::size_t i = 0; i < b.size(); ++i)
+  {
+    for (int bit = 0; bit < 8; ++bit)
+    {
+      b[i] ^= static_cast<std::uint8_t>(1u << bit);
+      EXPECT_THROW(twc::decode(b.data(), b.size()), twc::Error) << "byte " << i << " bit " << bit;
+      b[i] = Bytes[i];
+    }
+  }
+}
+
+TEST_F(CorruptFile, DamageBehindAValidChecksumNeverCrashes)
+{
+  // Mutate payload bytes and recompute the section CRC, as a fuzzer that
+  // knows the container would: the decoder must answer with twc::Error or a
+  // sequence, never crash, hang or allocate absurdly.
+  const std::vector<twc::Section> sections = twc::parseContainer(Bytes.data(), Bytes.size());
+  std::mt19937 rng(99);
+  int decoded = 0, rejected = 0;
+  for (int trial = 0; trial < 400; ++trial)
+  {
+    std::vector<std::uint8_t> b = Bytes;
+    const twc::Section& s = sections[rng() % sections.size()];
+    if (s.size == 0)
+      continue;
+    for (int k = 0; k < 1 + static_cast<int>(rng() % 3); ++k)
+      b[s.offset + rng() % s.size] ^= static_cast<std::uint8_t>(1 + rng() % 255);
+    const std::uint32_t crc = static_cast<std::uint32_t>(crc32(0, b.data() + s.offset, static_cast<uInt>(s.size)));
+    for (int i = 0; i < 4; ++i)
+      b[s.offset - 4 + i] = static_cast<std::uint8_t>(crc >> (8 * i));
+    try
+    {
+      twc::decode(b.data(), b.size());
+      ++decoded;
+    }
+    catch (const twc::Error&)
+    {
+      ++rejected;
+    }
+  }
+  EXPECT_GT(rejected, 0);
+}
+
+TEST_F(CorruptFile, AbsurdHeaderSizesAreRefusedBeforeAllocating)
+{
+  // Rewrite the point count as 2^31 with a valid CRC: the subbands cannot
+  // hold that many values, and the decoder must say so instead of trying.
+  std::vector<std::uint8_t> b = Bytes;
+  const twc::Section head = twc::parseContainer(b.data(), b.size())[0];
+  const std::uint64_t huge = std::uint64_t(1) << 31;
+  for (int i = 0; i < 8; ++i)
+    b[head.offset + 4 + i] = static_cast<std::uint8_t>(huge >> (8 * i));
+  const std::uint32_t crc = static_cast<std::uint32_t>(crc32(0, b.data() + head.offset, static_cast<uInt>(head.size)));
+  for (int i = 0; i < 4; ++i)
+    b[head.offset - 4 + i] = static_cast<std::uint8_t>(crc >> (8 * i));
+  EXPECT_THROW(twc::decode(b.data(), b.size()), twc::Error);
+}
+
+TEST(Container, RejectsOtherFilesAndVersions)
+{
+  const std::uint8_t text[] = "solid ascii stl file, not twc";
+  EXPECT_THROW(twc::parseContainer(text, sizeof text), twc::Error);
+  std::vector<std::uint8_t> b;
+  twc::writePreamble(b);
+  b[8] = 2; // major version 2, with a valid checksum
+  const std::uint32_t crc = static_cast<std::uint32_t>(crc32(0, b.data(), 12));
+  for (int i = 0; i < 4; ++i)
+    b[12 + i] = static_cast<std::uint8_t>(crc >> (8 * i));
+  twc::appendEnd(b);
+  try
+  {
+    twc::parseContainer(b.data(), b.size());
+    FAIL() << "version 2 accepted";
+  }
+  catch (const twc::Error& e)
+  {
+    EXPECT_NE(std::string(e.what()).find("version 2"), std::string::npos) << e.what();
+  }
+}
