@@ -314,28 +314,51 @@ void inverseTransform(Real* frames, std::size_t numFrames, std::size_t frameSize
 std::vector<double> synthesisGains(std::size_t numFrames, WaveletScheme scheme, int levels)
 {
   const SubbandLayout layout(numFrames, levels);
-  // One impulse per coefficient frame, all at once: a T x T identity whose
-  // columns are transformed back as independent "vertices" of one frame each.
-  // Cost T^2 per level; for long sequences a sample of coefficients suffices.
+  // The synthesis function of a coefficient is found by transforming back a
+  // unit impulse; many impulses go at once, as the "points" of one frame.
+  // Away from the ends of a band every coefficient has the same synthesis
+  // energy (the transform is shift-invariant there), so a long band needs
+  // only its Edge first and last coefficients and one from the middle.
+  constexpr std::size_t Edge = 16;
   std::vector<double> gains(layout.numBands(), 0.0);
-  const std::size_t maxSamples = 64;
   for (int b = 0; b < layout.numBands(); ++b)
   {
     const std::size_t count = layout.count[b];
-    const std::size_t samples = std::min(count, maxSamples);
-    std::vector<double> buf(numFrames * samples, 0.0);
-    for (std::size_t s = 0; s < samples; ++s)
+    std::vector<std::size_t> picked;
+    if (count <= 2 * Edge + 1)
     {
-      const std::size_t k = layout.begin[b] + (samples == count ? s : s * count / samples);
-      buf[k * samples + s] = 1.0;
+      for (std::size_t k = 0; k < count; ++k)
+        picked.push_back(k);
     }
-    inverseTransform(buf.data(), numFrames, samples, scheme, levels);
-    double energy = 0;
-    for (double v : buf)
+    else
     {
-      energy += v * v;
+      for (std::size_t k = 0; k < Edge; ++k)
+      {
+        picked.push_back(k);
+        picked.push_back(count - 1 - k);
+      }
+      picked.push_back(count / 2);
     }
-    gains[b] = energy / static_cast<double>(samples);
+    const std::size_t n = picked.size();
+    std::vector<double> buf(numFrames * n, 0.0);
+    for (std::size_t s = 0; s < n; ++s)
+    {
+      buf[(layout.begin[b] + picked[s]) * n + s] = 1.0;
+    }
+    inverseTransform(buf.data(), numFrames, n, scheme, levels);
+    std::vector<double> energy(n, 0.0);
+    for (std::size_t i = 0; i < buf.size(); ++i)
+    {
+      energy[i % n] += buf[i] * buf[i];
+    }
+    double total = 0;
+    for (std::size_t s = 0; s < n; ++s)
+    {
+      // The middle coefficient stands for every interior one.
+      const bool interior = count > 2 * Edge + 1 && s + 1 == n;
+      total += energy[s] * (interior ? static_cast<double>(count - 2 * Edge) : 1.0);
+    }
+    gains[b] = total / static_cast<double>(count);
   }
   return gains;
 }

@@ -1,8 +1,11 @@
 // SPDX-License-Identifier: BSD-3-Clause
 #include "twcQuantizer.h"
 
+#include "twcSequence.h" // twc::Error
+
 #include <algorithm>
 #include <cmath>
+#include <string>
 
 namespace twc
 {
@@ -20,6 +23,10 @@ double QuantizerParams::maxError() const
 template <class Real>
 bool quantize(const Real* values, std::size_t n, const QuantizerParams params[3], std::int32_t* q)
 {
+  if (n % 3 != 0)
+  {
+    throw Error("Coordinates come in xyz triples; " + std::to_string(n) + " values do not.");
+  }
   const double inv[3] = { 1.0 / params[0].step, 1.0 / params[1].step, 1.0 / params[2].step };
   const double rnd[3] = { params[0].rounding, params[1].rounding, params[2].rounding };
   const double limit = static_cast<double>(MaxQuantizedMagnitude);
@@ -41,6 +48,10 @@ bool quantize(const Real* values, std::size_t n, const QuantizerParams params[3]
 template <class Real>
 void dequantize(const std::int32_t* q, std::size_t n, const QuantizerParams params[3], Real* values)
 {
+  if (n % 3 != 0)
+  {
+    throw Error("Coordinates come in xyz triples; " + std::to_string(n) + " values do not.");
+  }
   for (std::size_t i = 0; i < n; i += 3)
   {
     for (int c = 0; c < 3; ++c)

@@ -55,6 +55,13 @@ void Sequence::validate() const
     throw Error("The sequence has " + std::to_string(numFrames) + " frames but " +
       std::to_string(times.size()) + " time values.");
   }
+  for (std::size_t t = 0; t < times.size(); ++t)
+  {
+    if (!std::isfinite(times[t]))
+    {
+      throw Error("The time value of step " + std::to_string(t) + " is not a finite number.");
+    }
+  }
   for (std::size_t t = 1; t < times.size(); ++t)
   {
     if (!(times[t] > times[t - 1]))

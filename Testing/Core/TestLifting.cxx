@@ -698,15 +698,10 @@ TEST(SynthesisGains, SampledWithinOnePercentForLongSequences)
   }
 }
 
-// KNOWN DEFECT (Filters/Core/twcLifting.cxx, synthesisGains), disabled so the
-// suite stays green; run with --gtest_also_run_disabled_tests. The header
-// promises gains "computed exactly for this T and boundary handling", but
-// bands of more than 64 coefficients are sampled at k = s*count/64, which
-// always includes the first (boundary) coefficient with weight 1/64 instead
-// of 1/count and never the last one. For [2,0], T = 1024, N = 1, band 0:
-// exact mean gain (510 * 3/2 + 5/4 + 9/4) / 512 = 1.5009766, returned
-// 1.4960938 (-0.33%).
-TEST(SynthesisGains, DISABLED_KnownDefect_ExactForLongSequences)
+// The gains are exact for long bands too (interior coefficients share one
+// gain; the boundary ones are computed each). For [2,0], T = 1024, N = 1,
+// band 0: (510 * 3/2 + 5/4 + 9/4) / 512.
+TEST(SynthesisGains, ExactForLongSequences)
 {
   const std::vector<double> got = twc::synthesisGains(1024, WaveletScheme::W20, 1);
   EXPECT_NEAR(got[0], (510 * 1.5 + 1.25 + 2.25) / 512, 1e-12);
