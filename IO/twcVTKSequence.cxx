@@ -1,0 +1,1273 @@
+// SPDX-License-Identifier: BSD-3-Clause
+#include "twcVTKSequence.h"
+
+#include <vtkAOSDataArrayTemplate.h>
+#include <vtkCellArray.h>
+#include <vtkCellType.h>
+#include <vtkCellTypes.h>
+#include <vtkCommand.h>
+#include <vtkCompositeDataIterator.h>
+#include <vtkCompositeDataSet.h>
+#include <vtkDataArray.h>
+#include <vtkDoubleArray.h>
+#include <vtkExecutive.h>
+#include <vtkExodusIIReader.h>
+#include <vtkFileSeriesReader.h>
+#include <vtkGenericDataObjectReader.h>
+#include <vtkGlobFileNames.h>
+#include <vtkIdList.h>
+#include <vtkIdTypeArray.h>
+#include <vtkInformation.h>
+#include <vtkInformationDoubleVectorKey.h>
+#include <vtkMergeBlocks.h>
+#include <vtkNew.h>
+#include <vtkObjectFactory.h>
+#include <vtkPLYReader.h>
+#include <vtkPVDReader.h>
+#include <vtkPoints.h>
+#include <vtkPolyData.h>
+#include <vtkSortFileNames.h>
+#include <vtkStreamingDemandDrivenPipeline.h>
+#include <vtkStringArray.h>
+#include <vtkUnsignedCharArray.h>
+#include <vtkUnstructuredGrid.h>
+#include <vtkXMLGenericDataObjectReader.h>
+#include <vtkXMLPolyDataWriter.h>
+#include <vtkXMLUnstructuredGridWriter.h>
+#include <vtkXMLWriter.h>
+
+#include <algorithm>
+#include <array>
+#include <cctype>
+#include <charconv>
+#include <cmath>
+#include <cstdio>
+#include <cstring>
+#include <filesystem>
+#include <fstream>
+#include <limits>
+#include <sstream>
+#include <type_traits>
+#include <utility>
+
+namespace fs = std::filesystem;
+
+namespace twc
+{
+namespace
+{
+
+const char* const SameMeshSentence = "TWC needs the same points and cells at every time step.";
+
+/// The shortest text that reads back as exactly `value` (times must survive a
+/// write/read round trip bit for bit).
+std::string formatDouble(double value)
+{
+  std::array<char, 32> text{};
+  const auto result = std::to_chars(text.data(), text.data() + text.size(), value);
+  return std::string(text.data(), result.ptr);
+}
+
+std::string lowerExtension(const std::string& file)
+{
+  std::string ext = fs::path(file).extension().string();
+  std::transform(ext.begin(), ext.end(), ext.begin(),
+    [](unsigned char c) { return static_cast<char>(std::tolower(c)); });
+  return ext;
+}
+
+/// Collects what a reader or writer reports through vtkErrorMacro while it is
+/// alive, so that the explanation ends up in the twc::Error instead of on the
+/// console. The executive's own "returned failure" report is swallowed: it only
+/// repeats that the algorithm failed, which the twc::Error already says.
+class ErrorCapture
+{
+public:
+  explicit ErrorCapture(vtkAlgorithm* algorithm)
+    : Algorithm(algorithm)
+    , Executive(algorithm->GetExecutive())
+  {
+    this->AlgorithmTag =
+      this->Algorithm->AddObserver(vtkCommand::ErrorEvent, this, &ErrorCapture::OnError);
+    this->ExecutiveTag =
+      this->Executive->AddObserver(vtkCommand::ErrorEvent, this, &ErrorCapture::OnExecutiveError);
+  }
+  ~ErrorCapture()
+  {
+    this->Algorithm->RemoveObserver(this->AlgorithmTag);
+    this->Executive->RemoveObserver(this->ExecutiveTag);
+  }
+  ErrorCapture(const ErrorCapture&) = delete;
+  ErrorCapture& operator=(const ErrorCapture&) = delete;
+
+  bool HasErrors() const { return !this->Message.empty(); }
+  /// " (VTK says: ...)" with the first message, or nothing.
+  std::string Details() const
+  {
+    return this->Message.empty() ? std::string() : " (VTK says: " + this->Message + ")";
+  }
+
+private:
+  void OnError(vtkObject*, unsigned long, void* callData)
+  {
+    if (!this->Message.empty())
+    {
+      return;
+    }
+    // VTK formats "ERROR: In file, line N\nClass (0x...): text\n\n"; keep the text.
+    std::string text = callData ? static_cast<const char*>(callData) : "";
+    const std::size_t start = text.find("): ");
+    if (start != std::string::npos)
+    {
+      text.erase(0, start + 3);
+    }
+    while (!text.empty() && std::isspace(static_cast<unsigned char>(text.back())))
+    {
+      text.pop_back();
+    }
+    this->Message = text.empty() ? "an unspecified error" : text;
+  }
+  void OnExecutiveError(vtkObject*, unsigned long, void*) {}
+
+  vtkAlgorithm* Algorithm;
+  vtkExecutive* Executive;
+  unsigned long AlgorithmTag = 0;
+  unsigned long ExecutiveTag = 0;
+  std::string Message;
+};
+
+void updateInformation(vtkAlgorithm* reader, const std::string& file)
+{
+  ErrorCapture errors(reader);
+  if (!reader->GetExecutive()->UpdateInformation() || errors.HasErrors())
+  {
+    throw Error("Cannot read " + file + errors.Details() + ".");
+  }
+}
+
+/// Runs `reader` (for `time` if given) and returns its output.
+vtkSmartPointer<vtkDataObject> runReader(
+  vtkAlgorithm* reader, const std::string& file, const double* time = nullptr)
+{
+  ErrorCapture errors(reader);
+  const bool ok = time ? reader->UpdateTimeStep(*time) : reader->GetExecutive()->Update();
+  vtkDataObject* output = reader->GetOutputDataObject(0);
+  if (!ok || errors.HasErrors() || !output)
+  {
+    throw Error("Cannot read " + file + errors.Details() + ".");
+  }
+  return output;
+}
+
+std::vector<double> timeSteps(vtkAlgorithm* reader)
+{
+  vtkInformation* info = reader->GetOutputInformation(0);
+  vtkInformationDoubleVectorKey* key = vtkStreamingDemandDrivenPipeline::TIME_STEPS();
+  if (!info->Has(key))
+  {
+    return {};
+  }
+  const double* steps = info->Get(key);
+  return std::vector<double>(steps, steps + info->Length(key));
+}
+
+// --- Cells -----------------------------------------------------------------
+
+/// Appends a vtkCellArray to `out`, its offsets shifted past what `out` holds.
+template <class ArrayT>
+void appendCells(CellArray& out, ArrayT* offsets, ArrayT* connectivity)
+{
+  const std::int64_t base = out.offsets.back();
+  for (vtkIdType i = 1; i < offsets->GetNumberOfValues(); ++i)
+  {
+    out.offsets.push_back(base + offsets->GetValue(i));
+  }
+  const auto* ids = connectivity->GetPointer(0);
+  out.connectivity.insert(out.connectivity.end(), ids, ids + connectivity->GetNumberOfValues());
+}
+
+void appendCells(CellArray& out, vtkCellArray* cells)
+{
+  if (cells->IsStorage64Bit())
+  {
+    appendCells(out, cells->GetOffsetsArray64(), cells->GetConnectivityArray64());
+  }
+  else
+  {
+    appendCells(out, cells->GetOffsetsArray32(), cells->GetConnectivityArray32());
+  }
+}
+
+/// vtkPolyData numbers its cells verts, then lines, polys, strips: collecting the
+/// four arrays in that order keeps the cell ids (and so the cell data) aligned.
+CellArray polyDataCells(vtkPolyData* polyData)
+{
+  CellArray out;
+  for (vtkCellArray* part :
+    { polyData->GetVerts(), polyData->GetLines(), polyData->GetPolys(), polyData->GetStrips() })
+  {
+    appendCells(out, part);
+  }
+  out.types.resize(out.offsets.size() - 1);
+  for (std::size_t c = 0; c < out.types.size(); ++c)
+  {
+    out.types[c] = static_cast<std::uint8_t>(polyData->GetCellType(static_cast<vtkIdType>(c)));
+  }
+  return out;
+}
+
+CellArray unstructuredGridCells(vtkUnstructuredGrid* grid)
+{
+  CellArray out;
+  if (grid->GetNumberOfCells() == 0)
+  {
+    return out; // an empty grid may have no cell types array at all
+  }
+  const unsigned char* types = grid->GetCellTypesArray()->GetPointer(0);
+  out.types.assign(types, types + grid->GetNumberOfCells());
+  appendCells(out, grid->GetCells());
+  return out;
+}
+
+/// Structured grids and other point sets have no cell arrays to copy: ask cell
+/// by cell. They come back as unstructured grids of the same cells.
+CellArray genericCells(vtkPointSet* pointSet)
+{
+  CellArray out;
+  vtkNew<vtkIdList> ids;
+  for (vtkIdType c = 0; c < pointSet->GetNumberOfCells(); ++c)
+  {
+    out.types.push_back(static_cast<std::uint8_t>(pointSet->GetCellType(c)));
+    pointSet->GetCellPoints(c, ids);
+    out.connectivity.insert(out.connectivity.end(), ids->begin(), ids->end());
+    out.offsets.push_back(static_cast<std::int64_t>(out.connectivity.size()));
+  }
+  return out;
+}
+
+/// Polyhedra carry a face stream besides their point ids, which CellArray has
+/// no place for.
+void rejectPolyhedra(const CellArray& cells, const std::string& where)
+{
+  const auto found = std::find(cells.types.begin(), cells.types.end(), VTK_POLYHEDRON);
+  if (found != cells.types.end())
+  {
+    throw Error(where + ": cell " + std::to_string(found - cells.types.begin()) +
+      " is a polyhedron; polyhedral cells are not supported yet.");
+  }
+}
+
+// --- Datasets into sequences -------------------------------------------------
+
+/// One time step as the builder takes it.
+struct Frame
+{
+  vtkSmartPointer<vtkDataArray> Coordinates;
+  CellArray Cells;
+  DatasetKind Kind = DatasetKind::PolyData;
+  const char* ClassName = "";
+};
+
+Frame frameOf(vtkPointSet* pointSet, const std::string& where)
+{
+  Frame frame;
+  frame.ClassName = pointSet->GetClassName();
+  if (!pointSet->GetPoints() || pointSet->GetNumberOfPoints() == 0)
+  {
+    throw Error(where + " has no points.");
+  }
+  frame.Coordinates = pointSet->GetPoints()->GetData();
+  if (auto* polyData = vtkPolyData::SafeDownCast(pointSet))
+  {
+    frame.Cells = polyDataCells(polyData);
+  }
+  else if (auto* grid = vtkUnstructuredGrid::SafeDownCast(pointSet))
+  {
+    frame.Kind = DatasetKind::UnstructuredGrid;
+    frame.Cells = unstructuredGridCells(grid);
+  }
+  else
+  {
+    frame.Kind = DatasetKind::UnstructuredGrid;
+    frame.Cells = genericCells(pointSet);
+  }
+  rejectPolyhedra(frame.Cells, where);
+  return frame;
+}
+
+/// A reader's output as one point set. Pieces and blocks (a PVD with several
+/// parts, a .vtm) are appended without merging points: merging coincident
+/// points could join nodes that are distinct and move apart later.
+vtkSmartPointer<vtkPointSet> asPointSet(vtkDataObject* data, const std::string& where)
+{
+  if (auto* pointSet = vtkPointSet::SafeDownCast(data))
+  {
+    return pointSet;
+  }
+  auto* composite = vtkCompositeDataSet::SafeDownCast(data);
+  if (!composite)
+  {
+    throw Error(where + " holds a " + data->GetClassName() +
+      ", which is not a point set: TWC compresses datasets with explicit points "
+      "(polydata, unstructured or structured grids).");
+  }
+  std::vector<vtkPointSet*> leaves;
+  bool allPolyData = true;
+  vtkSmartPointer<vtkCompositeDataIterator> it;
+  it.TakeReference(composite->NewIterator());
+  for (it->InitTraversal(); !it->IsDoneWithTraversal(); it->GoToNextItem())
+  {
+    vtkDataObject* leaf = it->GetCurrentDataObject();
+    auto* pointSet = vtkPointSet::SafeDownCast(leaf);
+    if (!pointSet)
+    {
+      throw Error(where + " holds a block of type " + leaf->GetClassName() +
+        ", which is not a point set: TWC compresses datasets with explicit points.");
+    }
+    leaves.push_back(pointSet);
+    allPolyData = allPolyData && vtkPolyData::SafeDownCast(pointSet);
+  }
+  if (leaves.empty())
+  {
+    throw Error(where + " has no points.");
+  }
+  if (leaves.size() == 1)
+  {
+    return leaves.front();
+  }
+  vtkNew<vtkMergeBlocks> merge;
+  merge->SetMergePoints(false);
+  merge->SetOutputDataSetType(allPolyData ? VTK_POLY_DATA : VTK_UNSTRUCTURED_GRID);
+  merge->SetInputData(composite);
+  ErrorCapture errors(merge);
+  merge->Update();
+  if (errors.HasErrors())
+  {
+    throw Error("Cannot join the blocks of " + where + errors.Details() + ".");
+  }
+  return vtkPointSet::SafeDownCast(merge->GetOutputDataObject(0));
+}
+
+/// Values of a coordinate array appended to `out` in type T. Float and double
+/// arrays in the usual layout are copied as a block; others (structure-of-arrays,
+/// integer points) go through the generic, slower accessor.
+template <class T>
+void appendValues(std::vector<T>& out, vtkDataArray* array)
+{
+  if (auto* aos = vtkAOSDataArrayTemplate<T>::FastDownCast(array))
+  {
+    const T* values = aos->GetPointer(0);
+    out.insert(out.end(), values, values + aos->GetNumberOfValues());
+    return;
+  }
+  for (vtkIdType p = 0; p < array->GetNumberOfTuples(); ++p)
+  {
+    for (int c = 0; c < 3; ++c)
+    {
+      out.push_back(static_cast<T>(array->GetComponent(p, c)));
+    }
+  }
+}
+
+/// Accumulates time steps into a Sequence, checking each against step 0.
+class SequenceBuilder
+{
+public:
+  /// `source` prefixes error messages (a file name, or empty for frames in memory);
+  /// `stepNoun` names a step in them ("time step", "frame").
+  SequenceBuilder(std::string source, std::string stepNoun)
+    : Source(std::move(source))
+    , StepNoun(std::move(stepNoun))
+  {
+  }
+
+  void Reserve(std::size_t frames) { this->Seq.times.reserve(frames); }
+
+  /// `where` names the step for messages, e.g. "time step 3 (t = 0.3)".
+  void Add(Frame&& frame, double time, const std::string& where)
+  {
+    const std::size_t numPoints = static_cast<std::size_t>(frame.Coordinates->GetNumberOfTuples());
+    if (this->Seq.numFrames == 0)
+    {
+      this->Seq.kind = frame.Kind;
+      this->Seq.numPoints = numPoints;
+      this->Seq.cells = std::move(frame.Cells);
+      this->Seq.scalar = frame.Coordinates->GetDataType() == VTK_FLOAT ? ScalarKind::Float32
+                                                                      : ScalarKind::Float64;
+      this->FirstClassName = frame.ClassName;
+    }
+    else
+    {
+      this->CheckSameMesh(frame, numPoints, where);
+    }
+    if (this->Seq.scalar == ScalarKind::Float32 && frame.Coordinates->GetDataType() != VTK_FLOAT)
+    {
+      // A series mixing precisions is kept in double, which holds every float exactly.
+      this->Seq.points64.assign(this->Seq.points32.begin(), this->Seq.points32.end());
+      this->Seq.points32 = std::vector<float>();
+      this->Seq.scalar = ScalarKind::Float64;
+    }
+    visitPoints(this->Seq, [&](auto& points) { appendValues(points, frame.Coordinates); });
+    this->Seq.times.push_back(time);
+    ++this->Seq.numFrames;
+  }
+
+  Sequence Finish() { return std::move(this->Seq); }
+
+private:
+  void CheckSameMesh(const Frame& frame, std::size_t numPoints, const std::string& where) const
+  {
+    const std::string first = this->StepNoun + " 0";
+    if (frame.Kind != this->Seq.kind)
+    {
+      this->Fail(where + " is a " + frame.ClassName + " but " + first + " is a " +
+        this->FirstClassName);
+    }
+    if (numPoints != this->Seq.numPoints)
+    {
+      this->Fail(where + " has " + std::to_string(numPoints) + " points but " + first + " has " +
+        std::to_string(this->Seq.numPoints));
+    }
+    const CellArray& cells = this->Seq.cells;
+    if (frame.Cells.numCells() != cells.numCells())
+    {
+      this->Fail(where + " has " + std::to_string(frame.Cells.numCells()) + " cells but " + first +
+        " has " + std::to_string(cells.numCells()));
+    }
+    if (!(frame.Cells == cells))
+    {
+      std::size_t c = 0;
+      while (c < cells.numCells() && frame.Cells.types[c] == cells.types[c] &&
+        frame.Cells.offsets[c + 1] == cells.offsets[c + 1] &&
+        std::equal(cells.connectivity.begin() + cells.offsets[c],
+          cells.connectivity.begin() + cells.offsets[c + 1],
+          frame.Cells.connectivity.begin() + cells.offsets[c]))
+      {
+        ++c;
+      }
+      this->Fail(where + " has different cells from " + first + " (cell " + std::to_string(c) +
+        " differs)");
+    }
+  }
+
+  [[noreturn]] void Fail(const std::string& what) const
+  {
+    throw Error((this->Source.empty() ? "" : this->Source + ": ") + what + "; " + SameMeshSentence);
+  }
+
+  std::string Source;
+  std::string StepNoun;
+  std::string FirstClassName;
+  Sequence Seq;
+};
+
+std::string stepName(std::size_t index, double time)
+{
+  return "time step " + std::to_string(index) + " (t = " + formatDouble(time) + ")";
+}
+
+// --- Readers -------------------------------------------------------------------
+
+/// A VTK reader for the single-step file formats other than OBJ, or null.
+vtkSmartPointer<vtkAlgorithm> newFileReader(const std::string& file)
+{
+  const std::string ext = lowerExtension(file);
+  if (ext == ".vtp" || ext == ".vtu" || ext == ".vts" || ext == ".vtm" || ext == ".vti" ||
+    ext == ".vtr")
+  {
+    // The generic reader also opens the non-point-set kinds, so that they get a
+    // precise error rather than "unknown format".
+    auto reader = vtkSmartPointer<vtkXMLGenericDataObjectReader>::New();
+    reader->SetFileName(file.c_str());
+    return reader;
+  }
+  if (ext == ".vtk")
+  {
+    // A legacy file may hold polydata, an unstructured grid or anything else.
+    auto reader = vtkSmartPointer<vtkGenericDataObjectReader>::New();
+    reader->SetFileName(file.c_str());
+    return reader;
+  }
+  if (ext == ".ply")
+  {
+    auto reader = vtkSmartPointer<vtkPLYReader>::New();
+    reader->SetFileName(file.c_str());
+    return reader;
+  }
+  return nullptr;
+}
+
+/// One vertex reference of an OBJ "f", "l" or "p" element ("7", "7/3", "7/3/2",
+/// "7//2", "-1"): the 0-based vertex id, or -1 if the text is not one.
+std::int64_t objVertexId(const std::string& token, std::int64_t verticesSoFar)
+{
+  const char* begin = token.data();
+  const char* end = begin + std::min(token.find('/'), token.size());
+  long long index = 0;
+  const auto result = std::from_chars(begin, end, index);
+  if (result.ec != std::errc() || result.ptr != end || index == 0)
+  {
+    return -1;
+  }
+  return index > 0 ? index - 1 : verticesSoFar + index; // negative: counted back from the last
+}
+
+/// The geometry of an OBJ file: the "v" lines in order, in double so that the
+/// digits written are kept, and the "p", "l", "f" elements. vtkOBJReader is not used
+/// because, as soon as a face's texture-coordinate or normal indices differ
+/// from its vertex indices (as in most exported animations), it gives every
+/// face corner its own point: the mesh becomes a triangle soup, in float, and
+/// loses its "p" and "l" elements. Texture coordinates and normals are not
+/// geometry, so they are skipped here and the file's vertex numbering is kept.
+vtkSmartPointer<vtkPolyData> readOBJ(const std::string& file)
+{
+  std::ifstream in(file, std::ios::binary);
+  if (!in)
+  {
+    throw Error("Cannot open " + file + ".");
+  }
+  vtkNew<vtkDoubleArray> coordinates;
+  coordinates->SetNumberOfComponents(3);
+  vtkNew<vtkCellArray> verts, lines, polys;
+  std::size_t lineNumber = 0;
+  const auto readLine = [&](std::string& text) {
+    if (!std::getline(in, text))
+    {
+      return false;
+    }
+    ++lineNumber;
+    if (!text.empty() && text.back() == '\r')
+    {
+      text.pop_back(); // CRLF files
+    }
+    return true;
+  };
+  std::string line, next;
+  while (readLine(line))
+  {
+    const std::size_t first = lineNumber;
+    // A trailing backslash continues the element on the next line.
+    while (!line.empty() && line.back() == '\\' && readLine(next))
+    {
+      line.back() = ' ';
+      line += next;
+    }
+    std::istringstream words(line);
+    std::string command;
+    words >> command;
+    const auto fail = [&](const std::string& what) {
+      throw Error(file + ", line " + std::to_string(first) + ": " + what + ".");
+    };
+    if (command == "v")
+    {
+      double xyz[3];
+      for (double& value : xyz)
+      {
+        std::string word;
+        words >> word;
+        const auto result = std::from_chars(word.data(), word.data() + word.size(), value);
+        if (word.empty() || result.ec != std::errc() || result.ptr != word.data() + word.size())
+        {
+          fail("a vertex needs three numbers");
+        }
+      }
+      coordinates->InsertNextTuple(xyz);
+    }
+    else if (command == "f" || command == "l" || command == "p")
+    {
+      vtkCellArray* cells =
+        command == "f" ? polys.Get() : command == "l" ? lines.Get() : verts.Get();
+      std::vector<vtkIdType> ids;
+      for (std::string word; words >> word;)
+      {
+        const std::int64_t id = objVertexId(word, coordinates->GetNumberOfTuples());
+        if (id < 0)
+        {
+          fail("\"" + word + "\" is not a vertex reference");
+        }
+        ids.push_back(static_cast<vtkIdType>(id));
+      }
+      const std::size_t least = command == "f" ? 3 : command == "l" ? 2 : 1;
+      if (ids.size() < least)
+      {
+        fail("an \"" + command + "\" element needs at least " + std::to_string(least) +
+          " vertices");
+      }
+      cells->InsertNextCell(static_cast<vtkIdType>(ids.size()), ids.data());
+    }
+  }
+  const vtkIdType numPoints = coordinates->GetNumberOfTuples();
+  for (vtkCellArray* cells : { verts.Get(), lines.Get(), polys.Get() })
+  {
+    vtkDataArray* ids = cells->GetConnectivityArray();
+    const vtkIdType largest =
+      ids->GetNumberOfTuples() > 0 ? static_cast<vtkIdType>(ids->GetRange()[1]) : -1;
+    if (largest >= numPoints)
+    {
+      throw Error(file + " refers to vertex " + std::to_string(largest + 1) + " but defines only " +
+        std::to_string(numPoints) + ".");
+    }
+  }
+  auto polyData = vtkSmartPointer<vtkPolyData>::New();
+  vtkNew<vtkPoints> points;
+  points->SetData(coordinates);
+  polyData->SetPoints(points);
+  polyData->SetVerts(verts);
+  polyData->SetLines(lines);
+  polyData->SetPolys(polys);
+  return polyData;
+}
+
+const char* const SingleFileFormats = ".vtu, .vtp, .vts, .vtk, .obj or .ply";
+
+bool isSingleFileFormat(const std::string& file)
+{
+  return lowerExtension(file) == ".obj" || newFileReader(file);
+}
+
+Frame readFrameFile(const std::string& file)
+{
+  if (!fs::is_regular_file(file))
+  {
+    throw Error("Cannot open " + file + ": no such file.");
+  }
+  if (lowerExtension(file) == ".obj")
+  {
+    return frameOf(readOBJ(file), file);
+  }
+  vtkSmartPointer<vtkAlgorithm> reader = newFileReader(file);
+  if (!reader)
+  {
+    throw Error("Cannot read " + file + ": a time step must be a " +
+      std::string(SingleFileFormats) + " file.");
+  }
+  vtkSmartPointer<vtkDataObject> data = runReader(reader, file);
+  return frameOf(asPointSet(data, file), file);
+}
+
+/// Files that are one time step each, at `times` (or their index when the
+/// list has no times).
+Sequence readFileList(
+  const std::vector<std::string>& files, std::vector<double> times, const std::string& source)
+{
+  if (times.size() != files.size())
+  {
+    times.resize(files.size());
+    for (std::size_t k = 0; k < times.size(); ++k)
+    {
+      times[k] = static_cast<double>(k);
+    }
+  }
+  SequenceBuilder builder(source, "time step");
+  builder.Reserve(files.size());
+  for (std::size_t k = 0; k < files.size(); ++k)
+  {
+    builder.Add(readFrameFile(files[k]), times[k],
+      stepName(k, times[k]) + ", file " + fs::path(files[k]).filename().string() + ",");
+  }
+  return builder.Finish();
+}
+
+Sequence readGlob(const std::string& pattern)
+{
+  vtkNew<vtkGlobFileNames> glob;
+  if (!glob->AddFileNames(pattern.c_str()))
+  {
+    throw Error("The file pattern " + pattern + " is not valid.");
+  }
+  // Natural order: frame2 before frame10, as people number their files.
+  vtkNew<vtkSortFileNames> sort;
+  sort->NumericSortOn();
+  sort->SkipDirectoriesOn();
+  sort->SetInputFileNames(glob->GetFileNames());
+  sort->Update();
+  vtkStringArray* sorted = sort->GetFileNames();
+  if (sorted->GetNumberOfValues() == 0)
+  {
+    throw Error("No file matches " + pattern + ".");
+  }
+  std::vector<std::string> files;
+  for (vtkIdType i = 0; i < sorted->GetNumberOfValues(); ++i)
+  {
+    files.push_back(sorted->GetValue(i));
+  }
+  return readFileList(files, {}, pattern);
+}
+
+/// vtkFileSeriesReader parses ParaView's JSON .series files, but it keeps its
+/// parser protected and drives its inner reader through ParaView's client-server
+/// layer, which a plain program does not have. This subclass only exposes the
+/// parser, so that .series files are read exactly as ParaView reads them
+/// (names relative to the .series file, entries without times allowed).
+class SeriesFileParser : public vtkFileSeriesReader
+{
+public:
+  static SeriesFileParser* New();
+  vtkTypeMacro(SeriesFileParser, vtkFileSeriesReader);
+
+  bool Parse(const std::string& file, std::vector<std::string>& names, std::vector<double>& times)
+  {
+    this->UseJsonMetaFile = true;
+    vtkNew<vtkStringArray> files;
+    if (!this->ReadMetaDataFile(file.c_str(), files, times))
+    {
+      return false;
+    }
+    for (vtkIdType i = 0; i < files->GetNumberOfValues(); ++i)
+    {
+      names.push_back(files->GetValue(i));
+    }
+    return true;
+  }
+
+protected:
+  SeriesFileParser() = default;
+  ~SeriesFileParser() override = default;
+};
+vtkStandardNewMacro(SeriesFileParser);
+
+Sequence readSeries(const std::string& file)
+{
+  vtkNew<SeriesFileParser> parser;
+  std::vector<std::string> names;
+  std::vector<double> times;
+  {
+    ErrorCapture errors(parser);
+    if (!parser->Parse(file, names, times) || errors.HasErrors())
+    {
+      throw Error("Cannot read the file series " + file + errors.Details() + ".");
+    }
+  }
+  if (names.empty())
+  {
+    throw Error("The file series " + file + " lists no files.");
+  }
+  return readFileList(names, times, file);
+}
+
+Sequence readPVD(const std::string& file)
+{
+  vtkNew<vtkPVDReader> reader;
+  reader->SetFileName(file.c_str());
+  updateInformation(reader, file);
+  const std::vector<double> times = timeSteps(reader);
+  SequenceBuilder builder(file, "time step");
+  if (times.empty())
+  {
+    // No timestep attributes: the whole collection is one step.
+    builder.Add(frameOf(asPointSet(runReader(reader, file), file), file), 0.0, "time step 0");
+    return builder.Finish();
+  }
+  builder.Reserve(times.size());
+  for (std::size_t k = 0; k < times.size(); ++k)
+  {
+    const std::string where = file + ", " + stepName(k, times[k]) + ",";
+    vtkSmartPointer<vtkDataObject> data = runReader(reader, file, &times[k]);
+    builder.Add(frameOf(asPointSet(data, where), where), times[k], stepName(k, times[k]));
+  }
+  return builder.Finish();
+}
+
+/// Exodus files are netCDF (classic "CDF" or netCDF-4/HDF5); checking the magic
+/// number first keeps the Exodus library from printing its own errors about
+/// files that are plainly something else.
+bool looksLikeNetCDF(const std::string& file)
+{
+  char magic[8] = {};
+  std::ifstream in(file, std::ios::binary);
+  in.read(magic, sizeof(magic));
+  return std::memcmp(magic, "CDF", 3) == 0 || std::memcmp(magic, "\x89HDF\r\n\x1a\n", 8) == 0;
+}
+
+bool isFloatExact(double value)
+{
+  return std::fabs(value) <= std::numeric_limits<float>::max() &&
+    static_cast<double>(static_cast<float>(value)) == value;
+}
+
+/// Whether positions - nodes, the displacement the reader added, is exactly floats.
+bool displacementIsFloatExact(vtkDataArray* positions, const std::vector<double>& nodes)
+{
+  std::vector<double> values;
+  appendValues(values, positions);
+  for (std::size_t i = 0; i < values.size(); ++i)
+  {
+    if (!isFloatExact(values[i] - nodes[i]))
+    {
+      return false;
+    }
+  }
+  return true;
+}
+
+/// The nodes of one Exodus step, all element blocks' cells joined.
+Frame exodusFrame(vtkDataObject* data, const std::string& where)
+{
+  Frame frame;
+  frame.Kind = DatasetKind::UnstructuredGrid;
+  frame.ClassName = "vtkUnstructuredGrid";
+  vtkSmartPointer<vtkCompositeDataIterator> it;
+  it.TakeReference(vtkCompositeDataSet::SafeDownCast(data)->NewIterator());
+  for (it->InitTraversal(); !it->IsDoneWithTraversal(); it->GoToNextItem())
+  {
+    auto* block = vtkUnstructuredGrid::SafeDownCast(it->GetCurrentDataObject());
+    if (!block || !block->GetPoints())
+    {
+      continue;
+    }
+    if (!frame.Coordinates)
+    {
+      frame.Coordinates = block->GetPoints()->GetData();
+    }
+    else if (block->GetNumberOfPoints() != frame.Coordinates->GetNumberOfTuples())
+    {
+      throw Error(where + " has element blocks with different node counts.");
+    }
+    const CellArray cells = unstructuredGridCells(block);
+    const std::int64_t base = frame.Cells.offsets.back();
+    frame.Cells.types.insert(frame.Cells.types.end(), cells.types.begin(), cells.types.end());
+    for (std::size_t c = 1; c < cells.offsets.size(); ++c)
+    {
+      frame.Cells.offsets.push_back(base + cells.offsets[c]);
+    }
+    frame.Cells.connectivity.insert(
+      frame.Cells.connectivity.end(), cells.connectivity.begin(), cells.connectivity.end());
+  }
+  if (!frame.Coordinates || frame.Coordinates->GetNumberOfTuples() == 0)
+  {
+    throw Error(where + " has no element block with nodes.");
+  }
+  rejectPolyhedra(frame.Cells, where);
+  return frame;
+}
+
+Sequence readExodus(const std::string& file)
+{
+  vtkNew<vtkExodusIIReader> reader;
+  reader->SetFileName(file.c_str());
+  // Every block then carries all the file's nodes in the file's order, so the
+  // blocks join by concatenating their cells: nodes shared by blocks appear
+  // once and distinct nodes that happen to coincide stay distinct (merging
+  // points by position, as vtkMergeBlocks does, would join them).
+  reader->SetSqueezePoints(false);
+  updateInformation(reader, file);
+  for (int b = 0; b < reader->GetNumberOfObjects(vtkExodusIIReader::ELEM_BLOCK); ++b)
+  {
+    reader->SetObjectStatus(vtkExodusIIReader::ELEM_BLOCK, b, 1);
+  }
+  std::vector<double> times = timeSteps(reader);
+  const bool hasTime = !times.empty();
+  if (!hasTime)
+  {
+    times.push_back(0.0); // a mesh without results: one step
+  }
+
+  // vtkExodusIIReader returns doubles whatever the file stores, and the word
+  // size it read is not public. A single-precision file has times, node
+  // coordinates and displacements that are all exactly floats; a double file
+  // practically never does (any value like 0.1 gives it away), and if it does,
+  // floats hold its values exactly. So read the undeformed nodes once to tell.
+  reader->SetApplyDisplacements(false);
+  const std::string first = file + ", " + stepName(0, times[0]) + ",";
+  std::vector<double> nodes;
+  appendValues(nodes, exodusFrame(runReader(reader, file, hasTime ? &times[0] : nullptr), first)
+                        .Coordinates);
+  reader->SetApplyDisplacements(true); // the default: positions = coordinates + displacement
+  bool singlePrecision = std::all_of(times.begin(), times.end(),
+                           [](double t) { return isFloatExact(t); }) &&
+    std::all_of(nodes.begin(), nodes.end(), [](double x) { return isFloatExact(x); });
+
+  SequenceBuilder builder(file, "time step");
+  builder.Reserve(times.size());
+  for (std::size_t k = 0; k < times.size(); ++k)
+  {
+    const std::string where = file + ", " + stepName(k, times[k]) + ",";
+    Frame frame = exodusFrame(runReader(reader, file, hasTime ? &times[k] : nullptr), where);
+    if (singlePrecision &&
+      static_cast<std::size_t>(frame.Coordinates->GetNumberOfValues()) == nodes.size())
+    {
+      // For float data the reader's double sum is exact, so subtracting gives
+      // the displacement back exactly.
+      singlePrecision = displacementIsFloatExact(frame.Coordinates, nodes);
+    }
+    builder.Add(std::move(frame), times[k], stepName(k, times[k]));
+  }
+  Sequence seq = builder.Finish();
+  if (singlePrecision && seq.scalar == ScalarKind::Float64)
+  {
+    // Rounding the reader's double sums gives what float arithmetic on the
+    // file's float coordinates and displacements gives.
+    seq.points32.assign(seq.points64.begin(), seq.points64.end());
+    seq.points64 = std::vector<double>();
+    seq.scalar = ScalarKind::Float32;
+  }
+  return seq;
+}
+
+// --- Sequences into datasets -----------------------------------------------------
+
+vtkSmartPointer<vtkIdTypeArray> idArray(const std::int64_t* begin, const std::int64_t* end,
+  std::int64_t shift)
+{
+  auto array = vtkSmartPointer<vtkIdTypeArray>::New();
+  array->SetNumberOfValues(end - begin);
+  std::transform(begin, end, array->GetPointer(0),
+    [shift](std::int64_t v) { return static_cast<vtkIdType>(v - shift); });
+  return array;
+}
+
+/// Cells [first, last) of `cells` as a vtkCellArray (offsets rebased to 0).
+vtkSmartPointer<vtkCellArray> cellArrayOf(
+  const CellArray& cells, std::size_t first, std::size_t last)
+{
+  const std::int64_t* offsets = cells.offsets.data();
+  const std::int64_t* ids = cells.connectivity.data();
+  auto cellArray = vtkSmartPointer<vtkCellArray>::New();
+  cellArray->SetData(idArray(offsets + first, offsets + last + 1, offsets[first]),
+    idArray(ids + offsets[first], ids + offsets[last], 0));
+  return cellArray;
+}
+
+/// Where vtkPolyData keeps a cell type: 0 verts, 1 lines, 2 polys, 3 strips, -1 nowhere.
+int polyDataBucket(int type)
+{
+  switch (type)
+  {
+    case VTK_VERTEX:
+    case VTK_POLY_VERTEX:
+      return 0;
+    case VTK_LINE:
+    case VTK_POLY_LINE:
+      return 1;
+    case VTK_TRIANGLE:
+    case VTK_POLYGON:
+    case VTK_QUAD:
+      return 2;
+    case VTK_TRIANGLE_STRIP:
+      return 3;
+    default:
+      return -1;
+  }
+}
+
+/// Builds one VTK dataset per frame around cell objects built once and shared.
+class DatasetFactory
+{
+public:
+  explicit DatasetFactory(const Sequence& seq)
+    : Seq(seq)
+  {
+    const std::size_t stored = seq.scalar == ScalarKind::Float32 ? seq.points32.size()
+                                                                 : seq.points64.size();
+    if (stored != seq.numValues())
+    {
+      throw Error("The sequence should hold " + std::to_string(seq.numValues()) +
+        " coordinates but holds " + std::to_string(stored) + ".");
+    }
+    seq.cells.validate(seq.numPoints);
+    const CellArray& cells = seq.cells;
+    for (std::size_t c = 0; c < cells.numCells(); ++c)
+    {
+      const int type = cells.types[c];
+      if (type == VTK_POLYHEDRON)
+      {
+        throw Error("Cell " + std::to_string(c) +
+          " is a polyhedron; polyhedral cells are not supported yet.");
+      }
+      if (std::strcmp(vtkCellTypes::GetClassNameFromTypeId(type), "UnknownClass") == 0)
+      {
+        throw Error("Cell " + std::to_string(c) + " has type " + std::to_string(type) +
+          ", which is not a VTK cell type.");
+      }
+    }
+    if (seq.kind == DatasetKind::PolyData)
+    {
+      this->BuildPolyDataCells();
+    }
+    else
+    {
+      this->Types = vtkSmartPointer<vtkUnsignedCharArray>::New();
+      this->Types->SetNumberOfValues(static_cast<vtkIdType>(cells.numCells()));
+      std::copy(cells.types.begin(), cells.types.end(), this->Types->GetPointer(0));
+      this->Cells = cellArrayOf(cells, 0, cells.numCells());
+    }
+  }
+
+  vtkSmartPointer<vtkPointSet> Frame(std::size_t t) const
+  {
+    vtkNew<vtkPoints> points;
+    visitPoints(this->Seq, [&](const auto& values) {
+      using T = typename std::decay_t<decltype(values)>::value_type;
+      auto array = vtkSmartPointer<vtkAOSDataArrayTemplate<T>>::New();
+      array->SetNumberOfComponents(3);
+      array->SetNumberOfTuples(static_cast<vtkIdType>(this->Seq.numPoints));
+      const auto first = values.begin() + t * this->Seq.valuesPerFrame();
+      std::copy(first, first + this->Seq.valuesPerFrame(), array->GetPointer(0));
+      points->SetData(array);
+    });
+    if (this->Seq.kind == DatasetKind::PolyData)
+    {
+      auto polyData = vtkSmartPointer<vtkPolyData>::New();
+      polyData->SetPoints(points);
+      polyData->SetVerts(this->Buckets[0]);
+      polyData->SetLines(this->Buckets[1]);
+      polyData->SetPolys(this->Buckets[2]);
+      polyData->SetStrips(this->Buckets[3]);
+      return polyData;
+    }
+    auto grid = vtkSmartPointer<vtkUnstructuredGrid>::New();
+    grid->SetPoints(points);
+    grid->SetCells(this->Types, this->Cells);
+    return grid;
+  }
+
+private:
+  void BuildPolyDataCells()
+  {
+    const CellArray& cells = this->Seq.cells;
+    std::array<std::size_t, 5> start{}; // first cell of each bucket, then the end
+    int current = 0;
+    for (std::size_t c = 0; c < cells.numCells(); ++c)
+    {
+      const int bucket = polyDataBucket(cells.types[c]);
+      if (bucket < 0)
+      {
+        throw Error("Cell " + std::to_string(c) + " is a " +
+          vtkCellTypes::GetClassNameFromTypeId(cells.types[c]) +
+          ", which vtkPolyData cannot hold; this sequence must be an unstructured grid.");
+      }
+      if (bucket < current)
+      {
+        throw Error("Cell " + std::to_string(c) +
+          " comes after cells of a later kind, but vtkPolyData numbers its vertices, then "
+          "lines, polygons and strips: a PolyData sequence must list its cells in that order.");
+      }
+      for (; current < bucket; ++current)
+      {
+        start[current + 1] = c;
+      }
+    }
+    for (; current < 4; ++current)
+    {
+      start[current + 1] = cells.numCells();
+    }
+    for (int b = 0; b < 4; ++b)
+    {
+      this->Buckets[b] = cellArrayOf(cells, start[b], start[b + 1]);
+    }
+  }
+
+  const Sequence& Seq;
+  std::array<vtkSmartPointer<vtkCellArray>, 4> Buckets; // verts, lines, polys, strips
+  vtkSmartPointer<vtkUnsignedCharArray> Types;
+  vtkSmartPointer<vtkCellArray> Cells;
+};
+
+// --- Writing -----------------------------------------------------------------
+
+/// Removes what a failed write left under its temporary name (a file only: a
+/// folder of that name is not ours).
+void removeTemporary(const fs::path& temporary)
+{
+  std::error_code ignored;
+  if (fs::is_regular_file(temporary, ignored))
+  {
+    fs::remove(temporary, ignored);
+  }
+}
+
+/// Writes `text` to `file` through a temporary name, so that `file` is either
+/// the old one or complete.
+void writeTextFile(const fs::path& file, const std::string& text)
+{
+  const fs::path temporary = file.string() + ".tmp";
+  {
+    std::ofstream out(temporary, std::ios::binary | std::ios::trunc);
+    out << text;
+    out.close();
+    if (!out)
+    {
+      removeTemporary(temporary);
+      throw Error("Cannot write " + file.string() + ".");
+    }
+  }
+  std::error_code ec;
+  fs::rename(temporary, file, ec);
+  if (ec)
+  {
+    removeTemporary(temporary);
+    throw Error("Cannot write " + file.string() + ": " + ec.message() + ".");
+  }
+}
+
+void writeDataset(vtkPointSet* dataset, const fs::path& file)
+{
+  vtkSmartPointer<vtkXMLWriter> writer;
+  if (vtkPolyData::SafeDownCast(dataset))
+  {
+    writer = vtkSmartPointer<vtkXMLPolyDataWriter>::New();
+  }
+  else
+  {
+    writer = vtkSmartPointer<vtkXMLUnstructuredGridWriter>::New();
+  }
+  const fs::path temporary = file.string() + ".tmp";
+  writer->SetInputDataObject(dataset);
+  writer->SetFileName(temporary.string().c_str());
+  // Raw appended binary: exact, the fastest to write and read back, and the
+  // coordinates are about to be compressed far better than zlib would.
+  writer->SetDataModeToAppended();
+  writer->EncodeAppendedDataOff();
+  writer->SetCompressorTypeToNone();
+  writer->SetHeaderTypeToUInt64();
+  ErrorCapture errors(writer);
+  const bool ok = writer->Write() != 0 && !errors.HasErrors();
+  std::error_code ec;
+  if (ok)
+  {
+    fs::rename(temporary, file, ec);
+  }
+  if (!ok || ec)
+  {
+    removeTemporary(temporary);
+    throw Error(
+      "Cannot write " + file.string() + (ec ? ": " + ec.message() : errors.Details()) + ".");
+  }
+}
+
+std::string xmlEscape(const std::string& text)
+{
+  std::string out;
+  for (char c : text)
+  {
+    switch (c)
+    {
+      case '&': out += "&amp;"; break;
+      case '<': out += "&lt;"; break;
+      case '>': out += "&gt;"; break;
+      case '"': out += "&quot;"; break;
+      default: out += c;
+    }
+  }
+  return out;
+}
+
+} // namespace
+
+Sequence readSequence(const std::string& input)
+{
+  std::error_code ec;
+  const bool exists = fs::exists(input, ec);
+  if (!exists && input.find_first_of("*?") != std::string::npos)
+  {
+    return readGlob(input);
+  }
+  if (!exists)
+  {
+    throw Error("Cannot open " + input + ": no such file.");
+  }
+  if (fs::is_directory(input, ec))
+  {
+    throw Error(input + " is a folder: give a file, or a quoted pattern such as '" + input +
+      "/*.vtu'.");
+  }
+  const std::string ext = lowerExtension(input);
+  if (ext == ".pvd")
+  {
+    return readPVD(input);
+  }
+  if (ext == ".series")
+  {
+    return readSeries(input);
+  }
+  if (isSingleFileFormat(input))
+  {
+    return readFileList({ input }, { 0.0 }, input);
+  }
+  if (looksLikeNetCDF(input) && vtkNew<vtkExodusIIReader>()->CanReadFile(input.c_str()))
+  {
+    return readExodus(input);
+  }
+  throw Error("Cannot read " + input +
+    ": TWC reads .pvd and .series collections, Exodus II files, " + SingleFileFormats +
+    " files, and quoted patterns of these such as 'frames/*.obj'.");
+}
+
+std::vector<vtkSmartPointer<vtkPointSet>> toVTKDatasets(const Sequence& seq)
+{
+  const DatasetFactory factory(seq);
+  std::vector<vtkSmartPointer<vtkPointSet>> datasets;
+  datasets.reserve(seq.numFrames);
+  for (std::size_t t = 0; t < seq.numFrames; ++t)
+  {
+    datasets.push_back(factory.Frame(t));
+  }
+  return datasets;
+}
+
+Sequence fromVTKDatasets(const std::vector<vtkPointSet*>& frames, const std::vector<double>& times)
+{
+  if (frames.empty())
+  {
+    throw Error("There are no frames to make a sequence of.");
+  }
+  if (times.size() != frames.size())
+  {
+    throw Error("There are " + std::to_string(frames.size()) + " frames but " +
+      std::to_string(times.size()) + " time values.");
+  }
+  SequenceBuilder builder("", "frame");
+  builder.Reserve(frames.size());
+  for (std::size_t k = 0; k < frames.size(); ++k)
+  {
+    const std::string where = "Frame " + std::to_string(k);
+    if (!frames[k])
+    {
+      throw Error(where + " is missing.");
+    }
+    builder.Add(frameOf(frames[k], where), times[k], "frame " + std::to_string(k));
+  }
+  return builder.Finish();
+}
+
+void writePVD(const Sequence& seq, const std::string& path)
+{
+  const fs::path collection(path);
+  const std::string stem = collection.stem().string();
+  if (stem.empty())
+  {
+    throw Error("Cannot write a PVD collection to " + path + ": the file name is empty.");
+  }
+  if (seq.times.size() != seq.numFrames)
+  {
+    throw Error("The sequence has " + std::to_string(seq.numFrames) + " frames but " +
+      std::to_string(seq.times.size()) + " time values.");
+  }
+  const DatasetFactory factory(seq);
+  const fs::path folder = collection.parent_path() / stem;
+  std::error_code ec;
+  fs::create_directories(folder, ec);
+  if (ec)
+  {
+    throw Error("Cannot create the folder " + folder.string() + ": " + ec.message() + ".");
+  }
+  const char* ext = seq.kind == DatasetKind::PolyData ? ".vtp" : ".vtu";
+  std::ostringstream xml;
+  xml << "<?xml version=\"1.0\"?>\n"
+      << "<VTKFile type=\"Collection\" version=\"0.1\">\n"
+      << "  <Collection>\n";
+  for (std::size_t t = 0; t < seq.numFrames; ++t)
+  {
+    char number[32];
+    std::snprintf(number, sizeof(number), "_%06zu", t);
+    const std::string name = stem + number + ext;
+    writeDataset(factory.Frame(t), folder / name);
+    xml << "    <DataSet timestep=\"" << formatDouble(seq.times[t]) << "\" part=\"0\" file=\""
+        << xmlEscape((fs::path(stem) / name).generic_string()) << "\"/>\n";
+  }
+  xml << "  </Collection>\n"
+      << "</VTKFile>\n";
+  writeTextFile(collection, xml.str());
+}
+
+} // namespace twc

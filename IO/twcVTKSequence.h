@@ -1,0 +1,71 @@
+// SPDX-License-Identifier: BSD-3-Clause
+// The VTK side of twc::Sequence: reading the temporal datasets users have
+// (PVD, .series, numbered files, Exodus II) into a Sequence, and turning a
+// Sequence back into VTK datasets or a PVD collection. The codec itself stays
+// VTK-free; this is the only place that knows both.
+#ifndef twcVTKSequence_h
+#define twcVTKSequence_h
+
+#include "twcSequence.h"
+
+#include <vtkSmartPointer.h>
+
+#include <string>
+#include <vector>
+
+class vtkPointSet;
+
+namespace twc
+{
+
+/// Reads a temporal dataset and returns it as a Sequence (not validated: call
+/// Sequence::validate() before coding). `input` is one of:
+/// - a ParaView collection `.pvd` (times from its `timestep` attributes);
+/// - a ParaView file series `NAME.EXT.series` (JSON, times from the file);
+/// - a glob pattern with `*` or `?` of .vtu/.vtp/.vtk/.obj/.ply files, sorted in
+///   natural order (frame2 before frame10), time = index;
+/// - an Exodus II file (any name, e.g. blow.e-s.001): every element block in one
+///   unstructured grid numbered like the file's nodes, times from the file,
+///   points = coordinates plus the displacement field when there is one, in
+///   float when the file's times, coordinates and displacements all are floats
+///   (vtkExodusIIReader does not tell the precision the file stores);
+/// - a single .vtu/.vtp/.vts/.vtk/.obj/.ply file: a one-frame sequence.
+/// Several pieces or blocks in one step are appended (points are not merged, so
+/// the point numbering stays that of the pieces). OBJ files are read for their
+/// geometry only ("v", "f", "l", "p"), keeping the file's vertex numbering
+/// whatever their texture coordinates and normals (vtkOBJReader would split
+/// every face corner into its own point as soon as those are indexed apart).
+/// Coordinates keep their precision: float gives ScalarKind::Float32, double
+/// (or integers) Float64; a series mixing both is read as Float64. Polydata gives
+/// DatasetKind::PolyData, any other point set UnstructuredGrid.
+/// Throws twc::Error with a sentence on: a missing or unreadable file, a dataset
+/// without points or that is not a point set (image data...), points or cells
+/// that change between steps (naming the step), polyhedral cells.
+Sequence readSequence(const std::string& input);
+
+/// One VTK dataset per frame: vtkPolyData for DatasetKind::PolyData (cells
+/// split back into verts, lines, polys and strips, which is how vtkPolyData
+/// numbers them, so the cell order must already be that), vtkUnstructuredGrid
+/// otherwise. All frames share the same cell objects: the memory is paid once
+/// and consumers can see the connectivity is unchanged. Points are a
+/// vtkFloatArray or vtkDoubleArray as `seq.scalar` says.
+/// Throws twc::Error on sizes that disagree, point ids out of range, cell types
+/// VTK does not know or the dataset kind cannot hold, and polyhedral cells.
+std::vector<vtkSmartPointer<vtkPointSet>> toVTKDatasets(const Sequence& seq);
+
+/// The inverse, for frames already in memory: frame k at times[k]. Every frame
+/// must have the points and cells of frame 0; throws twc::Error naming the first
+/// frame that does not, or for the cases readSequence rejects.
+Sequence fromVTKDatasets(const std::vector<vtkPointSet*>& frames, const std::vector<double>& times);
+
+/// Writes `seq` as a PVD collection: `path` (e.g. out/x.pvd) and one .vtp
+/// (PolyData) or .vtu file per frame in a folder named after the stem next to
+/// it (out/x/x_000000.vtp ...), raw binary appended, times written so that
+/// they read back exactly. Each file is written under a temporary name and
+/// renamed into place, so a failed run never leaves a truncated file behind
+/// under the final name. Throws twc::Error if a file cannot be written.
+void writePVD(const Sequence& seq, const std::string& path);
+
+} // namespace twc
+
+#endif
