@@ -15,10 +15,7 @@ target_link_libraries(twc_vtkio
     VTK::IOPLY
     ParaView::VTKExtensionsIOCore
     ParaView::VTKExtensionsMisc
-    # The VTK::IOExodus target's interface names NetCDF::NetCDF and hdf5::hdf5,
-    # which exist only when libnetcdf-dev and libhdf5-dev are installed (the
-    # toolchain does not install them), so linking the target fails to
-    # configure. The shared library records its own dependencies and
-    # vtkExodusIIReader.h needs nothing from them: link the library file.
-    $<TARGET_FILE:VTK::IOExodus>)
+    # Its interface names NetCDF::NetCDF and hdf5::hdf5: dev.sh installs
+    # libnetcdf-dev and libhdf5-dev so that these targets exist.
+    VTK::IOExodus)
 target_compile_options(twc_vtkio PRIVATE $<$<CXX_COMPILER_ID:GNU,Clang>:-Wall -Wextra>)

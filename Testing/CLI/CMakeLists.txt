@@ -1,1 +1,11 @@
-# (filled in later)
+# Command-line round trips and bad input, driven by cli_test.py (exit 77 = skipped).
+set(_twc_cli_cases wave beam step levels errors cow horse)
+foreach(_case IN LISTS _twc_cli_cases)
+  add_test(NAME twc_cli_${_case}
+    COMMAND "${TWC_PYTHON3}" "${CMAKE_CURRENT_SOURCE_DIR}/cli_test.py" ${_case}
+      --twc $<TARGET_FILE:twc>
+      --examples "${TWC_EXAMPLES_DIR}"
+      --shared "${TWC_SHARED_DATA_DIR}"
+      --work "${CMAKE_CURRENT_BINARY_DIR}/work")
+  set_tests_properties(twc_cli_${_case} PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 900)
+endforeach()

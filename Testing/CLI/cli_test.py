@@ -1,0 +1,236 @@
+#!/usr/bin/python3
+# SPDX-License-Identifier: BSD-3-Clause
+"""Command-line tests of `twc`: round trips with numbers, and bad input.
+
+usage: cli_test.py CASE --twc PATH --examples DIR --shared DIR --work DIR
+Exit 0 on success, 1 on failure, 77 when the data a case needs is absent.
+"""
+import argparse
+import glob
+import json
+import os
+import shutil
+import subprocess
+import sys
+import tarfile
+
+SKIP = 77
+
+
+class Failure(Exception):
+    pass
+
+
+def check(condition, message):
+    if not condition:
+        raise Failure(message)
+
+
+class Cli:
+    def __init__(self, twc, work):
+        self.twc = twc
+        self.work = work
+
+    def run(self, *args, expect=0):
+        p = subprocess.run([self.twc, *args], capture_output=True, text=True, timeout=600)
+        print("$ twc", " ".join(args))
+        print(p.stdout, end="")
+        print(p.stderr, end="", file=sys.stderr)
+        check(p.returncode == expect,
+              f"'twc {' '.join(args)}' exited {p.returncode}, expected {expect}: {p.stderr.strip()}")
+        return p
+
+    def json(self, *args):
+        return json.loads(self.run(*args, "--json").stdout)
+
+    def path(self, name):
+        return os.path.join(self.work, name)
+
+
+def round_trip(cli, source, rate, max_kg, extra=()):
+    """encode at `rate`, check the rate within 5 %, decode, compare both ways."""
+    twc = cli.path("rt.twc")
+    cli.run("encode", source, "-o", twc, "--rate", str(rate), *extra)
+    info = cli.json("info", twc)
+    check(abs(info["bpvf"] - rate) <= 0.05 * rate, f"rate {info['bpvf']} is not within 5% of {rate}")
+    check(sum(s["bytes"] for s in info["sections"]) == info["bytes"], "info sections do not add up")
+    check(info["bytes"] == os.path.getsize(twc), "info reports the wrong file size")
+    direct = cli.json("compare", source, twc)
+    check(direct["kg_error_percent"] < max_kg,
+          f"KG error {direct['kg_error_percent']} % at {rate} bpvf exceeds {max_kg} %")
+    check(abs(direct["bpvf"] - info["bpvf"]) < 1e-9, "compare and info disagree on the rate")
+    pvd = cli.path("rt.pvd")
+    cli.run("decode", twc, "-o", pvd)
+    via_files = cli.json("compare", source, pvd)
+    # The decoded files hold the decoded coordinates exactly.
+    check(abs(via_files["kg_error_percent"] - direct["kg_error_percent"]) <=
+          1e-6 * max(1.0, direct["kg_error_percent"]),
+          f"decoded files give KG {via_files['kg_error_percent']}, the .twc {direct['kg_error_percent']}")
+    check(via_files["frames"] == info["time_steps"], "decoded series has the wrong number of frames")
+    return info, direct
+
+
+def case_wave(cli, a):
+    source = os.path.join(a.examples, "wave.pvd")
+    if not os.path.exists(source):
+        print(f"SKIP: the example {source} was not generated")
+        return SKIP
+    for rate, max_kg in ((1, 12.0), (2, 5.0), (4, 2.0)):
+        info, _ = round_trip(cli, source, rate, max_kg)
+        check(info["dataset"] == "polydata" and info["precision"] == "float32", "wrong dataset type")
+        check(info["time_steps"] == 120 and abs(info["time_range"][1] - 4.76) < 1e-9,
+              "time values were not kept")
+    return 0
+
+
+def case_beam(cli, a):
+    source = os.path.join(a.examples, "beam.pvd")
+    if not os.path.exists(source):
+        print(f"SKIP: the example {source} was not generated")
+        return SKIP
+    info, _ = round_trip(cli, source, 3, 3.0, ("--wavelet", "2,2", "--levels", "3"))
+    check(info["dataset"] == "unstructured grid" and info["precision"] == "float64",
+          "the beam did not stay a float64 unstructured grid")
+    check(info["wavelet"] == "[2,2]" and info["levels"] == 3, "options were not applied")
+    return 0
+
+
+def case_step(cli, a):
+    """--step Q bounds the coordinate error near Q (uniform-grid equivalent)."""
+    source = os.path.join(a.examples, "wave.pvd")
+    if not os.path.exists(source):
+        print(f"SKIP: the example {source} was not generated")
+        return SKIP
+    twc = cli.path("step.twc")
+    errors = []
+    for q in (1e-2, 1e-3):
+        cli.run("encode", source, "-o", twc, "--step", str(q))
+        c = cli.json("compare", source, twc)
+        errors.append(c["rmse"])
+        # A uniform grid of step q has RMS error q/sqrt(12) per coordinate,
+        # sqrt(3) times that per point; the transform spreads it comparably.
+        check(0.2 * q / 2 < c["rmse"] < 2 * q, f"RMSE {c['rmse']} at step {q} is off the expected scale")
+    check(errors[1] < errors[0] / 5, "a ten times finer step did not reduce the error")
+    return 0
+
+
+def case_levels(cli, a):
+    """decode --level k gives 1/2^(N-k) of the frame rate, compared with matching frames."""
+    source = os.path.join(a.examples, "wave.pvd")
+    if not os.path.exists(source):
+        print(f"SKIP: the example {source} was not generated")
+        return SKIP
+    twc = cli.path("levels.twc")
+    cli.run("encode", source, "-o", twc, "--rate", "4", "--levels", "4")
+    kg = {}
+    for k in (4, 3, 2):
+        pvd = cli.path(f"level{k}.pvd")
+        cli.run("decode", twc, "-o", pvd, "--level", str(k))
+        frames = len(glob.glob(cli.path(f"level{k}/*.vtp")))
+        expected = -(-120 // 2 ** (4 - k))
+        check(frames == expected, f"--level {k} gave {frames} frames, expected {expected}")
+        c = cli.json("compare", source, pvd)
+        check(c["frames"] == expected, "compare did not match the frames by time")
+        kg[k] = c["kg_error_percent"]
+    check(kg[4] < kg[3] < kg[2] < 25, f"KG errors at reduced frame rates are not ordered: {kg}")
+    cli.run("decode", twc, "-o", cli.path("bad.pvd"), "--level", "5", expect=1)
+    return 0
+
+
+def extract_obj_frames(a, name, tarball):
+    """The OBJ frames of a shared sequence, extracted once into the work folder."""
+    src = os.path.join(a.shared, name, tarball)
+    if not os.path.exists(src):
+        return None
+    dest = os.path.join(a.work, name + "-obj")
+    if not glob.glob(os.path.join(dest, "**", "*.obj"), recursive=True):
+        shutil.rmtree(dest, ignore_errors=True)
+        with tarfile.open(src) as t:
+            t.extractall(dest)
+    files = glob.glob(os.path.join(dest, "**", "*.obj"), recursive=True)
+    return os.path.join(os.path.dirname(files[0]), "*.obj")
+
+
+def case_cow(cli, a):
+    pattern = extract_obj_frames(a, "cow", "pcow_obj_frames.tar.xz")
+    if pattern is None:
+        print(f"SKIP: {a.shared}/cow is absent")
+        return SKIP
+    # Within 1.5x of the straightforward prototype of the paper (issue #2).
+    for rate, max_kg in ((2, 1.5 * 6.4), (4, 1.5 * 2.6), (8, 1.5 * 0.77)):
+        info, _ = round_trip(cli, pattern, rate, max_kg)
+        check(info["points"] == 2904 and info["time_steps"] == 204, "cow has the wrong size")
+    return 0
+
+
+def case_horse(cli, a):
+    pattern = extract_obj_frames(a, "horse-gallop", "horse-gallop_obj_frames.tar.xz")
+    if pattern is None:
+        print(f"SKIP: {a.shared}/horse-gallop is absent")
+        return SKIP
+    for rate, max_kg in ((2, 1.5 * 8.3), (4, 1.5 * 2.7), (8, 1.5 * 0.82)):
+        info, _ = round_trip(cli, pattern, rate, max_kg)
+        check(info["points"] == 8431 and info["time_steps"] == 48, "horse has the wrong size")
+    return 0
+
+
+def case_errors(cli, a):
+    """Bad input: an error in words and exit code 1 (2 for usage), never a crash."""
+    def fails(*args, says, code=1):
+        p = cli.run(*args, expect=code)
+        check(says.lower() in p.stderr.lower(), f"expected '{says}' in: {p.stderr.strip()}")
+
+    fails("encode", cli.path("missing.pvd"), "-o", cli.path("x.twc"), says="missing.pvd")
+    fails("frobnicate", says="unknown command", code=2)
+    fails("encode", "a", says="usage")
+    junk = cli.path("junk.twc")
+    with open(junk, "wb") as f:
+        f.write(b"not a twc file at all")
+    fails("info", junk, says="not a .twc file")
+    fails("decode", junk, "-o", cli.path("j.pvd"), says="not a .twc file")
+    source = os.path.join(a.examples, "wave.pvd")
+    if os.path.exists(source):
+        good = cli.path("good.twc")
+        cli.run("encode", source, "-o", good, "--rate", "2")
+        data = open(good, "rb").read()
+        cut = cli.path("cut.twc")
+        with open(cut, "wb") as f:
+            f.write(data[: len(data) // 2])
+        fails("decode", cut, "-o", cli.path("c.pvd"), says="truncated")
+        flipped = bytearray(data)
+        flipped[len(data) // 3] ^= 0x10
+        with open(cli.path("flip.twc"), "wb") as f:
+            f.write(flipped)
+        fails("decode", cli.path("flip.twc"), "-o", cli.path("f.pvd"), says="damaged")
+        fails("encode", source, "-o", cli.path("r.twc"), "--rate", "0.001", says="cannot be met")
+        fails("encode", source, "-o", cli.path("r.twc"), "--wavelet", "3,1", says="unknown wavelet")
+        fails("encode", source, "-o", cli.path("r.twc"), "--levels", "9", says="at most 6")
+        fails("encode", source, "-o", cli.path("r.twc"), "--rate", "2", "--step", "1", says="not both")
+        # A failed encode leaves no file and no temporary behind.
+        check(not os.path.exists(cli.path("r.twc")), "a failed encode left a file")
+        check(not glob.glob(cli.path(".r.twc.*")), "a failed encode left a temporary file")
+    return 0
+
+
+CASES = {name[5:]: f for name, f in globals().items() if name.startswith("case_")}
+
+
+def main():
+    p = argparse.ArgumentParser()
+    p.add_argument("case", choices=sorted(CASES))
+    p.add_argument("--twc", required=True)
+    p.add_argument("--examples", required=True)
+    p.add_argument("--shared", required=True)
+    p.add_argument("--work", required=True)
+    a = p.parse_args()
+    a.work = os.path.join(a.work, a.case)
+    os.makedirs(a.work, exist_ok=True)
+    try:
+        return CASES[a.case](Cli(a.twc, a.work), a)
+    except Failure as e:
+        print(f"FAIL: {e}", file=sys.stderr)
+        return 1
+
+
+if __name__ == "__main__":
+    sys.exit(main())

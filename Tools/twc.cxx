@@ -1,0 +1,428 @@
+// SPDX-License-Identifier: BSD-3-Clause
+// twc: the command-line tool for batch work. encode, decode, info, compare.
+#include "twcCodec.h"
+#include "twcMetrics.h"
+#include "twcVTKSequence.h"
+
+#include <chrono>
+#include <functional>
+#include <cstdio>
+#include <cstdlib>
+#include <iostream>
+#include <map>
+#include <sstream>
+#include <string>
+#include <vector>
+
+#include <unistd.h>
+
+namespace
+{
+
+const char* Usage = R"(twc: temporal wavelet compression of animated meshes and time-varying point sets
+
+usage:
+  twc encode INPUT -o OUT.twc [--rate BPVF | --step Q] [--wavelet 4,2] [--levels N]
+  twc decode IN.twc -o OUT.pvd [--level K]
+  twc info IN.twc [--json]
+  twc compare ORIGINAL OTHER [--json]
+
+INPUT and ORIGINAL: a .pvd; a .series file; a quoted glob of .vtu/.vtp/.vtk/.obj/.ply
+files (one per time step, natural order); an Exodus II file; or one dataset file.
+OTHER: a .twc file or a decoded series in any of those forms.
+
+encode   --rate BPVF   target bits per vertex per frame, every byte counted (default 2)
+         --step Q      quantize as finely as a uniform grid of step Q on the coordinates
+         --wavelet S   lifting scheme 2,0 | 2,2 | 4,2 | 6,2 (default 4,2)
+         --levels N    temporal decomposition levels (default 4, 7 from 1024 steps)
+decode   --level K     decode the approximation and K detail levels only: the sequence
+                       at 1/2^(N-K) of its frame rate (default: all N levels)
+info     header, sections, and bits per vertex per frame by section
+compare  KG error (%), RMSE, max coordinate error (absolute and relative to the
+         bounding-box diagonal); for a .twc also its rate
+)";
+
+struct Args
+{
+  std::vector<std::string> positional;
+  std::map<std::string, std::string> options; // --name value
+  bool json = false;
+};
+
+Args parseArgs(int argc, char** argv, const std::vector<std::string>& valued)
+{
+  Args a;
+  for (int i = 2; i < argc; ++i)
+  {
+    const std::string s = argv[i];
+    if (s == "--json")
+    {
+      a.json = true;
+    }
+    else if (s.size() > 1 && s[0] == '-' && !(s[1] >= '0' && s[1] <= '9'))
+    {
+      bool known = false;
+      for (const std::string& v : valued)
+      {
+        known = known || v == s;
+      }
+      if (!known)
+      {
+        throw twc::Error("Unknown option '" + s + "' (see 'twc --help').");
+      }
+      if (i + 1 >= argc)
+      {
+        throw twc::Error("Option '" + s + "' needs a value.");
+      }
+      a.options[s] = argv[++i];
+    }
+    else
+    {
+      a.positional.push_back(s);
+    }
+  }
+  return a;
+}
+
+double toNumber(const std::string& s, const std::string& what)
+{
+  char* end = nullptr;
+  const double v = std::strtod(s.c_str(), &end);
+  if (s.empty() || *end != '\0')
+  {
+    throw twc::Error("The " + what + " '" + s + "' is not a number.");
+  }
+  return v;
+}
+
+int toInteger(const std::string& s, const std::string& what)
+{
+  const double v = toNumber(s, what);
+  if (v != static_cast<int>(v))
+  {
+    throw twc::Error("The " + what + " '" + s + "' is not a whole number.");
+  }
+  return static_cast<int>(v);
+}
+
+bool endsWith(const std::string& s, const std::string& suffix)
+{
+  return s.size() >= suffix.size() && s.compare(s.size() - suffix.size(), suffix.size(), suffix) == 0;
+}
+
+double seconds(std::chrono::steady_clock::time_point since)
+{
+  return std::chrono::duration<double>(std::chrono::steady_clock::now() - since).count();
+}
+
+std::string jsonString(const std::string& s)
+{
+  std::string o = "\"";
+  for (char c : s)
+  {
+    if (c == '"' || c == '\\')
+    {
+      o += '\\';
+      o += c;
+    }
+    else if (static_cast<unsigned char>(c) < 0x20)
+    {
+      char buf[8];
+      std::snprintf(buf, sizeof buf, "\\u%04x", c);
+      o += buf;
+    }
+    else
+    {
+      o += c;
+    }
+  }
+  return o + "\"";
+}
+
+std::string number(double v)
+{
+  char buf[32];
+  std::snprintf(buf, sizeof buf, "%.9g", v);
+  return buf;
+}
+
+const char* kindName(twc::DatasetKind k)
+{
+  return k == twc::DatasetKind::PolyData ? "polydata" : "unstructured grid";
+}
+
+/// A progress line on a terminal; nothing when stderr is redirected.
+std::function<void(double)> progressLine(const char* what)
+{
+  if (!isatty(STDERR_FILENO))
+  {
+    return {};
+  }
+  return [what](double f) {
+    std::fprintf(stderr, "\r%s %3d%%", what, static_cast<int>(100 * f + 0.5));
+    if (f >= 1)
+    {
+      std::fprintf(stderr, "\r\033[K");
+    }
+    std::fflush(stderr);
+  };
+}
+
+int encodeCommand(int argc, char** argv)
+{
+  const Args a = parseArgs(argc, argv, { "-o", "--rate", "--step", "--wavelet", "--levels" });
+  if (a.positional.size() != 1 || !a.options.count("-o"))
+  {
+    throw twc::Error("usage: twc encode INPUT -o OUT.twc [--rate BPVF | --step Q] [--wavelet 4,2] "
+                     "[--levels N]");
+  }
+  if (a.options.count("--rate") && a.options.count("--step"))
+  {
+    throw twc::Error("Give either --rate or --step, not both.");
+  }
+  twc::EncoderOptions opt;
+  if (a.options.count("--step"))
+  {
+    opt.control = twc::RateControl::Step;
+    opt.step = toNumber(a.options.at("--step"), "step");
+  }
+  else if (a.options.count("--rate"))
+  {
+    opt.rate = toNumber(a.options.at("--rate"), "rate");
+  }
+  if (a.options.count("--wavelet"))
+  {
+    opt.scheme = twc::parseWaveletScheme(a.options.at("--wavelet"));
+  }
+  if (a.options.count("--levels"))
+  {
+    opt.levels = toInteger(a.options.at("--levels"), "number of levels");
+  }
+  opt.progress = progressLine("encoding");
+
+  const auto t0 = std::chrono::steady_clock::now();
+  const twc::Sequence seq = twc::readSequence(a.positional[0]);
+  const double readTime = seconds(t0);
+  const auto t1 = std::chrono::steady_clock::now();
+  const twc::EncodeResult r = twc::encode(seq, opt);
+  const double encodeTime = seconds(t1);
+  twc::writeFileAtomically(a.options.at("-o"), r.bytes);
+
+  std::printf("input     %s: %zu points, %zu time steps, %zu cells (%s, %s)\n",
+    a.positional[0].c_str(), seq.numPoints, seq.numFrames, seq.cells.numCells(),
+    kindName(seq.kind), seq.scalar == twc::ScalarKind::Float32 ? "float32" : "float64");
+  std::printf("wavelet   %s, %d levels; global step %.6g after %d coding passes\n",
+    twc::schemeInfo(r.header.scheme).name, r.header.levels, r.step, r.iterations);
+  std::printf("output    %s: %zu bytes, %.4f bits per vertex per frame\n",
+    a.options.at("-o").c_str(), r.bytes.size(), r.bitsPerVertexPerFrame());
+  std::printf("time      read %.3f s, encode %.3f s\n", readTime, encodeTime);
+  return 0;
+}
+
+int decodeCommand(int argc, char** argv)
+{
+  const Args a = parseArgs(argc, argv, { "-o", "--level" });
+  if (a.positional.size() != 1 || !a.options.count("-o"))
+  {
+    throw twc::Error("usage: twc decode IN.twc -o OUT.pvd [--level K]");
+  }
+  if (!endsWith(a.options.at("-o"), ".pvd"))
+  {
+    throw twc::Error("The output of 'twc decode' is a .pvd collection: name it OUT.pvd.");
+  }
+  twc::DecoderOptions opt;
+  if (a.options.count("--level"))
+  {
+    opt.detailLevels = toInteger(a.options.at("--level"), "level");
+    if (opt.detailLevels < 0)
+    {
+      throw twc::Error("The level must be 0 or more.");
+    }
+  }
+  const auto t0 = std::chrono::steady_clock::now();
+  const std::vector<std::uint8_t> bytes = twc::readFileBytes(a.positional[0]);
+  const twc::DecodeResult d = twc::decode(bytes.data(), bytes.size(), opt);
+  const double decodeTime = seconds(t0);
+  twc::writePVD(d.sequence, a.options.at("-o"));
+  std::printf("decoded   %s: %zu points, %zu time steps in %.3f s\n", a.positional[0].c_str(),
+    d.sequence.numPoints, d.sequence.numFrames, decodeTime);
+  std::printf("output    %s\n", a.options.at("-o").c_str());
+  return 0;
+}
+
+int infoCommand(int argc, char** argv)
+{
+  const Args a = parseArgs(argc, argv, {});
+  if (a.positional.size() != 1)
+  {
+    throw twc::Error("usage: twc info IN.twc [--json]");
+  }
+  const std::vector<std::uint8_t> bytes = twc::readFileBytes(a.positional[0]);
+  const twc::FileInfo info = twc::inspect(bytes.data(), bytes.size());
+  const twc::Header& h = info.header;
+  const double vt = static_cast<double>(h.numPoints) * static_cast<double>(h.numFrames);
+  const twc::SubbandLayout layout(h.numFrames, h.levels);
+
+  // Sections grouped as users think of them; the container's own bytes
+  // (preamble and section headers) are counted apart so that the rows add up.
+  struct Row
+  {
+    std::string name;
+    std::size_t bytes;
+  };
+  std::vector<Row> rows;
+  std::size_t payload = 0;
+  int band = 0;
+  for (const twc::Section& s : info.sections)
+  {
+    std::string name = twc::tagName(s.tag);
+    if (name == "BAND")
+    {
+      name = band == 0 ? "BAND 0 (approximation, level " + std::to_string(h.levels) + ")"
+                       : "BAND " + std::to_string(band) + " (detail, level " +
+          std::to_string(layout.levelOfBand(band)) + ")";
+      ++band;
+    }
+    rows.push_back({ name, s.size });
+    payload += s.size;
+  }
+  rows.push_back({ "container framing", info.fileBytes - payload });
+
+  if (a.json)
+  {
+    std::ostringstream o;
+    o << "{\n  \"file\": " << jsonString(a.positional[0]) << ",\n  \"bytes\": " << info.fileBytes
+      << ",\n  \"bpvf\": " << number(8.0 * info.fileBytes / vt)
+      << ",\n  \"dataset\": " << jsonString(kindName(h.kind))
+      << ",\n  \"precision\": " << jsonString(h.scalar == twc::ScalarKind::Float32 ? "float32" : "float64")
+      << ",\n  \"points\": " << h.numPoints << ",\n  \"time_steps\": " << h.numFrames
+      << ",\n  \"cells\": " << info.numCells
+      << ",\n  \"wavelet\": " << jsonString(twc::schemeInfo(h.scheme).name)
+      << ",\n  \"levels\": " << h.levels << ",\n  \"time_range\": [" << number(info.times.front())
+      << ", " << number(info.times.back()) << "],\n  \"steps\": [";
+    for (int b = 0; b < h.numBands(); ++b)
+    {
+      o << (b ? ", " : "") << "[" << number(h.quantizers[b][0].step) << ", "
+        << number(h.quantizers[b][1].step) << ", " << number(h.quantizers[b][2].step) << "]";
+    }
+    o << "],\n  \"sections\": [";
+    for (std::size_t i = 0; i < rows.size(); ++i)
+    {
+      o << (i ? ",\n" : "\n") << "    {\"name\": " << jsonString(rows[i].name)
+        << ", \"bytes\": " << rows[i].bytes << ", \"bpvf\": " << number(8.0 * rows[i].bytes / vt)
+        << "}";
+    }
+    o << "\n  ]\n}\n";
+    std::cout << o.str();
+    return 0;
+  }
+  std::printf("file        %s (format %d.%d)\n", a.positional[0].c_str(), 1, 0);
+  std::printf("dataset     %s, %s coordinates\n", kindName(h.kind),
+    h.scalar == twc::ScalarKind::Float32 ? "float32" : "float64");
+  std::printf("size        %llu points, %llu time steps (%g to %g), %zu cells\n",
+    static_cast<unsigned long long>(h.numPoints), static_cast<unsigned long long>(h.numFrames),
+    info.times.front(), info.times.back(), info.numCells);
+  std::printf("wavelet     %s, %d levels\n", twc::schemeInfo(h.scheme).name, h.levels);
+  for (int b = 0; b < h.numBands(); ++b)
+  {
+    std::printf("  band %-2d   %4zu frames, steps x %.4g  y %.4g  z %.4g\n", b, layout.count[b],
+      h.quantizers[b][0].step, h.quantizers[b][1].step, h.quantizers[b][2].step);
+  }
+  std::printf("total       %zu bytes, %.4f bits per vertex per frame\n", info.fileBytes,
+    8.0 * info.fileBytes / vt);
+  std::printf("%-40s %12s %10s\n", "section", "bytes", "bpvf");
+  for (const Row& r : rows)
+  {
+    std::printf("%-40s %12zu %10.4f\n", r.name.c_str(), r.bytes, 8.0 * r.bytes / vt);
+  }
+  return 0;
+}
+
+int compareCommand(int argc, char** argv)
+{
+  const Args a = parseArgs(argc, argv, {});
+  if (a.positional.size() != 2)
+  {
+    throw twc::Error("usage: twc compare ORIGINAL OTHER [--json]");
+  }
+  const twc::Sequence original = twc::readSequence(a.positional[0]);
+  twc::Sequence other;
+  std::vector<std::size_t> frames;
+  double bpvf = -1;
+  if (endsWith(a.positional[1], ".twc"))
+  {
+    const std::vector<std::uint8_t> bytes = twc::readFileBytes(a.positional[1]);
+    twc::DecodeResult d = twc::decode(bytes.data(), bytes.size());
+    other = std::move(d.sequence);
+    frames = std::move(d.originalFrames);
+    bpvf = twc::bitsPerVertexPerFrame(bytes.size(), other.numPoints, other.numFrames);
+  }
+  else
+  {
+    other = twc::readSequence(a.positional[1]);
+    if (other.numFrames != original.numFrames)
+    {
+      frames = twc::matchFramesByTime(original.times, other.times);
+    }
+  }
+  if (frames.size() == original.numFrames)
+  {
+    frames.clear(); // every frame, in order
+  }
+  const twc::ErrorStats e = twc::compareSequences(original, other, frames);
+  if (a.json)
+  {
+    std::printf("{\n  \"points\": %zu,\n  \"frames\": %zu,\n  \"kg_error_percent\": %s,\n"
+                "  \"rmse\": %s,\n  \"max_error\": %s,\n  \"max_error_relative_to_diagonal\": %s,\n"
+                "  \"diagonal\": %s",
+      e.points, e.frames, number(e.kgError).c_str(), number(e.rmse).c_str(),
+      number(e.maxError).c_str(), number(e.maxErrorRelative()).c_str(), number(e.diagonal).c_str());
+    if (bpvf >= 0)
+    {
+      std::printf(",\n  \"bpvf\": %s", number(bpvf).c_str());
+    }
+    std::printf("\n}\n");
+    return 0;
+  }
+  std::printf("compared    %zu points x %zu time steps\n", e.points, e.frames);
+  std::printf("KG error    %.4f %%\n", e.kgError);
+  std::printf("RMSE        %.6g\n", e.rmse);
+  std::printf("max error   %.6g (%.3g of the bounding-box diagonal %.6g)\n", e.maxError,
+    e.maxErrorRelative(), e.diagonal);
+  if (bpvf >= 0)
+  {
+    std::printf("rate        %.4f bits per vertex per frame (whole file)\n", bpvf);
+  }
+  return 0;
+}
+
+} // namespace
+
+int main(int argc, char** argv)
+{
+  if (argc < 2 || std::string(argv[1]) == "--help" || std::string(argv[1]) == "-h" ||
+    std::string(argv[1]) == "help")
+  {
+    std::fputs(Usage, argc < 2 ? stderr : stdout);
+    return argc < 2 ? 2 : 0;
+  }
+  const std::string command = argv[1];
+  try
+  {
+    if (command == "encode")
+      return encodeCommand(argc, argv);
+    if (command == "decode")
+      return decodeCommand(argc, argv);
+    if (command == "info")
+      return infoCommand(argc, argv);
+    if (command == "compare")
+      return compareCommand(argc, argv);
+    std::fprintf(stderr, "twc: unknown command '%s' (see 'twc --help').\n", command.c_str());
+    return 2;
+  }
+  catch (const std::exception& e)
+  {
+    std::fprintf(stderr, "twc %s: %s\n", command.c_str(), e.what());
+    return 1;
+  }
+}
