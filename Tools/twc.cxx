@@ -291,7 +291,8 @@ int infoCommand(int argc, char** argv)
   if (a.json)
   {
     std::ostringstream o;
-    o << "{\n  \"file\": " << jsonString(a.positional[0]) << ",\n  \"bytes\": " << info.fileBytes
+    o << "{\n  \"file\": " << jsonString(a.positional[0]) << ",\n  \"format\": \""
+      << info.versionMajor << "." << info.versionMinor << "\",\n  \"bytes\": " << info.fileBytes
       << ",\n  \"bpvf\": " << number(8.0 * info.fileBytes / vt)
       << ",\n  \"dataset\": " << jsonString(kindName(h.kind))
       << ",\n  \"precision\": " << jsonString(h.scalar == twc::ScalarKind::Float32 ? "float32" : "float64")
@@ -316,7 +317,8 @@ int infoCommand(int argc, char** argv)
     std::cout << o.str();
     return 0;
   }
-  std::printf("file        %s (format %d.%d)\n", a.positional[0].c_str(), 1, 0);
+  std::printf("file        %s (format %d.%d)\n", a.positional[0].c_str(), info.versionMajor,
+    info.versionMinor);
   std::printf("dataset     %s, %s coordinates\n", kindName(h.kind),
     h.scalar == twc::ScalarKind::Float32 ? "float32" : "float64");
   std::printf("size        %llu points, %llu time steps (%g to %g), %zu cells\n",

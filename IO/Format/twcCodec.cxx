@@ -432,6 +432,8 @@ FileInfo inspect(const std::uint8_t* data, std::size_t size)
 {
   FileInfo info;
   info.sections = parseContainer(data, size);
+  info.versionMajor = data[8] | data[9] << 8; // the preamble parseContainer checked
+  info.versionMinor = data[10] | data[11] << 8;
   const FileSections f = classify(info.sections);
   info.header = readHeader(f.head->data, f.head->size);
   info.times = readTimes(f.times->data, f.times->size, info.header.numFrames);

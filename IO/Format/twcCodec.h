@@ -22,7 +22,9 @@ enum class RateControl
 {
   Step, ///< one given step: every band is quantized as finely as a uniform
         ///< grid of that step on the coordinates would be (step / sqrt(gain))
-  Rate, ///< bisection on that step until the file meets a bits-per-vertex-per-frame target
+  Rate,     ///< meet a bits-per-vertex-per-frame target, every byte of the file counted
+  KGError,  ///< meet a KG error target (percent)
+  MaxError, ///< keep every decoded coordinate within an absolute bound (guaranteed)
 };
 
 /// The codec settings, apart from the data (twc::Sequence).
@@ -33,6 +35,8 @@ struct EncoderOptions
   RateControl control = RateControl::Rate;
   double step = 0;  ///< for RateControl::Step, in coordinate units
   double rate = 2;  ///< for RateControl::Rate, bits per vertex per frame, all bytes counted
+  double kgError = 1; ///< for RateControl::KGError, percent
+  double maxError = 0; ///< for RateControl::MaxError, in coordinate units
   double rateTolerance = 0.005; ///< stop the bisection within this relative distance
   double rounding = 0.5;        ///< quantizer rounding (1/2 = uniform, less = dead zone)
   /// Called with the fraction of work done; may be empty.
@@ -69,6 +73,7 @@ DecodeResult decode(const std::uint8_t* data, std::size_t size, const DecoderOpt
 /// What `twc info` shows: the header, the sections and their sizes.
 struct FileInfo
 {
+  int versionMajor = 0, versionMinor = 0;
   Header header;
   std::size_t fileBytes = 0;
   std::size_t numCells = 0;

@@ -60,11 +60,13 @@ int main(int argc, char** argv)
 
     std::vector<float> a(seq.numValues(), 1.0f), b(seq.numValues());
     const double tCopy = best(repeat, [&] { std::memcpy(b.data(), a.data(), a.size() * 4); });
-    std::vector<float> coeffs;
+    // The transform alone, in the input's precision as the codec runs it.
     const double tLift = best(repeat, [&] {
-      coeffs.assign(seq.points32.begin(), seq.points32.end());
-      twc::forwardTransform(coeffs.data(), seq.numFrames, seq.valuesPerFrame(),
-        twc::WaveletScheme::W42, twc::defaultLevels(seq.numFrames));
+      twc::visitPoints(seq, [&](const auto& points) {
+        auto coeffs = points;
+        twc::forwardTransform(coeffs.data(), seq.numFrames, seq.valuesPerFrame(),
+          twc::WaveletScheme::W42, twc::defaultLevels(seq.numFrames));
+      });
     });
     twc::EncoderOptions opt;
     opt.rate = rate;
@@ -74,8 +76,9 @@ int main(int argc, char** argv)
     const double tDec = best(repeat, [&] { dec = twc::decode(enc.bytes.data(), enc.bytes.size()); });
     const twc::ErrorStats e = twc::compareSequences(seq, dec.sequence);
 
-    std::printf("input            %s: V=%zu T=%zu, %.2f MB raw float32\n", argv[1], seq.numPoints,
-      seq.numFrames, rawMB);
+    std::printf("input            %s: V=%zu T=%zu, %.2f MB raw float32 (computed in %s)\n", argv[1],
+      seq.numPoints, seq.numFrames, rawMB,
+      seq.scalar == twc::ScalarKind::Float32 ? "float32" : "float64");
     std::printf("rate             %.4f bpvf (target %.2f), KG %.4f %%, %d coding passes\n",
       enc.bitsPerVertexPerFrame(), rate, e.kgError, enc.iterations);
     std::printf("memcpy           %9.1f MB/s\n", rawMB / tCopy);
