@@ -10,6 +10,7 @@
 #include <cstdlib>
 #include <iostream>
 #include <map>
+#include <set>
 #include <sstream>
 #include <string>
 #include <vector>
@@ -22,7 +23,8 @@ namespace
 const char* Usage = R"(twc: temporal wavelet compression of animated meshes and time-varying point sets
 
 usage:
-  twc encode INPUT -o OUT.twc [--rate BPVF | --step Q] [--wavelet 4,2] [--levels N]
+  twc encode INPUT -o OUT.twc [--rate BPVF | --kg-error PCT | --max-error ABS | --step Q]
+             [--wavelet 4,2] [--levels N|auto] [--allocation model|uniform] [--paper-weights]
   twc decode IN.twc -o OUT.pvd [--level K]
   twc info IN.twc [--json]
   twc compare ORIGINAL OTHER [--json]
@@ -31,10 +33,16 @@ INPUT and ORIGINAL: a .pvd; a .series file; a quoted glob of .vtu/.vtp/.vtk/.obj
 files (one per time step, natural order); an Exodus II file; or one dataset file.
 OTHER: a .twc file or a decoded series in any of those forms.
 
-encode   --rate BPVF   target bits per vertex per frame, every byte counted (default 2)
-         --step Q      quantize as finely as a uniform grid of step Q on the coordinates
-         --wavelet S   lifting scheme 2,0 | 2,2 | 4,2 | 6,2 (default 4,2)
-         --levels N    temporal decomposition levels (default 4, 7 from 1024 steps)
+encode   --rate BPVF     target bits per vertex per frame, every byte counted (default 2)
+         --kg-error PCT  target KG error in percent (met within 1%)
+         --max-error ABS every decoded coordinate within ABS of the original (guaranteed)
+         --step Q        quantize as finely as a uniform grid of step Q on the coordinates
+         --wavelet S     lifting scheme 2,0 | 2,2 | 4,2 | 6,2 (default 4,2)
+         --levels N      temporal decomposition levels (default 4, 7 from 1024 steps);
+                         'auto' lets the rate-distortion models choose
+         --allocation A  'model' (default): the paper's model-based bit allocation;
+                         'uniform': one step scaled by each subband's synthesis gain
+         --paper-weights weigh subbands by the paper's Table 1 instead of exact gains
 decode   --level K     decode the approximation and K detail levels only: the sequence
                        at 1/2^(N-K) of its frame rate (default: all N levels)
 info     header, sections, and bits per vertex per frame by section
@@ -46,8 +54,12 @@ struct Args
 {
   std::vector<std::string> positional;
   std::map<std::string, std::string> options; // --name value
+  std::set<std::string> flags;                // --name
   bool json = false;
 };
+
+/// Options that take no value.
+const std::set<std::string> Flags = { "--json", "--paper-weights" };
 
 Args parseArgs(int argc, char** argv, const std::vector<std::string>& valued)
 {
@@ -55,9 +67,10 @@ Args parseArgs(int argc, char** argv, const std::vector<std::string>& valued)
   for (int i = 2; i < argc; ++i)
   {
     const std::string s = argv[i];
-    if (s == "--json")
+    if (Flags.count(s))
     {
-      a.json = true;
+      a.flags.insert(s);
+      a.json = a.json || s == "--json";
     }
     else if (s.size() > 1 && s[0] == '-' && !(s[1] >= '0' && s[1] <= '9'))
     {
@@ -170,15 +183,19 @@ std::function<void(double)> progressLine(const char* what)
 
 int encodeCommand(int argc, char** argv)
 {
-  const Args a = parseArgs(argc, argv, { "-o", "--rate", "--step", "--wavelet", "--levels" });
+  const Args a = parseArgs(argc, argv,
+    { "-o", "--rate", "--step", "--kg-error", "--max-error", "--wavelet", "--levels",
+      "--allocation" });
   if (a.positional.size() != 1 || !a.options.count("-o"))
   {
-    throw twc::Error("usage: twc encode INPUT -o OUT.twc [--rate BPVF | --step Q] [--wavelet 4,2] "
-                     "[--levels N]");
+    throw twc::Error("usage: twc encode INPUT -o OUT.twc [--rate BPVF | --kg-error PCT | "
+                     "--max-error ABS | --step Q] [--wavelet 4,2] [--levels N|auto]");
   }
-  if (a.options.count("--rate") && a.options.count("--step"))
+  const int targets = static_cast<int>(a.options.count("--rate") + a.options.count("--step") +
+    a.options.count("--kg-error") + a.options.count("--max-error"));
+  if (targets > 1)
   {
-    throw twc::Error("Give either --rate or --step, not both.");
+    throw twc::Error("Give one target: --rate, --kg-error, --max-error or --step, not both.");
   }
   twc::EncoderOptions opt;
   if (a.options.count("--step"))
@@ -186,17 +203,40 @@ int encodeCommand(int argc, char** argv)
     opt.control = twc::RateControl::Step;
     opt.step = toNumber(a.options.at("--step"), "step");
   }
+  else if (a.options.count("--kg-error"))
+  {
+    opt.control = twc::RateControl::KGError;
+    opt.kgError = toNumber(a.options.at("--kg-error"), "KG error");
+  }
+  else if (a.options.count("--max-error"))
+  {
+    opt.control = twc::RateControl::MaxError;
+    opt.maxError = toNumber(a.options.at("--max-error"), "maximum error");
+  }
   else if (a.options.count("--rate"))
   {
     opt.rate = toNumber(a.options.at("--rate"), "rate");
   }
+  if (a.options.count("--allocation"))
+  {
+    const std::string& s = a.options.at("--allocation");
+    if (s != "model" && s != "uniform")
+    {
+      throw twc::Error("Unknown allocation '" + s + "': choose model or uniform.");
+    }
+    opt.allocation = s == "model" ? twc::Allocation::Model : twc::Allocation::Uniform;
+  }
+  opt.paperWeights = a.flags.count("--paper-weights") > 0;
   if (a.options.count("--wavelet"))
   {
     opt.scheme = twc::parseWaveletScheme(a.options.at("--wavelet"));
   }
   if (a.options.count("--levels"))
   {
-    opt.levels = toInteger(a.options.at("--levels"), "number of levels");
+    if (a.options.at("--levels") == "auto")
+      opt.autoLevels = true;
+    else
+      opt.levels = toInteger(a.options.at("--levels"), "number of levels");
   }
   opt.progress = progressLine("encoding");
 
@@ -211,8 +251,11 @@ int encodeCommand(int argc, char** argv)
   std::printf("input     %s: %zu points, %zu time steps, %zu cells (%s, %s)\n",
     a.positional[0].c_str(), seq.numPoints, seq.numFrames, seq.cells.numCells(),
     kindName(seq.kind), seq.scalar == twc::ScalarKind::Float32 ? "float32" : "float64");
-  std::printf("wavelet   %s, %d levels; global step %.6g after %d coding passes\n",
-    twc::schemeInfo(r.header.scheme).name, r.header.levels, r.step, r.iterations);
+  std::printf("wavelet   %s, %d levels; %s allocation, %d passes of the rate control\n",
+    twc::schemeInfo(r.header.scheme).name, r.header.levels,
+    opt.allocation == twc::Allocation::Model && opt.control != twc::RateControl::Step ? "model-based"
+                                                                                       : "uniform",
+    r.iterations);
   std::printf("output    %s: %zu bytes, %.4f bits per vertex per frame\n",
     a.options.at("-o").c_str(), r.bytes.size(), r.bitsPerVertexPerFrame());
   std::printf("time      read %.3f s, encode %.3f s\n", readTime, encodeTime);

@@ -1,5 +1,7 @@
 # The VTK-free core of the codec: transform, quantization, metrics.
 add_library(twc_core STATIC
+  twcAllocator.cxx
+  twcGGDModel.cxx
   twcLifting.cxx
   twcMetrics.cxx
   twcParallel.cxx
@@ -9,3 +11,6 @@ target_include_directories(twc_core PUBLIC "${CMAKE_CURRENT_SOURCE_DIR}")
 # vtkSMPTools is the thread pool behind twc::parallelFor (twcParallel.cxx only).
 target_link_libraries(twc_core PRIVATE VTK::CommonCore)
 target_compile_options(twc_core PRIVATE $<$<CXX_COMPILER_ID:GNU,Clang>:-Wall -Wextra -O3>)
+# Boost.Math (headers only) for the incomplete gamma function of the GGD model.
+find_package(Boost 1.74 REQUIRED)
+target_link_libraries(twc_core PRIVATE Boost::headers)

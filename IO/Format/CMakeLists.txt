@@ -4,7 +4,8 @@ add_library(twc_format STATIC
   twcCodec.cxx
   twcConnectivityCoder.cxx
   twcContainer.cxx
-  twcHeader.cxx)
+  twcHeader.cxx
+  twcRateControl.cxx)
 target_include_directories(twc_format PUBLIC "${CMAKE_CURRENT_SOURCE_DIR}")
 target_link_libraries(twc_format PUBLIC twc_core PRIVATE zstd::libzstd_shared ZLIB::ZLIB)
 target_compile_options(twc_format PRIVATE $<$<CXX_COMPILER_ID:GNU,Clang>:-Wall -Wextra -O3>)

@@ -8,6 +8,7 @@
 #include "twcMetrics.h"
 #include "twcParallel.h"
 #include "twcQuantizer.h"
+#include "twcRateControl.h"
 
 #include <algorithm>
 #include <cerrno>
@@ -66,94 +67,8 @@ void checkMemory(std::uint64_t values, std::size_t bytesPerValue)
   }
 }
 
-/// Everything the encoder fixes before choosing steps, and the coding of
-/// the bands for one global step.
-template <class Real>
-class BandEncoder
+EncodeResult encodeWithLevels(const Sequence& seq, const EncoderOptions& opt, int levels)
 {
-public:
-  BandEncoder(const Sequence& seq, const EncoderOptions& opt, int levels)
-    : Layout(seq.numFrames, levels)
-    , FrameSize(seq.valuesPerFrame())
-    , Opt(opt)
-  {
-    Coefficients = pointsOf<Real>(seq);
-    forwardTransform(Coefficients.data(), seq.numFrames, FrameSize, opt.scheme, levels);
-    Gains = synthesisGains(seq.numFrames, opt.scheme, levels);
-    Indices.resize(Coefficients.size());
-    Payloads.resize(Layout.numBands());
-    Quantizers.resize(Layout.numBands());
-  }
-
-  /// Quantizes and codes every band for global step `step`; returns the
-  /// bytes of all band payloads, or nothing if the step is too fine for the
-  /// quantizer's index range.
-  bool code(double step, std::size_t& bytes)
-  {
-    const int nb = Layout.numBands();
-    std::vector<char> ok(nb, 1);
-    parallelFor(nb, 1, [&](std::size_t b0, std::size_t b1) {
-      for (std::size_t b = b0; b < b1; ++b)
-      {
-        for (QuantizerParams& q : Quantizers[b])
-        {
-          q.step = step / std::sqrt(Gains[b]);
-          q.rounding = Opt.rounding;
-          q.offset = 0;
-        }
-        const std::size_t first = Layout.begin[b] * FrameSize, n = Layout.count[b] * FrameSize;
-        ok[b] = quantize(Coefficients.data() + first, n, Quantizers[b].data(), Indices.data() + first);
-        if (!ok[b])
-        {
-          continue;
-        }
-        std::vector<std::uint8_t>& out = Payloads[b];
-        out.clear();
-        out.push_back(static_cast<std::uint8_t>(b));
-        out.push_back(static_cast<std::uint8_t>(format::BandCoding::Contextual));
-        encodeBand(Indices.data() + first, BandView{ Layout.count[b], FrameSize / 3 }, b == 0, out);
-      }
-    });
-    bytes = 0;
-    for (int b = 0; b < nb; ++b)
-    {
-      if (!ok[b])
-      {
-        return false;
-      }
-      bytes += Payloads[b].size();
-    }
-    return true;
-  }
-
-  /// A first step to try: a 1/1000 of the spread of the coordinates.
-  double initialStep() const
-  {
-    double lo = std::numeric_limits<double>::infinity(), hi = -lo;
-    for (std::size_t i = 0; i < Layout.count[0] * FrameSize; ++i)
-    {
-      lo = std::min(lo, double(Coefficients[i]));
-      hi = std::max(hi, double(Coefficients[i]));
-    }
-    return hi > lo ? (hi - lo) * 1e-3 : 1e-3;
-  }
-
-  SubbandLayout Layout;
-  std::size_t FrameSize;
-  const EncoderOptions& Opt;
-  std::vector<Real> Coefficients;
-  std::vector<double> Gains;
-  std::vector<std::int32_t> Indices;
-  std::vector<std::vector<std::uint8_t>> Payloads;
-  std::vector<std::array<QuantizerParams, 3>> Quantizers;
-};
-
-template <class Real>
-EncodeResult encodeTyped(const Sequence& seq, const EncoderOptions& opt, int levels)
-{
-  BandEncoder<Real> bands(seq, opt, levels);
-  report(opt, 0.1);
-
   EncodeResult result;
   Header& h = result.header;
   h.kind = seq.kind;
@@ -162,115 +77,39 @@ EncodeResult encodeTyped(const Sequence& seq, const EncoderOptions& opt, int lev
   h.levels = levels;
   h.numPoints = seq.numPoints;
   h.numFrames = seq.numFrames;
-  h.quantizers.resize(bands.Layout.numBands());
+  h.quantizers.resize(levels + 1);
 
   std::vector<std::uint8_t> head, times, conn;
-  writeHeader(h, head);
+  writeHeader(h, head); // its size does not depend on the steps
   writeTimes(seq.times, times);
   encodeConnectivity(seq.cells, conn);
-  const std::size_t fixed = containerOverhead(3 + bands.Layout.numBands()) + head.size() +
-    times.size() + conn.size();
+  const std::size_t fixed = containerOverhead(3 + h.numBands()) + head.size() + times.size() +
+    conn.size();
 
-  std::size_t bandBytes = 0;
-  if (opt.control == RateControl::Step)
+  CodedBands bands = codeBands(seq, opt, levels, fixed);
+  result.step = bands.parameter;
+  result.iterations = bands.passes;
+  if (opt.control == RateControl::Rate)
   {
-    result.step = opt.step;
-    result.iterations = 1;
-    if (!bands.code(opt.step, bandBytes))
-    {
-      throw Error("The step " + str(opt.step) +
-        " is too small for these coordinates: choose a larger one.");
-    }
-  }
-  else
-  {
-    // Bisection on the logarithm of the global step, with the real coder:
-    // the size of a file is (nearly) monotonic in the step.
     const double target = opt.rate * static_cast<double>(seq.numPoints * seq.numFrames) / 8.0;
-    const double bandTarget = target - static_cast<double>(fixed);
-    if (bandTarget <= 0)
+    if (static_cast<double>(fixed + bands.bytes) > 1.05 * target)
     {
       throw Error("A rate of " + str(opt.rate) +
-        " bits per vertex per frame cannot be met: the header, time values and connectivity "
-        "alone take " +
-        str(bitsPerVertexPerFrame(fixed, seq.numPoints, seq.numFrames)) + ".");
+        " bits per vertex per frame cannot be met: even the coarsest quantization needs " +
+        str(bitsPerVertexPerFrame(fixed + bands.bytes, seq.numPoints, seq.numFrames)) + ".");
     }
-    double fine = 0, coarse = 0; // steps known to give too many / few enough bytes
-    double bestStep = 0, bestDistance = std::numeric_limits<double>::infinity();
-    double step = bands.initialStep();
-    const int maxIterations = 60;
-    for (int it = 0; it < maxIterations; ++it)
-    {
-      std::size_t bytes = 0;
-      const bool ok = bands.code(step, bytes);
-      ++result.iterations;
-      const double distance = ok ? std::abs(double(bytes) - bandTarget) : bestDistance;
-      if (ok && distance < bestDistance)
-      {
-        bestDistance = distance;
-        bestStep = step;
-      }
-      if (ok && double(bytes) <= bandTarget)
-      {
-        coarse = step;
-      }
-      else
-      {
-        fine = step;
-      }
-      report(opt, 0.1 + 0.8 * (it + 1) / maxIterations);
-      if (bestDistance <= opt.rateTolerance * target)
-      {
-        break;
-      }
-      if (coarse == 0)
-      {
-        step *= 4; // not yet small enough
-        if (step > 1e300)
-        {
-          break;
-        }
-      }
-      else if (fine == 0)
-      {
-        step /= 4; // not yet large enough
-        if (step < 1e-300)
-        {
-          break;
-        }
-      }
-      else
-      {
-        if (coarse / fine < 1 + 1e-9)
-        {
-          break;
-        }
-        step = std::sqrt(fine * coarse);
-      }
-    }
-    if (bestStep == 0)
-    {
-      throw Error("No quantization step could be found for this sequence.");
-    }
-    if (coarse == 0 && bestDistance > 0.05 * target)
-    {
-      throw Error("A rate of " + str(opt.rate) +
-        " bits per vertex per frame cannot be met: even the coarsest quantization needs more.");
-    }
-    result.step = bestStep;
-    bands.code(bestStep, bandBytes);
   }
 
-  h.quantizers = bands.Quantizers;
+  h.quantizers = bands.quantizers;
   head.clear();
   writeHeader(h, head);
   std::vector<std::uint8_t>& out = result.bytes;
-  out.reserve(fixed + bandBytes);
+  out.reserve(fixed + bands.bytes);
   writePreamble(out);
   appendSection(out, format::TagHeader, head.data(), head.size());
   appendSection(out, format::TagTimes, times.data(), times.size());
   appendSection(out, format::TagConnectivity, conn.data(), conn.size());
-  for (const auto& p : bands.Payloads)
+  for (const auto& p : bands.payloads)
   {
     appendSection(out, format::TagBand, p.data(), p.size());
   }
@@ -377,8 +216,7 @@ EncodeResult encode(const Sequence& seq, const EncoderOptions& opt)
   {
     throw Error("The quantizer rounding must lie in (0, 1/2].");
   }
-  return seq.scalar == ScalarKind::Float32 ? encodeTyped<float>(seq, opt, levels)
-                                           : encodeTyped<double>(seq, opt, levels);
+  return encodeWithLevels(seq, opt, opt.autoLevels ? chooseLevels(seq, opt) : levels);
 }
 
 DecodeResult decode(const std::uint8_t* data, std::size_t size, const DecoderOptions& opt)

@@ -27,17 +27,29 @@ enum class RateControl
   MaxError, ///< keep every decoded coordinate within an absolute bound (guaranteed)
 };
 
+/// How the steps are spread over the subbands.
+enum class Allocation
+{
+  Model,   ///< the paper's: generalized Gaussian models, Lagrangian, bisection on lambda
+  Uniform, ///< one global step scaled by each band's synthesis gain (high-rate optimum)
+};
+
 /// The codec settings, apart from the data (twc::Sequence).
 struct EncoderOptions
 {
   WaveletScheme scheme = WaveletScheme::W42;
-  int levels = -1; ///< -1: defaultLevels(T)
+  int levels = -1;         ///< -1: defaultLevels(T)
+  bool autoLevels = false; ///< let the model pick the levels (overrides `levels`)
+  Allocation allocation = Allocation::Model;
+  /// Weigh the subbands with the paper's Table 1 (w0 = wlf^N, wi = whf wlf^(N-i))
+  /// instead of the exact synthesis gains of this T, to reproduce the paper.
+  bool paperWeights = false;
   RateControl control = RateControl::Rate;
   double step = 0;  ///< for RateControl::Step, in coordinate units
   double rate = 2;  ///< for RateControl::Rate, bits per vertex per frame, all bytes counted
   double kgError = 1; ///< for RateControl::KGError, percent
   double maxError = 0; ///< for RateControl::MaxError, in coordinate units
-  double rateTolerance = 0.005; ///< stop the bisection within this relative distance
+  double rateTolerance = 0.005; ///< stop the search within this relative distance of a rate target
   double rounding = 0.5;        ///< quantizer rounding (1/2 = uniform, less = dead zone)
   /// Called with the fraction of work done; may be empty.
   std::function<void(double)> progress;
@@ -47,8 +59,8 @@ struct EncodeResult
 {
   std::vector<std::uint8_t> bytes;
   Header header;
-  double step = 0;    ///< the global step finally used
-  int iterations = 0; ///< coding passes the rate control made
+  double step = 0;    ///< the search parameter finally used: global step, or lambda
+  int iterations = 0; ///< coding (or reconstruction) passes the rate control made
   double bitsPerVertexPerFrame() const;
 };
 
