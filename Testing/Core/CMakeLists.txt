@@ -1,6 +1,8 @@
 # GoogleTest unit tests of the VTK-free core (Filters/Core): lifting transform,
-# subband layout and gains, quantizer, metrics, sequence validation.
+# subband layout and gains, quantizer, metrics, sequence validation, GGD model
+# and allocator.
 add_executable(twc_core_tests
+  TestAllocation.cxx
   TestLifting.cxx
   TestQuantizer.cxx
   TestMetrics.cxx

@@ -281,6 +281,7 @@ TEST(Codec, MeetsTheRateTarget)
   {
     twc::EncoderOptions opt;
     opt.rate = rate;
+    opt.allocation = rate == 3.0 ? twc::Allocation::Uniform : twc::Allocation::Model;
     const twc::EncodeResult r = twc::encode(s, opt);
     EXPECT_NEAR(r.bitsPerVertexPerFrame(), rate, 0.02 * rate) << rate;
     const twc::DecodeResult d = twc::decode(r.bytes.data(), r.bytes.size());
@@ -291,6 +292,51 @@ TEST(Codec, MeetsTheRateTarget)
   twc::EncoderOptions tooLow;
   tooLow.rate = 0.01; // less than the connectivity alone
   EXPECT_THROW(twc::encode(s, tooLow), twc::Error);
+}
+
+TEST(Codec, MeetsKGErrorAndMaxErrorTargets)
+{
+  const twc::Sequence s = makeSheet(40, 30, 64);
+  for (twc::Allocation al : { twc::Allocation::Model, twc::Allocation::Uniform })
+  {
+    for (double kg : { 0.2, 1.0, 5.0 })
+    {
+      twc::EncoderOptions opt;
+      opt.allocation = al;
+      opt.control = twc::RateControl::KGError;
+      opt.kgError = kg;
+      const twc::EncodeResult r = twc::encode(s, opt);
+      const twc::DecodeResult d = twc::decode(r.bytes.data(), r.bytes.size());
+      EXPECT_NEAR(twc::compareSequences(s, d.sequence).kgError, kg, 0.01 * kg) << kg;
+    }
+    double previousRate = 0;
+    for (double bound : { 1e-2, 1e-3, 1e-4 })
+    {
+      twc::EncoderOptions opt;
+      opt.allocation = al;
+      opt.control = twc::RateControl::MaxError;
+      opt.maxError = bound;
+      const twc::EncodeResult r = twc::encode(s, opt);
+      const twc::DecodeResult d = twc::decode(r.bytes.data(), r.bytes.size());
+      const double err = twc::compareSequences(s, d.sequence).maxError;
+      EXPECT_LE(err, bound); // guaranteed
+      EXPECT_GT(err, 0.5 * bound); // and not wastefully tighter
+      EXPECT_GT(r.bitsPerVertexPerFrame(), previousRate); // tighter costs more
+      previousRate = r.bitsPerVertexPerFrame();
+    }
+  }
+}
+
+TEST(Codec, ChoosesLevelsAutomatically)
+{
+  const twc::Sequence s = makeSheet(30, 30, 100);
+  twc::EncoderOptions opt;
+  opt.rate = 2;
+  opt.autoLevels = true;
+  const twc::EncodeResult r = twc::encode(s, opt);
+  EXPECT_GE(r.header.levels, 1);
+  EXPECT_LE(r.header.levels, twc::maxLevels(100));
+  EXPECT_NEAR(r.bitsPerVertexPerFrame(), 2.0, 0.02 * 2);
 }
 
 TEST(Codec, HandlesOneFrameTwoFramesAndOddLengths)
