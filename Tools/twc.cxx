@@ -41,7 +41,8 @@ encode   --rate BPVF     target bits per vertex per frame, every byte counted (d
          --levels N      temporal decomposition levels (default 4, 7 from 1024 steps);
                          'auto' lets the rate-distortion models choose
          --allocation A  'model' (default): the paper's model-based bit allocation;
-                         'uniform': one step scaled by each subband's synthesis gain
+                         'uniform': one step scaled by each subband's synthesis gain;
+                         'operational': every band coded at many steps, best mix (slower)
          --paper-weights weigh subbands by the paper's Table 1 instead of exact gains
 decode   --level K     decode the approximation and K detail levels only: the sequence
                        at 1/2^(N-K) of its frame rate (default: all N levels)
@@ -220,11 +221,14 @@ int encodeCommand(int argc, char** argv)
   if (a.options.count("--allocation"))
   {
     const std::string& s = a.options.at("--allocation");
-    if (s != "model" && s != "uniform")
-    {
-      throw twc::Error("Unknown allocation '" + s + "': choose model or uniform.");
-    }
-    opt.allocation = s == "model" ? twc::Allocation::Model : twc::Allocation::Uniform;
+    if (s == "model")
+      opt.allocation = twc::Allocation::Model;
+    else if (s == "uniform")
+      opt.allocation = twc::Allocation::Uniform;
+    else if (s == "operational")
+      opt.allocation = twc::Allocation::Operational;
+    else
+      throw twc::Error("Unknown allocation '" + s + "': choose model, uniform or operational.");
   }
   opt.paperWeights = a.flags.count("--paper-weights") > 0;
   if (a.options.count("--wavelet"))
@@ -253,8 +257,9 @@ int encodeCommand(int argc, char** argv)
     kindName(seq.kind), seq.scalar == twc::ScalarKind::Float32 ? "float32" : "float64");
   std::printf("wavelet   %s, %d levels; %s allocation, %d passes of the rate control\n",
     twc::schemeInfo(r.header.scheme).name, r.header.levels,
-    opt.allocation == twc::Allocation::Model && opt.control != twc::RateControl::Step ? "model-based"
-                                                                                       : "uniform",
+    opt.control == twc::RateControl::Step ? "uniform"
+      : opt.allocation == twc::Allocation::Model ? "model-based"
+      : opt.allocation == twc::Allocation::Uniform ? "uniform" : "operational",
     r.iterations);
   std::printf("output    %s: %zu bytes, %.4f bits per vertex per frame\n",
     a.options.at("-o").c_str(), r.bytes.size(), r.bitsPerVertexPerFrame());

@@ -32,6 +32,7 @@ enum class Allocation
 {
   Model,   ///< the paper's: generalized Gaussian models, Lagrangian, bisection on lambda
   Uniform, ///< one global step scaled by each band's synthesis gain (high-rate optimum)
+  Operational, ///< each band coded at many steps and the best measured mix taken (slower)
 };
 
 /// The codec settings, apart from the data (twc::Sequence).

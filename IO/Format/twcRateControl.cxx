@@ -9,6 +9,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <functional>
 #include <limits>
 #include <memory>
 #include <string>
@@ -186,6 +187,26 @@ public:
     maxError = mx;
   }
 
+  /// Per band, the squared error of the quantized coefficients.
+  std::vector<double> bandSquaredErrors() const
+  {
+    std::vector<double> sse(Layout.numBands(), 0.0);
+    parallelFor(Layout.numBands(), 1, [&](std::size_t b0, std::size_t b1) {
+      for (std::size_t b = b0; b < b1; ++b)
+      {
+        const std::size_t first = Layout.begin[b] * FrameSize, n = Layout.count[b] * FrameSize;
+        std::vector<Real> r(n);
+        dequantize(Indices.data() + first, n, Quantizers[b].data(), r.data());
+        for (std::size_t i = 0; i < n; ++i)
+        {
+          const double e = double(Coefficients[first + i]) - double(r[i]);
+          sse[b] += e * e;
+        }
+      }
+    });
+    return sse;
+  }
+
   /// sum over frames and points of |p - E(frame)|^2: the KG error's denominator.
   double deviation() const
   {
@@ -325,128 +346,266 @@ double searchParameter(double x0, double target, bool increasing, double toleran
   return std::exp(best->u);
 }
 
+/// A one-parameter family of step sets: steps(x) for the parameter x that
+/// the search moves (a global step, lambda, or a multiplier).
+using StepFamily = std::function<std::vector<double>(double)>;
+
+/// The target of the encoder as one measurable, monotonic quantity.
+template <class Real>
+class TargetSolver
+{
+public:
+  TargetSolver(Bands<Real>& bands, const EncoderOptions& opt, std::size_t fixedBytes, int& passes)
+    : B(bands)
+    , Opt(opt)
+    , Fixed(fixedBytes)
+    , Passes(passes)
+  {
+    const double vt = static_cast<double>(bands.Seq.numPoints) * bands.Seq.numFrames;
+    NumCoefficients = 3 * vt;
+    switch (opt.control)
+    {
+      case RateControl::Rate:
+        Target = opt.rate * vt / 8.0;
+        if (Target <= static_cast<double>(fixedBytes))
+        {
+          throw Error("A rate of " + str(opt.rate) +
+            " bits per vertex per frame cannot be met: the header, time values and connectivity "
+            "alone take " +
+            str(8.0 * fixedBytes / vt) + ".");
+        }
+        break;
+      case RateControl::KGError:
+        Target = opt.kgError;
+        if (!(Target > 0))
+          throw Error("The KG error target must be a positive percentage.");
+        Deviation = bands.deviation();
+        if (!(Deviation > 0))
+          throw Error("The KG error is undefined for a sequence whose frames are single points "
+                      "(no deviation from the mean).");
+        break;
+      case RateControl::MaxError:
+        Target = opt.maxError;
+        if (!(Target > 0))
+          throw Error("The maximum error must be a positive distance.");
+        break;
+      case RateControl::Step:
+        break;
+    }
+  }
+
+  /// Bits the bands may take (rate targets).
+  double bandBits() const { return 8.0 * (Target - static_cast<double>(Fixed)); }
+  /// The reconstruction MSE per coefficient the target stands for (for a
+  /// first guess; exact for KG targets).
+  double targetMSE() const
+  {
+    return Opt.control == RateControl::KGError ? std::pow(Target / 100, 2) * Deviation / NumCoefficients
+                                               : Target * Target / 12;
+  }
+  double numCoefficients() const { return NumCoefficients; }
+
+  /// The measured quantity for one step set: file bytes, KG error or max
+  /// error; NaN if a step is too fine for the quantizer.
+  double measure(const std::vector<double>& steps)
+  {
+    if (!B.quantizeAll(steps))
+      return std::numeric_limits<double>::quiet_NaN();
+    if (Opt.control == RateControl::Rate)
+      return static_cast<double>(Fixed + B.codeAll());
+    double sse, mx;
+    B.measureError(sse, mx);
+    return Opt.control == RateControl::KGError ? 100 * std::sqrt(sse / Deviation) : mx;
+  }
+
+  /// The parameter of `family`, from x0, at which the target is met.
+  double solve(const StepFamily& family, double x0)
+  {
+    const bool rate = Opt.control == RateControl::Rate;
+    const bool atMost = Opt.control == RateControl::MaxError; // a guarantee
+    const double tolerance =
+      rate ? Opt.rateTolerance : (Opt.control == RateControl::KGError ? 0.01 : 0.03);
+    return searchParameter(x0, Target, !rate, tolerance, atMost, 40, Passes,
+      [&](double x) { return measure(family(x)); }, Opt);
+  }
+
+private:
+  Bands<Real>& B;
+  const EncoderOptions& Opt;
+  std::size_t Fixed;
+  int& Passes;
+  double Target = 0, Deviation = 0, NumCoefficients = 0;
+};
+
+/// The model-based allocation, its rate curves corrected by what the real
+/// coder spends: the context coder takes less than the zeroth-order entropy
+/// the models predict, by a factor that differs from band to band. Codes
+/// once near the target, scales each band's curves by what it really took,
+/// and allocates again. Returns the lambda to start the search from.
+template <class Real>
+double calibrateModel(Bands<Real>& bands, Allocator& allocator, double bitsPerCoefficient, int& passes)
+{
+  double lambda;
+  allocator.forRate(bitsPerCoefficient / 0.6, &lambda);
+  for (int round = 0; round < 2; ++round)
+  {
+    const std::vector<double> s = allocator.forLambda(lambda).steps;
+    if (!bands.quantizeAll(s))
+      break;
+    bands.codeAll();
+    ++passes;
+    std::vector<double> factor(s.size(), 1.0);
+    for (int b = 0; b < bands.Layout.numBands(); ++b)
+    {
+      double predicted = 0;
+      for (int c = 0; c < 3; ++c)
+        predicted += allocator.rateAt(3 * b + c, s[3 * b + c]);
+      predicted *= static_cast<double>(bands.Layout.count[b] * bands.Seq.numPoints);
+      const double actual = 8.0 * static_cast<double>(bands.Payloads[b].size());
+      for (int c = 0; c < 3; ++c)
+        factor[3 * b + c] = predicted > 0 ? std::clamp(actual / predicted, 0.05, 2.0) : 1.0;
+    }
+    allocator.scaleRates(factor);
+    allocator.forRate(bitsPerCoefficient, &lambda);
+  }
+  return lambda;
+}
+
+/// The operational allocation: each band coded at 33 steps around `around`
+/// (two octaves either way), its real bits and its coefficient error times
+/// its synthesis gain measured, and for each lambda the best step of every
+/// band taken from these measurements. Returns the steps whose predicted
+/// total (bits, or reconstruction squared error) meets `bandBits` or
+/// `squaredError` (whichever is positive).
+template <class Real>
+std::vector<double> operationalSteps(Bands<Real>& bands, const std::vector<double>& around,
+  double bandBits, double squaredError, int& passes)
+{
+  constexpr int Half = 16, PointsPerOctave = 8;
+  const int nb = bands.Layout.numBands();
+  std::vector<std::vector<double>> bits(nb), dist(nb);
+  for (int k = -Half; k <= Half; ++k)
+  {
+    std::vector<double> s = around;
+    for (double& q : s)
+      q *= std::exp2(double(k) / PointsPerOctave);
+    if (!bands.quantizeAll(s))
+    {
+      for (int b = 0; b < nb; ++b)
+      {
+        bits[b].push_back(std::numeric_limits<double>::infinity());
+        dist[b].push_back(0);
+      }
+      continue;
+    }
+    bands.codeAll();
+    ++passes;
+    std::vector<double> sse = bands.bandSquaredErrors();
+    for (int b = 0; b < nb; ++b)
+    {
+      bits[b].push_back(8.0 * static_cast<double>(bands.Payloads[b].size()));
+      dist[b].push_back(bands.Gains[b] * sse[b]);
+    }
+  }
+  auto choose = [&](double lambda, double& totalBits, double& totalDist) {
+    std::vector<int> pick(nb);
+    totalBits = totalDist = 0;
+    for (int b = 0; b < nb; ++b)
+    {
+      int best = 0;
+      for (int k = 1; k <= 2 * Half; ++k)
+        if (dist[b][k] + lambda * bits[b][k] < dist[b][best] + lambda * bits[b][best])
+          best = k;
+      pick[b] = best;
+      totalBits += bits[b][best];
+      totalDist += dist[b][best];
+    }
+    return pick;
+  };
+  // Bisection on log(lambda): the bits fall and the error grows with it.
+  double lo = -80, hi = 80, tb, td;
+  for (int it = 0; it < 200; ++it)
+  {
+    const double m = 0.5 * (lo + hi);
+    choose(std::exp(m), tb, td);
+    const bool tooMuch = bandBits > 0 ? tb > bandBits : td < squaredError;
+    (tooMuch ? lo : hi) = m;
+  }
+  const std::vector<int> pick = choose(std::exp(hi), tb, td);
+  std::vector<double> steps = around;
+  for (int b = 0; b < nb; ++b)
+    for (int c = 0; c < 3; ++c)
+      steps[3 * b + c] *= std::exp2(double(pick[b] - Half) / PointsPerOctave);
+  return steps;
+}
+
 template <class Real>
 CodedBands codeBandsTyped(
   const Sequence& seq, const EncoderOptions& opt, int levels, std::size_t fixedBytes)
 {
   Bands<Real> bands(seq, opt, levels);
   report(opt, 0.05);
-  const double vt = static_cast<double>(seq.numPoints) * static_cast<double>(seq.numFrames);
-  const double numCoefficients = 3 * vt;
-
-  const bool model = opt.allocation == Allocation::Model && opt.control != RateControl::Step;
-  std::unique_ptr<Allocator> allocator;
-  if (model)
-  {
-    allocator = std::make_unique<Allocator>(bands.models());
-  }
-  auto steps = [&](double x) {
-    return model ? allocator->forLambda(x).steps : bands.uniformSteps(x);
-  };
-
   CodedBands out;
-  double x = 0;
-  const int maxPasses = 40;
-  switch (opt.control)
+  std::vector<double> steps;
+  if (opt.control == RateControl::Step)
   {
-    case RateControl::Step:
-      x = opt.step;
-      break;
-    case RateControl::Rate:
+    steps = bands.uniformSteps(opt.step);
+  }
+  else
+  {
+    TargetSolver<Real> solver(bands, opt, fixedBytes, out.passes);
+    const bool rate = opt.control == RateControl::Rate;
+    const StepFamily uniform = [&](double q) { return bands.uniformSteps(q); };
+    const double q0 = rate ? 1e-3 * bands.spread() : std::sqrt(12 * solver.targetMSE());
+    switch (opt.allocation)
     {
-      const double target = opt.rate * vt / 8.0;
-      if (target <= static_cast<double>(fixedBytes))
+      case Allocation::Uniform:
+        out.parameter = solver.solve(uniform, q0);
+        steps = uniform(out.parameter);
+        break;
+      case Allocation::Model:
       {
-        throw Error("A rate of " + str(opt.rate) +
-          " bits per vertex per frame cannot be met: the header, time values and connectivity "
-          "alone take " +
-          str(8.0 * fixedBytes / vt) + ".");
+        Allocator allocator(bands.models());
+        double lambda;
+        if (rate)
+          lambda = calibrateModel(bands, allocator, solver.bandBits() / solver.numCoefficients(), out.passes);
+        else
+          allocator.forDistortion(solver.targetMSE(), &lambda);
+        const StepFamily model = [&](double l) { return allocator.forLambda(l).steps; };
+        out.parameter = solver.solve(model, lambda);
+        steps = model(out.parameter);
+        break;
       }
-      const double bandBits = 8.0 * (target - static_cast<double>(fixedBytes));
-      double x0 = 1e-3 * bands.spread();
-      if (model)
+      case Allocation::Operational:
       {
-        // The context coder spends less than the zeroth-order entropy the
-        // models predict, by a factor that differs from band to band: code
-        // once near the target, scale each band's rate curves by what it
-        // really took, and allocate again. (The search below corrects
-        // whatever remains.)
-        allocator->forRate(bandBits / numCoefficients / 0.6, &x0);
-        for (int round = 0; round < 2; ++round)
+        // Around the uniform solution, measured band by band; then the
+        // steps scaled together to meet the target exactly.
+        const double q = solver.solve(uniform, q0);
+        std::vector<double> base = uniform(q);
+        if (opt.control != RateControl::MaxError) // the max error does not add up over bands
         {
-          const std::vector<double> s = steps(x0);
-          if (!bands.quantizeAll(s))
-            break;
-          bands.codeAll();
-          ++out.passes;
-          std::vector<double> factor(s.size(), 1.0);
-          for (int b = 0; b < bands.Layout.numBands(); ++b)
-          {
-            double predicted = 0;
-            for (int c = 0; c < 3; ++c)
-              predicted += allocator->rateAt(3 * b + c, s[3 * b + c]);
-            predicted *= static_cast<double>(bands.Layout.count[b] * seq.numPoints);
-            const double actual = 8.0 * static_cast<double>(bands.Payloads[b].size());
-            for (int c = 0; c < 3; ++c)
-              factor[3 * b + c] = predicted > 0 ? std::clamp(actual / predicted, 0.05, 2.0) : 1.0;
-          }
-          allocator->scaleRates(factor);
-          allocator->forRate(bandBits / numCoefficients, &x0);
+          base = operationalSteps(bands, base, rate ? solver.bandBits() : 0,
+            rate ? 0 : solver.targetMSE() * solver.numCoefficients(), out.passes);
         }
+        const StepFamily scaled = [&](double m) {
+          std::vector<double> s = base;
+          for (double& x : s)
+            x *= m;
+          return s;
+        };
+        out.parameter = solver.solve(scaled, 1.0);
+        steps = scaled(out.parameter);
+        break;
       }
-      x = searchParameter(x0, target, false, opt.rateTolerance, false, maxPasses, out.passes,
-        [&](double p) {
-          if (!bands.quantizeAll(steps(p)))
-            return std::numeric_limits<double>::quiet_NaN();
-          return static_cast<double>(fixedBytes + bands.codeAll());
-        },
-        opt);
-      break;
-    }
-    case RateControl::KGError:
-    case RateControl::MaxError:
-    {
-      const bool kg = opt.control == RateControl::KGError;
-      const double target = kg ? opt.kgError : opt.maxError;
-      if (!(target > 0))
-      {
-        throw Error(kg ? "The KG error target must be a positive percentage."
-                       : "The maximum error must be a positive distance.");
-      }
-      const double deviation = bands.deviation();
-      if (kg && !(deviation > 0))
-      {
-        throw Error("The KG error is undefined for a sequence whose frames are single points "
-                    "(no deviation from the mean).");
-      }
-      // The per-coefficient MSE the target stands for, to start the search.
-      const double mse = kg ? std::pow(target / 100, 2) * deviation / numCoefficients
-                            : target * target / 12;
-      const double x0 = model ? [&] {
-        double l;
-        allocator->forDistortion(mse, &l);
-        return l;
-      }()
-                              : std::sqrt(12 * mse);
-      x = searchParameter(x0, target, true, kg ? 0.01 : 0.03, !kg, maxPasses, out.passes,
-        [&](double p) {
-          if (!bands.quantizeAll(steps(p)))
-            return std::numeric_limits<double>::quiet_NaN();
-          double sse, mx;
-          bands.measureError(sse, mx);
-          return kg ? 100 * std::sqrt(sse / deviation) : mx;
-        },
-        opt);
-      break;
     }
   }
-  if (!bands.quantizeAll(steps(x)))
+  if (!bands.quantizeAll(steps))
   {
-    throw Error("The step " + str(x) + " is too small for these coordinates: choose a larger one.");
+    throw Error("The quantization steps are too small for these coordinates: choose a larger "
+                "step or a lower rate.");
   }
   out.bytes = bands.codeAll();
   ++out.passes;
-  out.parameter = x;
   out.quantizers = bands.Quantizers;
   out.payloads = std::move(bands.Payloads);
   return out;
