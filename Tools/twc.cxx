@@ -24,7 +24,8 @@ const char* Usage = R"(twc: temporal wavelet compression of animated meshes and 
 
 usage:
   twc encode INPUT -o OUT.twc [--rate BPVF | --kg-error PCT | --max-error ABS | --step Q]
-             [--wavelet 4,2] [--levels N|auto] [--allocation model|uniform] [--paper-weights]
+             [--wavelet 4,2] [--levels N|auto] [--allocation model|uniform|operational]
+             [--paper-weights] [--paper]
   twc decode IN.twc -o OUT.pvd [--level K]
   twc info IN.twc [--json]
   twc compare ORIGINAL OTHER [--json]
@@ -44,6 +45,9 @@ encode   --rate BPVF     target bits per vertex per frame, every byte counted (d
                          'uniform': one step scaled by each subband's synthesis gain;
                          'operational': every band coded at many steps, best mix (slower)
          --paper-weights weigh subbands by the paper's Table 1 instead of exact gains
+         --paper         code the subbands as the paper does (points in file order, the
+                         approximation as differences along it) instead of predicting each
+                         point from its mesh neighbours; reproduces the paper's results
 decode   --level K     decode the approximation and K detail levels only: the sequence
                        at 1/2^(N-K) of its frame rate (default: all N levels)
 info     header, sections, and bits per vertex per frame by section
@@ -60,7 +64,7 @@ struct Args
 };
 
 /// Options that take no value.
-const std::set<std::string> Flags = { "--json", "--paper-weights" };
+const std::set<std::string> Flags = { "--json", "--paper-weights", "--paper" };
 
 Args parseArgs(int argc, char** argv, const std::vector<std::string>& valued)
 {
@@ -231,6 +235,7 @@ int encodeCommand(int argc, char** argv)
       throw twc::Error("Unknown allocation '" + s + "': choose model, uniform or operational.");
   }
   opt.paperWeights = a.flags.count("--paper-weights") > 0;
+  opt.paperCoding = a.flags.count("--paper") > 0;
   if (a.options.count("--wavelet"))
   {
     opt.scheme = twc::parseWaveletScheme(a.options.at("--wavelet"));

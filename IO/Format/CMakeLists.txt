@@ -2,6 +2,7 @@
 add_library(twc_format STATIC
   twcBandCoder.cxx
   twcCodec.cxx
+  twcCodingOrder.cxx
   twcConnectivityCoder.cxx
   twcContainer.cxx
   twcHeader.cxx

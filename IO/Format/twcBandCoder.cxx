@@ -1,6 +1,7 @@
 // SPDX-License-Identifier: BSD-3-Clause
 #include "twcBandCoder.h"
 
+#include "twcQuantizer.h" // MaxQuantizedMagnitude
 #include "twcRangeCoder.h"
 #include "twcSequence.h" // twc::Error
 
@@ -156,6 +157,151 @@ void traverse(Io& io, std::int32_t* sym, const BandView& band, const std::array<
   }
 }
 
+/// Predictors of the mesh coding, chosen per frame and coordinate.
+enum Predictor
+{
+  NoPrediction = 0, ///< the index itself (most detail frames)
+  Spatial = 1,      ///< the mean of the neighbours coded before
+  Motion = 2,       ///< the same point in the previous frame, moved as its neighbours moved
+};
+
+/// round(sum / n) in integers, the same on every machine.
+inline std::int64_t roundedMean(std::int64_t sum, std::int64_t n)
+{
+  return sum >= 0 ? (sum + n / 2) / n : -((-sum + n / 2) / n);
+}
+
+/// The prediction of point `order[i]`, coordinate c, in frame `cur` (with
+/// `prev` the previous frame of the band, or null): from its neighbours
+/// coded before it, or from the point coded just before when it has none.
+inline std::int64_t predict(int mode, const std::int32_t* cur, const std::int32_t* prev,
+  const CodingOrder& m, std::size_t i, int c)
+{
+  if (mode == NoPrediction)
+  {
+    return 0;
+  }
+  std::int64_t sum = 0, n = 0;
+  auto add = [&](std::uint32_t u) {
+    const std::size_t k = 3 * std::size_t(m.order[u]) + c;
+    sum += mode == Motion ? std::int64_t(cur[k]) - prev[k] : cur[k];
+    ++n;
+  };
+  for (std::uint32_t k = m.priorBegin[i]; k < m.priorBegin[i + 1]; ++k)
+  {
+    add(m.prior[k]);
+  }
+  if (n == 0 && i > 0)
+  {
+    add(static_cast<std::uint32_t>(i - 1));
+  }
+  std::int64_t p = n > 0 ? roundedMean(sum, n) : 0;
+  if (mode == Motion)
+  {
+    p += prev[3 * std::size_t(m.order[i]) + c];
+  }
+  return std::clamp<std::int64_t>(p, -MaxQuantizedMagnitude, MaxQuantizedMagnitude);
+}
+
+/// The mesh coding of a band: points in the coding order, each index
+/// predicted (per frame and coordinate: not at all, from the neighbours, or
+/// from the previous frame and the neighbours' motion) and coded with
+/// contexts from its neighbours coded before it. `q` holds the indices
+/// (encoder: input; decoder: output); `modes` the predictor of each frame
+/// and coordinate (encoder: input; decoder: filled).
+template <class Io>
+void traverseMesh(Io& io, std::int32_t* q, const BandView& band, const std::array<bool, 3>& coded,
+  const CodingOrder& m, std::vector<std::uint8_t>& modes)
+{
+  std::vector<CoordinateModels> models(3);
+  BitModel predicted[3], motion[3];
+  const std::size_t V = band.points, fs = 3 * V;
+  std::vector<std::int32_t> sym(2 * fs, 0); // the symbols of this frame and the previous
+  for (std::size_t f = 0; f < band.frames; ++f)
+  {
+    std::int32_t* cur = q + f * fs;
+    const std::int32_t* prev = f > 0 ? cur - fs : nullptr;
+    std::int32_t* s = sym.data() + (f % 2) * fs;
+    const std::int32_t* sPrev = f > 0 ? sym.data() + ((f + 1) % 2) * fs : nullptr;
+    int mode[3] = { 0, 0, 0 };
+    for (int c = 0; c < 3; ++c)
+    {
+      if (!coded[c])
+        continue;
+      std::uint8_t& mc = modes[3 * f + c];
+      if (io.bit(predicted[c], mc != NoPrediction))
+      {
+        mc = (f > 0 && io.bit(motion[c], mc == Motion)) ? Motion : Spatial;
+      }
+      else
+      {
+        mc = NoPrediction;
+      }
+      mode[c] = mc;
+    }
+    for (std::size_t i = 0; i < V; ++i)
+    {
+      const std::size_t v = m.order[i];
+      for (int c = 0; c < 3; ++c)
+      {
+        if (!coded[c])
+          continue;
+        const std::size_t k = 3 * v + c;
+        const std::int64_t pred = predict(mode[c], cur, prev, m, i, c);
+        // Contexts: the same point in the previous frame, the neighbours
+        // coded before (their mean magnitude), the previous coordinate.
+        std::uint32_t nsum = 0, n = 0;
+        for (std::uint32_t j = m.priorBegin[i]; j < m.priorBegin[i + 1]; ++j, ++n)
+          nsum += std::min(magnitude(s[3 * std::size_t(m.order[m.prior[j]]) + c]), 64u);
+        const std::uint32_t t = sPrev ? std::min(magnitude(sPrev[k]), 64u) : 0;
+        const std::uint32_t p = n ? (nsum + n / 2) / n : 0;
+        const std::uint32_t o = c > 0 ? std::min(magnitude(s[k - 1]), 64u) : 0;
+        const int cls = activityClass(2 * t + p + o);
+        const int signCtx = !sPrev || sPrev[k] == 0 ? 0 : (sPrev[k] > 0 ? 1 : 2);
+        s[k] = codeSymbol(io, models[c], cls, signCtx, static_cast<std::int32_t>(cur[k] - pred));
+        const std::int64_t value = pred + s[k];
+        if (value > MaxQuantizedMagnitude || value < -MaxQuantizedMagnitude)
+        {
+          throw Error("A coefficient stream holds an impossible value: the file is corrupt.");
+        }
+        cur[k] = static_cast<std::int32_t>(value);
+      }
+    }
+  }
+}
+
+/// The encoder's choice of predictor for each frame and coordinate: the one
+/// with the smallest sum of absolute residuals (a proxy for their cost).
+std::vector<std::uint8_t> choosePredictors(
+  const std::int32_t* q, const BandView& band, const CodingOrder& m)
+{
+  const std::size_t V = band.points, fs = 3 * V;
+  std::vector<std::uint8_t> modes(3 * band.frames, NoPrediction);
+  for (std::size_t f = 0; f < band.frames; ++f)
+  {
+    const std::int32_t* cur = q + f * fs;
+    const std::int32_t* prev = f > 0 ? cur - fs : nullptr;
+    for (int c = 0; c < 3; ++c)
+    {
+      double cost[3] = { 0, 0, 0 };
+      for (int mode = 0; mode < (f > 0 ? 3 : 2); ++mode)
+      {
+        for (std::size_t i = 0; i < V; ++i)
+        {
+          cost[mode] += std::abs(double(cur[3 * std::size_t(m.order[i]) + c]) -
+            double(predict(mode, cur, prev, m, i, c)));
+        }
+      }
+      int best = 0;
+      for (int mode = 1; mode < (f > 0 ? 3 : 2); ++mode)
+        if (cost[mode] < cost[best])
+          best = mode;
+      modes[3 * f + c] = static_cast<std::uint8_t>(best);
+    }
+  }
+  return modes;
+}
+
 /// Indices to the symbols coded: themselves, or differences along the
 /// vertex order within each frame and coordinate.
 void toSymbols(const std::int32_t* q, const BandView& band, bool differential, std::int32_t* sym)
@@ -188,27 +334,35 @@ void fromSymbols(const std::int32_t* sym, const BandView& band, bool differentia
 
 } // namespace
 
-void encodeBand(
-  const std::int32_t* q, const BandView& band, bool differential, std::vector<std::uint8_t>& out)
+void encodeBand(const std::int32_t* q, const BandView& band, bool differential,
+  std::vector<std::uint8_t>& out, const CodingOrder* mesh)
 {
-  std::vector<std::int32_t> sym(band.size());
-  toSymbols(q, band, differential, sym.data());
   std::array<bool, 3> coded{ false, false, false };
-  for (std::size_t i = 0; i < sym.size(); ++i)
+  for (std::size_t i = 0; i < band.size(); ++i)
   {
-    coded[i % 3] = coded[i % 3] || sym[i] != 0;
+    coded[i % 3] = coded[i % 3] || q[i] != 0;
   }
   for (int c = 0; c < 3; ++c)
   {
     out.push_back(coded[c] ? 1 : 0);
   }
   EncodeIo io{ RangeEncoder(out) };
-  traverse(io, sym.data(), band, coded);
+  std::vector<std::int32_t> sym(q, q + band.size());
+  if (mesh)
+  {
+    std::vector<std::uint8_t> modes = choosePredictors(q, band, *mesh);
+    traverseMesh(io, sym.data(), band, coded, *mesh, modes);
+  }
+  else
+  {
+    toSymbols(q, band, differential, sym.data());
+    traverse(io, sym.data(), band, coded);
+  }
   io.rc.finish();
 }
 
 void decodeBand(const std::uint8_t* data, std::size_t size, const BandView& band, bool differential,
-  std::int32_t* q)
+  std::int32_t* q, const CodingOrder* mesh)
 {
   if (size < 3)
   {
@@ -233,20 +387,54 @@ void decodeBand(const std::uint8_t* data, std::size_t size, const BandView& band
     throw Error("A subband section is far too short for the values it should hold: the file is "
                 "truncated or corrupt.");
   }
-  std::vector<std::int32_t> sym(band.size(), 0);
+  if (mesh && mesh->size() != band.points)
+  {
+    throw Error("The coding order does not match the band.");
+  }
   DecodeIo io{ RangeDecoder(data + 3, size - 3) };
-  traverse(io, sym.data(), band, coded);
+  if (mesh)
+  {
+    std::fill(q, q + band.size(), 0);
+    std::vector<std::uint8_t> modes(3 * band.frames, 0);
+    traverseMesh(io, q, band, coded, *mesh, modes);
+  }
+  else
+  {
+    std::vector<std::int32_t> sym(band.size(), 0);
+    traverse(io, sym.data(), band, coded);
+    fromSymbols(sym.data(), band, differential, q);
+  }
   if (io.rc.overrun())
   {
     throw Error("A subband section ends before its values: the file is truncated or corrupt.");
   }
-  fromSymbols(sym.data(), band, differential, q);
 }
 
-double zerothOrderEntropyBits(const std::int32_t* q, const BandView& band, bool differential)
+double zerothOrderEntropyBits(
+  const std::int32_t* q, const BandView& band, bool differential, const CodingOrder* mesh)
 {
   std::vector<std::int32_t> sym(band.size());
-  toSymbols(q, band, differential, sym.data());
+  if (mesh)
+  {
+    // The residuals of the predictors the encoder chooses.
+    const std::vector<std::uint8_t> modes = choosePredictors(q, band, *mesh);
+    const std::size_t fs = 3 * band.points;
+    for (std::size_t f = 0; f < band.frames; ++f)
+    {
+      const std::int32_t* cur = q + f * fs;
+      for (std::size_t i = 0; i < band.points; ++i)
+        for (int c = 0; c < 3; ++c)
+        {
+          const std::size_t k = 3 * std::size_t(mesh->order[i]) + c;
+          sym[f * fs + k] = static_cast<std::int32_t>(
+            cur[k] - predict(modes[3 * f + c], cur, f > 0 ? cur - fs : nullptr, *mesh, i, c));
+        }
+    }
+  }
+  else
+  {
+    toSymbols(q, band, differential, sym.data());
+  }
   double bits = 0;
   for (int c = 0; c < 3; ++c)
   {

@@ -9,6 +9,8 @@
 #ifndef twcBandCoder_h
 #define twcBandCoder_h
 
+#include "twcCodingOrder.h"
+
 #include <cstddef>
 #include <cstdint>
 #include <vector>
@@ -27,20 +29,25 @@ struct BandView
 
 /// Appends the coded band to `out`: a flag byte per coordinate (0: every
 /// index is zero, nothing more is coded for it) and one range-coded stream.
-/// With `differential` the indices of each frame are coded as differences
-/// along the vertex order (paper §5.5, for the approximation frames).
+/// Without `mesh` this is the paper's coding: points in their own order,
+/// and with `differential` the indices of each frame coded as differences
+/// along it (§5.5, for the approximation frames). With `mesh` the points go
+/// in its coding order, each predicted from its mesh neighbours (or their
+/// motion since the previous frame) as the encoder finds best per frame and
+/// coordinate, with contexts from the neighbours ("differential" is unused).
 void encodeBand(const std::int32_t* q, const BandView& band, bool differential,
-  std::vector<std::uint8_t>& out);
+  std::vector<std::uint8_t>& out, const CodingOrder* mesh = nullptr);
 
 /// The inverse; q must hold band.size() values. Throws twc::Error if the
 /// data cannot be what encodeBand wrote for this band (too short for the
 /// symbols it claims, or ending early).
 void decodeBand(const std::uint8_t* data, std::size_t size, const BandView& band, bool differential,
-  std::int32_t* q);
+  std::int32_t* q, const CodingOrder* mesh = nullptr);
 
 /// The zeroth-order entropy, in bits, of the symbols encodeBand codes (the
 /// indices, or their differences): the yardstick for the coder's contexts.
-double zerothOrderEntropyBits(const std::int32_t* q, const BandView& band, bool differential);
+double zerothOrderEntropyBits(const std::int32_t* q, const BandView& band, bool differential,
+  const CodingOrder* mesh = nullptr);
 
 } // namespace twc
 

@@ -3,6 +3,7 @@
 
 #include "twcBandCoder.h"
 #include "twcByteIO.h"
+#include "twcCodingOrder.h"
 #include "twcConnectivityCoder.h"
 #include "twcFormat.h"
 #include "twcMetrics.h"
@@ -167,25 +168,37 @@ FileSections classify(const std::vector<Section>& sections)
 }
 
 template <class Real>
-void decodeBands(const Header& h, const FileSections& f, int keptBands, std::vector<Real>& out)
+void decodeBands(const Header& h, const FileSections& f, const CellArray& cells, int keptBands,
+  std::vector<Real>& out)
 {
   const SubbandLayout layout(h.numFrames, h.levels);
   const std::size_t fs = 3 * h.numPoints;
+  // The mesh coding order, built once from the cells if any band needs it.
+  CodingOrder mesh;
+  for (int b = 0; b < keptBands; ++b)
+  {
+    const Section& s = *f.bands[b];
+    if (s.size < format::BandPreambleSize || s.data[0] != b ||
+      s.data[1] > static_cast<std::uint8_t>(format::BandCoding::Mesh))
+    {
+      throw Error("Subband section " + std::to_string(b) +
+        " is out of order or uses an unknown coding: the file is corrupt.");
+    }
+    if (s.data[1] == static_cast<std::uint8_t>(format::BandCoding::Mesh) && mesh.size() == 0)
+    {
+      mesh = makeCodingOrder(cells, h.numPoints);
+    }
+  }
   std::vector<std::int32_t> q(layout.framesUpToBand(keptBands - 1) * fs);
   out.assign(q.size(), Real(0));
   parallelFor(keptBands, 1, [&](std::size_t b0, std::size_t b1) {
     for (std::size_t b = b0; b < b1; ++b)
     {
       const Section& s = *f.bands[b];
-      if (s.size < format::BandPreambleSize || s.data[0] != b ||
-        s.data[1] != static_cast<std::uint8_t>(format::BandCoding::Contextual))
-      {
-        throw Error("Subband section " + std::to_string(b) +
-          " is out of order or uses an unknown coding: the file is corrupt.");
-      }
+      const bool meshCoded = s.data[1] == static_cast<std::uint8_t>(format::BandCoding::Mesh);
       const std::size_t first = layout.begin[b] * fs;
       decodeBand(s.data + 2, s.size - 2, BandView{ layout.count[b], h.numPoints }, b == 0,
-        q.data() + first);
+        q.data() + first, meshCoded ? &mesh : nullptr);
       dequantize(q.data() + first, layout.count[b] * fs, h.quantizers[b].data(), out.data() + first);
     }
   });
@@ -251,11 +264,11 @@ DecodeResult decode(const std::uint8_t* data, std::size_t size, const DecoderOpt
   seq.numFrames = outFrames;
   if (h.scalar == ScalarKind::Float32)
   {
-    decodeBands(h, f, keptBands, seq.points32);
+    decodeBands(h, f, seq.cells, keptBands, seq.points32);
   }
   else
   {
-    decodeBands(h, f, keptBands, seq.points64);
+    decodeBands(h, f, seq.cells, keptBands, seq.points64);
   }
   const int skipped = h.levels - (keptBands - 1); // frame m stands for frame m * 2^skipped
   for (std::size_t m = 0; m < outFrames; ++m)

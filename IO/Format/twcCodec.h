@@ -45,6 +45,10 @@ struct EncoderOptions
   /// Weigh the subbands with the paper's Table 1 (w0 = wlf^N, wi = whf wlf^(N-i))
   /// instead of the exact synthesis gains of this T, to reproduce the paper.
   bool paperWeights = false;
+  /// Code the bands as the paper does (points in their own order, the
+  /// approximation as differences along it) instead of with the mesh:
+  /// predictions and contexts from each point's mesh neighbours.
+  bool paperCoding = false;
   RateControl control = RateControl::Rate;
   double step = 0;  ///< for RateControl::Step, in coordinate units
   double rate = 2;  ///< for RateControl::Rate, bits per vertex per frame, all bytes counted

@@ -56,7 +56,8 @@ enum class ConnectivityCoder : std::uint8_t
 /// 0 = all indices zero), then one arithmetic-coded stream to the end.
 enum class BandCoding : std::uint8_t
 {
-  Contextual = 0, ///< adaptive binary arithmetic coding with neighbour contexts
+  Contextual = 0, ///< the paper's: point order, vertex differences for band 0, contexts
+  Mesh = 1,       ///< mesh coding order, predictions and contexts from mesh neighbours
 };
 constexpr std::size_t BandPreambleSize = 5;
 

@@ -3,6 +3,7 @@
 
 #include "twcAllocator.h"
 #include "twcBandCoder.h"
+#include "twcCodingOrder.h"
 #include "twcFormat.h"
 #include "twcParallel.h"
 
@@ -67,6 +68,10 @@ public:
     Indices.resize(Coefficients.size());
     Payloads.resize(Layout.numBands());
     Quantizers.resize(Layout.numBands());
+    if (!opt.paperCoding)
+    {
+      Mesh = makeCodingOrder(seq.cells, seq.numPoints);
+    }
   }
 
   int numSubbands() const { return 3 * Layout.numBands(); }
@@ -88,16 +93,11 @@ public:
         s.share = static_cast<double>(Layout.count[b]) / (3.0 * Layout.numFrames);
         if (b == 0)
         {
-          // The approximation is coded as differences along the vertices.
-          std::vector<Real> d;
-          d.reserve(n / 3);
-          for (std::size_t i = 3 + c; i < n; i += 3)
-          {
-            if (i % FrameSize >= 3)
-            {
-              d.push_back(first[i] - first[i - 3]);
-            }
-          }
+          // The approximation is coded as differences: along the points in
+          // the paper's coding, from the mean of the neighbours coded before
+          // in the mesh coding.
+          const std::vector<double> d =
+            Opt.paperCoding ? vertexDifferences(first, n, c) : neighbourResiduals(first, n, c);
           s.model = GGDModel::fit(d.data(), d.size());
           s.fineDistortion = true;
         }
@@ -108,6 +108,38 @@ public:
       }
     });
     return m;
+  }
+
+  std::vector<double> vertexDifferences(const Real* first, std::size_t n, int c) const
+  {
+    std::vector<double> d;
+    d.reserve(n / 3);
+    for (std::size_t i = 3 + c; i < n; i += 3)
+    {
+      if (i % FrameSize >= 3)
+        d.push_back(double(first[i]) - double(first[i - 3]));
+    }
+    return d;
+  }
+
+  std::vector<double> neighbourResiduals(const Real* first, std::size_t n, int c) const
+  {
+    std::vector<double> d;
+    d.reserve(n / 3);
+    for (std::size_t f = 0; f < n / FrameSize; ++f)
+    {
+      const Real* x = first + f * FrameSize;
+      for (std::size_t i = 1; i < Mesh.size(); ++i)
+      {
+        double sum = 0;
+        std::size_t k = 0;
+        for (std::uint32_t j = Mesh.priorBegin[i]; j < Mesh.priorBegin[i + 1]; ++j, ++k)
+          sum += x[3 * std::size_t(Mesh.order[Mesh.prior[j]]) + c];
+        const double pred = k ? sum / double(k) : x[3 * std::size_t(Mesh.order[i - 1]) + c];
+        d.push_back(double(x[3 * std::size_t(Mesh.order[i]) + c]) - pred);
+      }
+    }
+    return d;
   }
 
   /// Steps of the uniform allocation for global step q.
@@ -149,9 +181,11 @@ public:
         std::vector<std::uint8_t>& out = Payloads[b];
         out.clear();
         out.push_back(static_cast<std::uint8_t>(b));
-        out.push_back(static_cast<std::uint8_t>(format::BandCoding::Contextual));
+        out.push_back(static_cast<std::uint8_t>(
+          Opt.paperCoding ? format::BandCoding::Contextual : format::BandCoding::Mesh));
         const std::size_t first = Layout.begin[b] * FrameSize;
-        encodeBand(Indices.data() + first, BandView{ Layout.count[b], FrameSize / 3 }, b == 0, out);
+        encodeBand(Indices.data() + first, BandView{ Layout.count[b], FrameSize / 3 }, b == 0, out,
+          Opt.paperCoding ? nullptr : &Mesh);
       }
     });
     std::size_t bytes = 0;
@@ -250,6 +284,7 @@ public:
   std::vector<std::int32_t> Indices;
   std::vector<std::vector<std::uint8_t>> Payloads;
   std::vector<std::array<QuantizerParams, 3>> Quantizers;
+  CodingOrder Mesh; ///< empty with the paper's coding
 };
 
 /// One measurement of the search: at log-parameter u, the measured value
@@ -282,7 +317,7 @@ double searchParameter(double x0, double target, bool increasing, double toleran
     Probe p{ u, measure(std::exp(u)) };
     probes.push_back(p);
     ++passes;
-    report(opt, 0.1 + 0.85 * passes / maxPasses);
+    report(opt, 0.1 + 0.85 * static_cast<double>(probes.size()) / maxPasses);
     return p;
   };
   auto good = [&](const Probe& p) {
@@ -296,7 +331,7 @@ double searchParameter(double x0, double target, bool increasing, double toleran
   bool haveLo = false, haveHi = false;
   Probe p = eval(std::log(x0));
   const double factor = std::log(4.0);
-  while (!good(p) && passes < maxPasses)
+  while (!good(p) && static_cast<int>(probes.size()) < maxPasses)
   {
     if (g(p) < 0)
     {

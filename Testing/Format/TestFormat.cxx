@@ -274,6 +274,24 @@ TEST(Codec, DecodesExactlyTheQuantizedCoefficients)
   }
 }
 
+TEST(Codec, MeshCodingBeatsThePapersCodingAndBothRoundTrip)
+{
+  const twc::Sequence s = makeSheet(40, 30, 64);
+  double kg[2];
+  for (int paper = 0; paper < 2; ++paper)
+  {
+    twc::EncoderOptions opt;
+    opt.rate = 2;
+    opt.paperCoding = paper == 1;
+    const twc::EncodeResult r = twc::encode(s, opt);
+    const twc::Section band0 = twc::parseContainer(r.bytes.data(), r.bytes.size())[3];
+    EXPECT_EQ(band0.data[1], paper ? 0 : 1); // the coding named in the band
+    const twc::DecodeResult d = twc::decode(r.bytes.data(), r.bytes.size());
+    kg[paper] = twc::compareSequences(s, d.sequence).kgError;
+  }
+  EXPECT_LT(kg[0], 0.8 * kg[1]);
+}
+
 TEST(Codec, MeetsTheRateTarget)
 {
   const twc::Sequence s = makeSheet(40, 30, 64);
