@@ -112,7 +112,7 @@ def main():
             diag = None
             for rel in (1e-2, 1e-3, 1e-4):
                 if diag is None:
-                    diag = encode(a.twc, source, out, "--rate", "1")["diagonal"]
+                    diag = json.loads(run([a.twc, "compare", source, source, "--json"]))["diagonal"]
                 bound = rel * diag
                 c = encode(a.twc, source, out, "--max-error", repr(bound))
                 held = c["max_error"] <= bound
