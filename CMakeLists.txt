@@ -31,7 +31,64 @@ set(TWC_SHARED_DATA_DIR "${CMAKE_SOURCE_DIR}/../shared/data" CACHE PATH
 
 add_subdirectory(Filters/Core)
 add_subdirectory(IO/Format)
-add_subdirectory(IO)
+
+# The VTK modules TWC::Filters (Filters/) and TWC::IO (IO/, which also defines
+# the static adapter twc_vtkio), built with VTK's module system so that the
+# ParaView plugin and the Python package wrap them as VTK's own modules are.
+include(GNUInstallDirs)
+vtk_module_scan(
+  MODULE_FILES
+    "${CMAKE_CURRENT_SOURCE_DIR}/Filters/vtk.module"
+    "${CMAKE_CURRENT_SOURCE_DIR}/IO/vtk.module"
+  REQUEST_MODULES TWC::Filters TWC::IO
+  PROVIDES_MODULES TWC_MODULES
+  HIDE_MODULES_FROM_CACHE ON)
+# Shared, so that the plugin and the Python package load one copy of them.
+# vtk_module_build, vtk_module_wrap_python and paraview_plugin_build take the
+# library type from BUILD_SHARED_LIBS (up to the unset() below); the core
+# libraries name theirs, STATIC, explicitly.
+set(BUILD_SHARED_LIBS ON)
+vtk_module_build(
+  MODULES ${TWC_MODULES}
+  PACKAGE TWC
+  INSTALL_HEADERS OFF
+  VERSION "${PROJECT_VERSION}"
+  SOVERSION 1)
+
+# The Python package `twc` (import twc from /usr/bin/python3 or pvpython with
+# PYTHONPATH=<build>/lib/python3/dist-packages): the modules wrapped as VTK's
+# own are, plus Plugin/twc/__init__.py.
+set(TWC_PYTHON_DESTINATION "${CMAKE_INSTALL_LIBDIR}/python3/dist-packages" CACHE STRING
+  "Where the Python package twc goes, relative to the build and install prefixes")
+mark_as_advanced(TWC_PYTHON_DESTINATION)
+vtk_module_wrap_python(
+  MODULES ${TWC_MODULES}
+  TARGET TWC::Python
+  PYTHON_PACKAGE twc
+  MODULE_DESTINATION "${TWC_PYTHON_DESTINATION}"
+  BUILD_STATIC OFF
+  INSTALL_HEADERS OFF)
+configure_file("${CMAKE_CURRENT_SOURCE_DIR}/Plugin/twc/__init__.py"
+  "${CMAKE_BINARY_DIR}/${TWC_PYTHON_DESTINATION}/twc/__init__.py" COPYONLY)
+install(FILES "${CMAKE_CURRENT_SOURCE_DIR}/Plugin/twc/__init__.py"
+  DESTINATION "${TWC_PYTHON_DESTINATION}/twc")
+
+# The ParaView plugin TWCPlugin (Plugin/: paraview.plugin, server-manager XML)
+# into <build>/lib/paraview-5.11/plugins/TWCPlugin: point PV_PLUGIN_PATH there.
+paraview_plugin_scan(
+  PLUGIN_FILES "${CMAKE_CURRENT_SOURCE_DIR}/Plugin/paraview.plugin"
+  PROVIDES_PLUGINS TWC_PLUGINS
+  ENABLE_BY_DEFAULT ON
+  HIDE_PLUGINS_FROM_CACHE ON)
+# No XML documentation: it would need Qt's help tools.
+paraview_plugin_build(
+  PLUGINS ${TWC_PLUGINS}
+  LIBRARY_SUBDIRECTORY "paraview-${ParaView_VERSION_MAJOR}.${ParaView_VERSION_MINOR}/plugins"
+  PLUGINS_FILE_NAME "twc.plugins.xml"
+  DISABLE_XML_DOCUMENTATION ON
+  INSTALL_HEADERS OFF)
+unset(BUILD_SHARED_LIBS)
+
 add_subdirectory(Tools)
 add_subdirectory(Data)
 

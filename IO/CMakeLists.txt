@@ -1,3 +1,8 @@
+# This folder is added once, by vtk_module_build (top-level CMakeLists.txt),
+# because it holds the VTK module TWC::IO (vtk.module). It also defines the
+# static VTK adapter library twc_vtkio that the command-line tool, the
+# benchmarks and both modules link.
+
 # The VTK adapter: temporal datasets as users have them (PVD, .series, numbered
 # files, Exodus II) to twc::Sequence and back. The .twc format lives in Format/,
 # a separate target.
@@ -19,3 +24,14 @@ target_link_libraries(twc_vtkio
     # libnetcdf-dev and libhdf5-dev so that these targets exist.
     VTK::IOExodus)
 target_compile_options(twc_vtkio PRIVATE $<$<CXX_COMPILER_ID:GNU,Clang>:-Wall -Wextra>)
+
+# The VTK module TWC::IO: vtkTWCReader and vtkTWCWriter.
+vtk_module_add_module(TWC::IO
+  CLASSES
+    vtkTWCReader
+    vtkTWCWriter)
+vtk_module_link(TWC::IO
+  PRIVATE
+    $<BUILD_INTERFACE:twc_format>
+    $<BUILD_INTERFACE:twc_vtkio>)
+vtk_module_compile_options(TWC::IO PRIVATE $<$<CXX_COMPILER_ID:GNU,Clang>:-Wall -Wextra>)

@@ -1,0 +1,206 @@
+// SPDX-License-Identifier: BSD-3-Clause
+#include "vtkTWCTemporalGather.h"
+
+#include "vtkAlgorithm.h"
+#include "vtkDataObject.h"
+#include "vtkDemandDrivenPipeline.h"
+#include "vtkInformation.h"
+#include "vtkInformationVector.h"
+#include "vtkStreamingDemandDrivenPipeline.h"
+
+#include <algorithm>
+#include <cmath>
+
+vtkTWCTemporalGather::vtkTWCTemporalGather(vtkAlgorithm* owner)
+  : Owner(owner)
+{
+}
+
+void vtkTWCTemporalGather::RequestInformation(vtkInformationVector** inputVector)
+{
+  vtkInformation* inInfo = inputVector[0]->GetInformationObject(0);
+  std::vector<double> steps;
+  if (inInfo && inInfo->Has(vtkStreamingDemandDrivenPipeline::TIME_STEPS()))
+  {
+    const double* values = inInfo->Get(vtkStreamingDemandDrivenPipeline::TIME_STEPS());
+    steps.assign(values, values + inInfo->Length(vtkStreamingDemandDrivenPipeline::TIME_STEPS()));
+  }
+  this->HasTime = !steps.empty();
+  if (steps.empty())
+  {
+    steps.push_back(0.0); // a static input: one step
+  }
+  if (steps != this->TimeSteps)
+  {
+    this->TimeSteps = steps;
+    this->Release();
+  }
+  // A gathering interrupted by an error must not resume half-way.
+  if (this->Gathering)
+  {
+    this->Gathering = false;
+    this->Release();
+  }
+}
+
+vtkMTimeType vtkTWCTemporalGather::UpstreamMTime() const
+{
+  // Each executive stores its pipeline MTime while the update computes it,
+  // before any REQUEST_UPDATE_EXTENT: the largest over the inputs tells
+  // whether anything upstream changed since the steps were gathered. The
+  // owner's own MTime is left out on purpose: a property of the owner changes
+  // what it computes from the steps, not the steps.
+  vtkMTimeType latest = 0;
+  for (int port = 0; port < this->Owner->GetNumberOfInputPorts(); ++port)
+  {
+    for (int c = 0; c < this->Owner->GetNumberOfInputConnections(port); ++c)
+    {
+      if (auto* executive =
+            vtkDemandDrivenPipeline::SafeDownCast(this->Owner->GetInputExecutive(port, c)))
+      {
+        latest = std::max(latest, executive->GetPipelineMTime());
+      }
+    }
+  }
+  return latest;
+}
+
+void vtkTWCTemporalGather::RequestUpdateExtent(vtkInformationVector** inputVector)
+{
+  const int ports = this->Owner->GetNumberOfInputPorts();
+  if (!this->Gathering)
+  {
+    const vtkMTimeType upstream = this->UpstreamMTime();
+    if (this->Complete && upstream == this->UpstreamTime)
+    {
+      // Nothing changed upstream: ask every input for the step it already
+      // holds, so that none of them executes.
+      for (int port = 0; port < ports && this->HasTime; ++port)
+      {
+        vtkInformation* inInfo = inputVector[port]->GetInformationObject(0);
+        vtkDataObject* data = inInfo ? inInfo->Get(vtkDataObject::DATA_OBJECT()) : nullptr;
+        if (data && data->GetInformation()->Has(vtkDataObject::DATA_TIME_STEP()))
+        {
+          inInfo->Set(vtkStreamingDemandDrivenPipeline::UPDATE_TIME_STEP(),
+            data->GetInformation()->Get(vtkDataObject::DATA_TIME_STEP()));
+        }
+      }
+      return;
+    }
+    this->Release();
+    this->Frames.assign(ports, {});
+    this->Gathering = true;
+    this->Index = 0;
+    this->UpstreamTime = upstream;
+    this->Error.clear();
+  }
+  if (this->HasTime)
+  {
+    for (int port = 0; port < ports; ++port)
+    {
+      if (vtkInformation* inInfo = inputVector[port]->GetInformationObject(0))
+      {
+        inInfo->Set(vtkStreamingDemandDrivenPipeline::UPDATE_TIME_STEP(),
+          this->TimeSteps[this->Index]);
+      }
+    }
+  }
+}
+
+vtkTWCTemporalGather::Status vtkTWCTemporalGather::RequestData(
+  vtkInformation* request, vtkInformationVector** inputVector)
+{
+  if (!this->Gathering)
+  {
+    return this->Complete ? Ready : Failed;
+  }
+  const int ports = this->Owner->GetNumberOfInputPorts();
+  for (int port = 0; port < ports; ++port)
+  {
+    vtkInformation* inInfo = inputVector[port]->GetInformationObject(0);
+    vtkDataObject* input = inInfo ? inInfo->Get(vtkDataObject::DATA_OBJECT()) : nullptr;
+    if (!input)
+    {
+      this->Error = "Input " + std::to_string(port) + " produced no data at time " +
+        std::to_string(this->TimeSteps[this->Index]) + ".";
+      request->Remove(vtkStreamingDemandDrivenPipeline::CONTINUE_EXECUTING());
+      this->Gathering = false;
+      this->Release();
+      return Failed;
+    }
+    // A shallow copy: sources build new arrays at each step, so sharing them
+    // costs no memory and stays valid after the input moves on.
+    vtkSmartPointer<vtkDataObject> copy;
+    copy.TakeReference(input->NewInstance());
+    copy->ShallowCopy(input);
+    this->Frames[port].push_back(copy);
+  }
+  ++this->Index;
+  if (this->Index < this->TimeSteps.size())
+  {
+    request->Set(vtkStreamingDemandDrivenPipeline::CONTINUE_EXECUTING(), 1);
+    return Continue;
+  }
+  request->Remove(vtkStreamingDemandDrivenPipeline::CONTINUE_EXECUTING());
+  this->Gathering = false;
+  this->Complete = true;
+  this->GatherStamp.Modified();
+  return Ready;
+}
+
+vtkDataObject* vtkTWCTemporalGather::GetFrame(int port, std::size_t k) const
+{
+  if (!this->Complete || port < 0 || port >= static_cast<int>(this->Frames.size()) ||
+    k >= this->Frames[port].size())
+  {
+    return nullptr;
+  }
+  return this->Frames[port][k];
+}
+
+double vtkTWCTemporalGather::GetProgress() const
+{
+  if (this->Complete)
+  {
+    return 1.0;
+  }
+  return this->TimeSteps.empty() ? 0.0
+                                 : static_cast<double>(this->Index) / this->TimeSteps.size();
+}
+
+std::size_t vtkTWCTemporalGather::NearestStep(double t) const
+{
+  if (this->TimeSteps.empty())
+  {
+    return 0;
+  }
+  const auto above = std::lower_bound(this->TimeSteps.begin(), this->TimeSteps.end(), t);
+  if (above == this->TimeSteps.begin())
+  {
+    return 0;
+  }
+  if (above == this->TimeSteps.end())
+  {
+    return this->TimeSteps.size() - 1;
+  }
+  const std::size_t k = static_cast<std::size_t>(above - this->TimeSteps.begin());
+  return std::abs(this->TimeSteps[k] - t) < std::abs(t - this->TimeSteps[k - 1]) ? k : k - 1;
+}
+
+std::size_t vtkTWCTemporalGather::RequestedStep(vtkInformation* outInfo) const
+{
+  if (outInfo && outInfo->Has(vtkStreamingDemandDrivenPipeline::UPDATE_TIME_STEP()))
+  {
+    return this->NearestStep(outInfo->Get(vtkStreamingDemandDrivenPipeline::UPDATE_TIME_STEP()));
+  }
+  return 0;
+}
+
+void vtkTWCTemporalGather::Release()
+{
+  for (auto& port : this->Frames)
+  {
+    port.clear();
+  }
+  this->Complete = false;
+}

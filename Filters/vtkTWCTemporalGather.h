@@ -1,0 +1,96 @@
+// SPDX-License-Identifier: BSD-3-Clause
+/**
+ * @class   vtkTWCTemporalGather
+ * @brief   collects every time step of an algorithm's inputs
+ *
+ * The wavelet transform, the quantizer, the error filter and the writer need
+ * the whole sequence before they can compute anything. This helper holds the
+ * part they share, the vtkTemporalStatistics pattern (DESIGN.md §3):
+ * RequestUpdateExtent asks every input for step k, RequestData keeps a
+ * shallow copy of it and sets CONTINUE_EXECUTING until the last step is in.
+ *
+ * The steps stay cached until something upstream changes (the inputs'
+ * pipeline MTime): moving through time downstream, or changing a property of
+ * the owning algorithm only, does not read every step again. While the cache
+ * is valid the inputs are asked for the step they already hold, so they do
+ * not execute at all.
+ *
+ * Input port 0 sets the time steps; the other ports are asked for the same
+ * time values (a reader answers with its nearest step). An input without
+ * TIME_STEPS is one step.
+ *
+ * Not a vtkObject and not wrapped: a member of the algorithms that use it.
+ */
+#ifndef vtkTWCTemporalGather_h
+#define vtkTWCTemporalGather_h
+
+#include "TWCFiltersModule.h" // for export macro
+
+#include "vtkSmartPointer.h" // for the frames
+#include "vtkTimeStamp.h"    // for the gather time
+#include "vtkType.h"         // for vtkMTimeType
+
+#include <cstddef>
+#include <string>
+#include <vector>
+
+class vtkAlgorithm;
+class vtkDataObject;
+class vtkInformation;
+class vtkInformationVector;
+
+class TWCFILTERS_EXPORT vtkTWCTemporalGather
+{
+public:
+  explicit vtkTWCTemporalGather(vtkAlgorithm* owner);
+
+  enum Status
+  {
+    Failed,   ///< an input was missing: the message is in GetError()
+    Continue, ///< another step was asked for; nothing to output yet
+    Ready,    ///< every step is in
+  };
+
+  /// From RequestInformation: reads input 0's time steps and abandons a
+  /// gathering left half-done (e.g. by an error).
+  void RequestInformation(vtkInformationVector** inputVector);
+  /// From RequestUpdateExtent: asks the inputs for the next step, or for
+  /// what they hold when the cache is valid.
+  void RequestUpdateExtent(vtkInformationVector** inputVector);
+  /// From RequestData: keeps the step just produced.
+  Status RequestData(vtkInformation* request, vtkInformationVector** inputVector);
+
+  /// The time values of input 0 (one 0 if it has none).
+  const std::vector<double>& GetTimeSteps() const { return this->TimeSteps; }
+  std::size_t GetNumberOfSteps() const { return this->TimeSteps.size(); }
+  /// Step k of input `port`, once Ready.
+  vtkDataObject* GetFrame(int port, std::size_t k) const;
+  /// Increases each time a complete new set of steps is in: results computed
+  /// from an older set are stale.
+  vtkMTimeType GetGatherTime() const { return this->GatherStamp.GetMTime(); }
+  /// The fraction of the steps gathered, for progress reports.
+  double GetProgress() const;
+  /// The step nearest to time t.
+  std::size_t NearestStep(double t) const;
+  /// The step an output is asked for (UPDATE_TIME_STEP, or the first).
+  std::size_t RequestedStep(vtkInformation* outInfo) const;
+  /// Drops the frames: the next update gathers again.
+  void Release();
+  const std::string& GetError() const { return this->Error; }
+
+private:
+  vtkMTimeType UpstreamMTime() const;
+
+  vtkAlgorithm* Owner;
+  std::vector<double> TimeSteps;
+  std::vector<std::vector<vtkSmartPointer<vtkDataObject>>> Frames; // [port][step]
+  std::size_t Index = 0;
+  bool Gathering = false;
+  bool Complete = false;
+  vtkMTimeType UpstreamTime = 0;
+  vtkTimeStamp GatherStamp;
+  bool HasTime = false;
+  std::string Error;
+};
+
+#endif

@@ -1,0 +1,175 @@
+// SPDX-License-Identifier: BSD-3-Clause
+#include "vtkTWCWriter.h"
+
+#include "vtkTWCCoefficients.h"
+#include "vtkTWCTemporalGather.h"
+
+#include "twcCodec.h"
+#include "twcVTKSequence.h"
+
+#include "vtkDataObject.h"
+#include "vtkDemandDrivenPipeline.h"
+#include "vtkErrorCode.h"
+#include "vtkInformation.h"
+#include "vtkInformationVector.h"
+#include "vtkObjectFactory.h"
+#include "vtkPointSet.h"
+#include "vtkStreamingDemandDrivenPipeline.h"
+
+class vtkTWCWriter::vtkInternals
+{
+public:
+  explicit vtkInternals(vtkAlgorithm* owner)
+    : Gather(owner)
+  {
+  }
+  vtkTWCTemporalGather Gather;
+};
+
+vtkStandardNewMacro(vtkTWCWriter);
+
+vtkTWCWriter::vtkTWCWriter()
+  : Internals(new vtkInternals(this))
+{
+}
+
+vtkTWCWriter::~vtkTWCWriter()
+{
+  this->SetFileName(nullptr);
+  delete this->Internals;
+}
+
+int vtkTWCWriter::FillInputPortInformation(int, vtkInformation* info)
+{
+  info->Set(vtkAlgorithm::INPUT_REQUIRED_DATA_TYPE(), "vtkPointSet");
+  return 1;
+}
+
+vtkTypeBool vtkTWCWriter::ProcessRequest(
+  vtkInformation* request, vtkInformationVector** inputVector, vtkInformationVector* outputVector)
+{
+  // vtkWriter answers only REQUEST_DATA; a writer that walks through time
+  // must also see the information and update-extent passes (as
+  // vtkExodusIIWriter does).
+  if (request->Has(vtkDemandDrivenPipeline::REQUEST_INFORMATION()))
+  {
+    return this->RequestInformation(request, inputVector, outputVector);
+  }
+  if (request->Has(vtkStreamingDemandDrivenPipeline::REQUEST_UPDATE_EXTENT()))
+  {
+    return this->RequestUpdateExtent(request, inputVector, outputVector);
+  }
+  if (request->Has(vtkDemandDrivenPipeline::REQUEST_DATA()))
+  {
+    return this->RequestData(request, inputVector, outputVector);
+  }
+  return this->Superclass::ProcessRequest(request, inputVector, outputVector);
+}
+
+int vtkTWCWriter::RequestInformation(
+  vtkInformation*, vtkInformationVector** inputVector, vtkInformationVector*)
+{
+  this->Internals->Gather.RequestInformation(inputVector);
+  return 1;
+}
+
+int vtkTWCWriter::RequestUpdateExtent(
+  vtkInformation*, vtkInformationVector** inputVector, vtkInformationVector*)
+{
+  this->Internals->Gather.RequestUpdateExtent(inputVector);
+  return 1;
+}
+
+int vtkTWCWriter::RequestData(
+  vtkInformation* request, vtkInformationVector** inputVector, vtkInformationVector*)
+{
+  this->SetErrorCode(vtkErrorCode::NoError);
+  if (!this->FileName || !*this->FileName)
+  {
+    vtkErrorMacro(<< "Give the writer a file name (FileName) before writing.");
+    this->SetErrorCode(vtkErrorCode::NoFileNameError);
+    return 0;
+  }
+  vtkTWCTemporalGather& gather = this->Internals->Gather;
+  switch (gather.RequestData(request, inputVector))
+  {
+    case vtkTWCTemporalGather::Failed:
+      vtkErrorMacro(<< gather.GetError());
+      this->SetErrorCode(vtkErrorCode::UnknownError);
+      return 0;
+    case vtkTWCTemporalGather::Continue:
+      this->UpdateProgress(0.5 * gather.GetProgress());
+      return 1;
+    case vtkTWCTemporalGather::Ready:
+      break;
+  }
+
+  int ok = 1;
+  try
+  {
+    std::vector<vtkDataObject*> frames;
+    for (std::size_t k = 0; k < gather.GetNumberOfSteps(); ++k)
+    {
+      frames.push_back(gather.GetFrame(0, k));
+    }
+    const twc::Sequence seq =
+      twc::fromVTKDatasets(twc::vtk::pointSets(frames), gather.GetTimeSteps());
+    twc::EncoderOptions options;
+    options.scheme = static_cast<twc::WaveletScheme>(this->Wavelet);
+    options.levels = this->Levels;
+    switch (this->TargetMode)
+    {
+      case TARGET_STEP:
+        options.control = twc::RateControl::Step;
+        options.step = this->Step;
+        break;
+      case TARGET_KG_ERROR:
+        options.control = twc::RateControl::KGError;
+        options.kgError = this->KGError;
+        break;
+      case TARGET_MAX_ERROR:
+        options.control = twc::RateControl::MaxError;
+        options.maxError = this->MaxError;
+        break;
+      default:
+        options.control = twc::RateControl::Rate;
+        options.rate = this->Rate;
+    }
+    options.progress = [this](double f) { this->UpdateProgress(0.5 + 0.5 * f); };
+    const twc::EncodeResult result = twc::encode(seq, options);
+    twc::writeFileAtomically(this->FileName, result.bytes);
+    this->WrittenRate = result.bitsPerVertexPerFrame();
+    this->WrittenBytes = static_cast<vtkIdType>(result.bytes.size());
+  }
+  catch (const twc::Error& e)
+  {
+    vtkErrorMacro(<< "Cannot write " << this->FileName << ": " << e.what());
+    this->SetErrorCode(vtkErrorCode::UnknownError);
+    ok = 0;
+  }
+  // The steps are not kept: a writer is used once, and holding a copy of the
+  // whole sequence until it is deleted would double the memory it needs.
+  gather.Release();
+  return ok;
+}
+
+void vtkTWCWriter::WriteData()
+{
+  // Everything happens in RequestData, once all the time steps are in.
+}
+
+void vtkTWCWriter::PrintSelf(ostream& os, vtkIndent indent)
+{
+  this->Superclass::PrintSelf(os, indent);
+  static const char* const modes[] = { "Step", "Rate", "KGError", "MaxError" };
+  os << indent << "FileName: " << (this->FileName ? this->FileName : "(none)") << "\n";
+  os << indent << "TargetMode: " << modes[this->TargetMode] << "\n";
+  os << indent << "Rate: " << this->Rate << "\n";
+  os << indent << "KGError: " << this->KGError << "\n";
+  os << indent << "MaxError: " << this->MaxError << "\n";
+  os << indent << "Step: " << this->Step << "\n";
+  os << indent << "Wavelet: " << this->Wavelet << "\n";
+  os << indent << "Levels: " << this->Levels << "\n";
+  os << indent << "WrittenRate: " << this->WrittenRate << "\n";
+  os << indent << "WrittenBytes: " << this->WrittenBytes << "\n";
+}

@@ -1,0 +1,126 @@
+// SPDX-License-Identifier: BSD-3-Clause
+/**
+ * @class   vtkTWCWriter
+ * @brief   writes every time step of an animated mesh into one .twc file
+ *
+ * The input is a temporal vtkPolyData or vtkUnstructuredGrid whose points move
+ * while its cells stay the same (an animated character, a cloth, a crash or FE
+ * simulation). Write() reads every time step of it (the writer drives the
+ * pipeline through the steps, as vtkExodusIIWriter does), compresses the
+ * sequence with twc::encode and writes the file through a temporary name and a
+ * rename, so that a failure never leaves a half-written file.
+ *
+ * The compression target is one of: a rate in bits per vertex per frame (the
+ * whole file counted), a KG error in percent, a maximum coordinate error, or a
+ * quantization step. Point and cell data arrays are not stored yet: the .twc
+ * format holds positions, cells and time values.
+ */
+#ifndef vtkTWCWriter_h
+#define vtkTWCWriter_h
+
+#include "TWCIOModule.h" // for export macro
+#include "vtkWriter.h"
+
+class TWCIO_EXPORT vtkTWCWriter : public vtkWriter
+{
+public:
+  static vtkTWCWriter* New();
+  vtkTypeMacro(vtkTWCWriter, vtkWriter);
+  void PrintSelf(ostream& os, vtkIndent indent) override;
+
+  ///@{
+  /** The .twc file to write. */
+  vtkSetStringMacro(FileName);
+  vtkGetStringMacro(FileName);
+  ///@}
+
+  enum TargetModes
+  {
+    TARGET_STEP = 0,      ///< a given quantization step (Step)
+    TARGET_RATE = 1,      ///< bits per vertex per frame (Rate), the default
+    TARGET_KG_ERROR = 2,  ///< KG error in percent (KGError)
+    TARGET_MAX_ERROR = 3, ///< largest coordinate error (MaxError), guaranteed
+  };
+  ///@{
+  /** What the compression aims at; TARGET_RATE by default. */
+  vtkSetClampMacro(TargetMode, int, TARGET_STEP, TARGET_MAX_ERROR);
+  vtkGetMacro(TargetMode, int);
+  ///@}
+
+  ///@{
+  /** Target rate in bits per vertex per frame, every byte of the file counted (default 2). */
+  vtkSetClampMacro(Rate, double, 0.0, VTK_DOUBLE_MAX);
+  vtkGetMacro(Rate, double);
+  ///@}
+
+  ///@{
+  /** Target KG error in percent (default 1). */
+  vtkSetClampMacro(KGError, double, 0.0, VTK_DOUBLE_MAX);
+  vtkGetMacro(KGError, double);
+  ///@}
+
+  ///@{
+  /** Largest error of any decoded coordinate, in coordinate units (default 0.001). */
+  vtkSetClampMacro(MaxError, double, 0.0, VTK_DOUBLE_MAX);
+  vtkGetMacro(MaxError, double);
+  ///@}
+
+  ///@{
+  /**
+   * Quantization step in coordinate units (default 0.001): every subband is
+   * quantized as finely as a uniform grid of that step on the coordinates.
+   */
+  vtkSetClampMacro(Step, double, 0.0, VTK_DOUBLE_MAX);
+  vtkGetMacro(Step, double);
+  ///@}
+
+  ///@{
+  /** Lifting scheme: 0 [2,0], 1 [2,2], 2 [4,2] (default), 3 [6,2]. */
+  vtkSetClampMacro(Wavelet, int, 0, 3);
+  vtkGetMacro(Wavelet, int);
+  ///@}
+
+  ///@{
+  /** Temporal decomposition levels; -1 (default): 4, or 7 from 1024 steps. */
+  vtkSetClampMacro(Levels, int, -1, 24);
+  vtkGetMacro(Levels, int);
+  ///@}
+
+  ///@{
+  /** What the last Write() achieved: the file's rate (bpvf) and size. */
+  vtkGetMacro(WrittenRate, double);
+  vtkGetMacro(WrittenBytes, vtkIdType);
+  ///@}
+
+  vtkTypeBool ProcessRequest(vtkInformation*, vtkInformationVector**, vtkInformationVector*) override;
+
+protected:
+  vtkTWCWriter();
+  ~vtkTWCWriter() override;
+
+  int FillInputPortInformation(int port, vtkInformation* info) override;
+  int RequestInformation(vtkInformation*, vtkInformationVector**, vtkInformationVector*);
+  int RequestUpdateExtent(vtkInformation*, vtkInformationVector**, vtkInformationVector*);
+  int RequestData(vtkInformation*, vtkInformationVector**, vtkInformationVector*) override;
+  void WriteData() override;
+
+  char* FileName = nullptr;
+  int TargetMode = TARGET_RATE;
+  double Rate = 2.0;
+  double KGError = 1.0;
+  double MaxError = 0.001;
+  double Step = 0.001;
+  int Wavelet = 2;
+  int Levels = -1;
+  double WrittenRate = 0.0;
+  vtkIdType WrittenBytes = 0;
+
+private:
+  vtkTWCWriter(const vtkTWCWriter&) = delete;
+  void operator=(const vtkTWCWriter&) = delete;
+
+  class vtkInternals;
+  vtkInternals* Internals;
+};
+
+#endif

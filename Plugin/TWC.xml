@@ -1,0 +1,258 @@
+<ServerManagerConfiguration>
+  <!-- ================================================================== -->
+  <ProxyGroup name="sources">
+    <SourceProxy name="TWCReader" class="vtkTWCReader" label="TWC Reader">
+      <Documentation short_help="Read a .twc compressed animated mesh."
+                     long_help="Reads a .twc file (temporal wavelet compression of an animated mesh) as a temporal polydata or unstructured grid.">
+        Reads a .twc file written by the TWC writer or the twc command-line tool:
+        an animated mesh or time-varying point set compressed with a temporal
+        wavelet transform (Payan and Antonini 2007). The file is decoded once,
+        at the first update, and kept in memory: moving through time afterwards
+        costs nothing. All time steps share the same cells. Detail Levels
+        decodes a reduced frame rate.
+      </Documentation>
+      <StringVectorProperty name="FileName"
+                            command="SetFileName"
+                            animateable="0"
+                            number_of_elements="1"
+                            panel_visibility="never">
+        <FileListDomain name="files" />
+        <Documentation>The .twc file to read.</Documentation>
+      </StringVectorProperty>
+      <DoubleVectorProperty name="TimestepValues"
+                            information_only="1"
+                            repeatable="1">
+        <TimeStepsInformationHelper />
+        <Documentation>The time values of the decoded frames.</Documentation>
+      </DoubleVectorProperty>
+      <IntVectorProperty name="DetailLevels"
+                         label="Detail Levels"
+                         command="SetDetailLevels"
+                         number_of_elements="1"
+                         default_values="-1">
+        <IntRangeDomain name="range" min="-1" max="24" />
+        <Documentation>
+          How many detail levels to decode, coarse first: -1 (default) decodes
+          all of them, the full frame rate. With k of the file's N levels the
+          sequence comes at 1/2^(N-k) of its frame rate (k = 0: the
+          approximation only), faster to decode and lighter in memory.
+        </Documentation>
+      </IntVectorProperty>
+      <Hints>
+        <ReaderFactory extensions="twc"
+                       file_description="TWC Compressed Animated Mesh" />
+      </Hints>
+    </SourceProxy>
+  </ProxyGroup>
+
+  <!-- ================================================================== -->
+  <ProxyGroup name="writers">
+    <WriterProxy name="TWCWriter" class="vtkTWCWriter" label="TWC Writer">
+      <Documentation short_help="Write every time step into one .twc file.">
+        Compresses every time step of an animated mesh (polydata or unstructured
+        grid whose points move while its cells stay the same) into one .twc
+        file with the temporal wavelet coder. All time steps are read, whatever
+        time is shown. The file is written under a temporary name and renamed,
+        so that a failure never leaves a half-written file. Point and cell data
+        arrays are not stored yet.
+      </Documentation>
+      <InputProperty name="Input" command="SetInputConnection" panel_visibility="never">
+        <DataTypeDomain name="input_type">
+          <DataType value="vtkPolyData" />
+          <DataType value="vtkUnstructuredGrid" />
+        </DataTypeDomain>
+        <Documentation>The animated mesh to write.</Documentation>
+      </InputProperty>
+      <StringVectorProperty name="FileName"
+                            command="SetFileName"
+                            number_of_elements="1"
+                            panel_visibility="never">
+        <Documentation>The .twc file to write.</Documentation>
+      </StringVectorProperty>
+      <IntVectorProperty name="TargetMode"
+                         label="Target"
+                         command="SetTargetMode"
+                         number_of_elements="1"
+                         default_values="1">
+        <EnumerationDomain name="enum">
+          <Entry value="1" text="Rate (bits per vertex per frame)" />
+          <Entry value="2" text="KG error (%)" />
+          <Entry value="3" text="Maximum error" />
+          <Entry value="0" text="Quantization step" />
+        </EnumerationDomain>
+        <Documentation>
+          What the compression aims at: a rate in bits per vertex per frame
+          (every byte of the file counted), a KG error in percent, a largest
+          error of any coordinate (guaranteed), or a quantization step.
+        </Documentation>
+      </IntVectorProperty>
+      <DoubleVectorProperty name="Rate"
+                            command="SetRate"
+                            number_of_elements="1"
+                            default_values="2">
+        <DoubleRangeDomain name="range" min="0" />
+        <Documentation>Target rate in bits per vertex per frame.</Documentation>
+        <Hints>
+          <PropertyWidgetDecorator type="GenericDecorator" mode="visibility"
+                                   property="TargetMode" value="1" />
+        </Hints>
+      </DoubleVectorProperty>
+      <DoubleVectorProperty name="KGError"
+                            label="KG Error (%)"
+                            command="SetKGError"
+                            number_of_elements="1"
+                            default_values="1">
+        <DoubleRangeDomain name="range" min="0" />
+        <Documentation>Target KG error in percent (Karni and Gotsman).</Documentation>
+        <Hints>
+          <PropertyWidgetDecorator type="GenericDecorator" mode="visibility"
+                                   property="TargetMode" value="2" />
+        </Hints>
+      </DoubleVectorProperty>
+      <DoubleVectorProperty name="MaxError"
+                            label="Maximum Error"
+                            command="SetMaxError"
+                            number_of_elements="1"
+                            default_values="0.001">
+        <DoubleRangeDomain name="range" min="0" />
+        <Documentation>
+          Largest error of any decoded coordinate, in the units of the points.
+        </Documentation>
+        <Hints>
+          <PropertyWidgetDecorator type="GenericDecorator" mode="visibility"
+                                   property="TargetMode" value="3" />
+        </Hints>
+      </DoubleVectorProperty>
+      <DoubleVectorProperty name="Step"
+                            label="Quantization Step"
+                            command="SetStep"
+                            number_of_elements="1"
+                            default_values="0.001">
+        <DoubleRangeDomain name="range" min="0" />
+        <Documentation>
+          Every subband is quantized as finely as a uniform grid of this step on
+          the coordinates would be (units of the points).
+        </Documentation>
+        <Hints>
+          <PropertyWidgetDecorator type="GenericDecorator" mode="visibility"
+                                   property="TargetMode" value="0" />
+        </Hints>
+      </DoubleVectorProperty>
+      <IntVectorProperty name="Wavelet"
+                         command="SetWavelet"
+                         number_of_elements="1"
+                         default_values="2">
+        <EnumerationDomain name="enum">
+          <Entry value="0" text="[2,0]" />
+          <Entry value="1" text="[2,2]" />
+          <Entry value="2" text="[4,2]" />
+          <Entry value="3" text="[6,2]" />
+        </EnumerationDomain>
+        <Documentation>
+          The lifting scheme (predict taps, update taps); [4,2] is the paper's best.
+        </Documentation>
+      </IntVectorProperty>
+      <IntVectorProperty name="Levels"
+                         command="SetLevels"
+                         number_of_elements="1"
+                         default_values="-1">
+        <IntRangeDomain name="range" min="-1" max="24" />
+        <Documentation>
+          Temporal decomposition levels; -1 chooses 4 (7 from 1024 time steps),
+          never more than log2 of the number of time steps.
+        </Documentation>
+      </IntVectorProperty>
+      <Hints>
+        <Property name="Input" show="0" />
+        <Property name="FileName" show="0" />
+        <WriterFactory extensions="twc"
+                       file_description="TWC Compressed Animated Mesh" />
+      </Hints>
+    </WriterProxy>
+  </ProxyGroup>
+
+  <!-- ================================================================== -->
+  <ProxyGroup name="filters">
+    <SourceProxy name="TemporalWaveletTransform"
+                 class="vtkTemporalWaveletFilter"
+                 label="Temporal Wavelet Transform">
+      <Documentation short_help="Temporal lifting wavelet transform of an animated mesh (forward or inverse)."
+                     long_help="Temporal lifting wavelet transform of an animated mesh: point trajectories to wavelet coefficients (Forward) or back (Inverse).">
+        The temporal wavelet transform of Payan and Antonini (2007): each
+        point's trajectory is lifted along time. Forward: at each input time
+        step the output holds the coefficient frame that stands for it, as the
+        point array "Coefficients" (and "CoefficientMagnitude"), with field data
+        naming its subband ("TWCBand": 0 is the approximation, then details
+        coarse to fine), level ("TWCLevel") and kind ("TWCKind"). Inverse: the
+        coefficients (possibly quantized) back to point positions at the same
+        time values. The filter reads every time step of its input.
+      </Documentation>
+      <InputProperty name="Input" command="SetInputConnection">
+        <ProxyGroupDomain name="groups">
+          <Group name="sources" />
+          <Group name="filters" />
+        </ProxyGroupDomain>
+        <DataTypeDomain name="input_type">
+          <DataType value="vtkPolyData" />
+          <DataType value="vtkUnstructuredGrid" />
+        </DataTypeDomain>
+        <Documentation>
+          An animated mesh (Forward), or the coefficients of one (Inverse).
+        </Documentation>
+      </InputProperty>
+      <IntVectorProperty name="Direction"
+                         command="SetDirection"
+                         number_of_elements="1"
+                         default_values="0">
+        <EnumerationDomain name="enum">
+          <Entry value="0" text="Forward" />
+          <Entry value="1" text="Inverse" />
+        </EnumerationDomain>
+        <Documentation>
+          Forward: positions to coefficients. Inverse: coefficients to positions
+          (the wavelet and levels are read from the input).
+        </Documentation>
+      </IntVectorProperty>
+      <IntVectorProperty name="Wavelet"
+                         command="SetWavelet"
+                         number_of_elements="1"
+                         default_values="2">
+        <EnumerationDomain name="enum">
+          <Entry value="0" text="[2,0]" />
+          <Entry value="1" text="[2,2]" />
+          <Entry value="2" text="[4,2]" />
+          <Entry value="3" text="[6,2]" />
+        </EnumerationDomain>
+        <Documentation>
+          The lifting scheme of the forward transform; [4,2] is the paper's best.
+        </Documentation>
+        <Hints>
+          <PropertyWidgetDecorator type="GenericDecorator" mode="visibility"
+                                   property="Direction" value="0" />
+        </Hints>
+      </IntVectorProperty>
+      <IntVectorProperty name="Levels"
+                         command="SetLevels"
+                         number_of_elements="1"
+                         default_values="-1">
+        <IntRangeDomain name="range" min="-1" max="24" />
+        <Documentation>
+          Decomposition levels of the forward transform; -1 chooses 4 (7 from
+          1024 time steps), never more than log2 of the number of time steps.
+        </Documentation>
+        <Hints>
+          <PropertyWidgetDecorator type="GenericDecorator" mode="visibility"
+                                   property="Direction" value="0" />
+        </Hints>
+      </IntVectorProperty>
+      <Hints>
+        <ShowInMenu category="Temporal Wavelet" />
+        <WarnOnCreate title="Potentially slow operation">
+          **Temporal Wavelet Transform** reads every time step of its input,
+          which can take a long time for long sequences.
+          Do you want to continue?
+        </WarnOnCreate>
+      </Hints>
+    </SourceProxy>
+  </ProxyGroup>
+</ServerManagerConfiguration>
