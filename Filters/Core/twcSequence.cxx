@@ -33,6 +33,33 @@ void CellArray::validate(std::size_t numPoints) const
   }
 }
 
+std::size_t DataArray::valueSize(int vtkType)
+{
+  switch (vtkType)
+  {
+    case 2:  // VTK_CHAR
+    case 3:  // VTK_UNSIGNED_CHAR
+    case 15: // VTK_SIGNED_CHAR
+      return 1;
+    case 4: // VTK_SHORT
+    case 5: // VTK_UNSIGNED_SHORT
+      return 2;
+    case 6:  // VTK_INT
+    case 7:  // VTK_UNSIGNED_INT
+    case 10: // VTK_FLOAT
+      return 4;
+    case 8:  // VTK_LONG (LP64)
+    case 9:  // VTK_UNSIGNED_LONG
+    case 11: // VTK_DOUBLE
+    case 12: // VTK_ID_TYPE (64-bit ids)
+    case 16: // VTK_LONG_LONG
+    case 17: // VTK_UNSIGNED_LONG_LONG
+      return 8;
+    default:
+      return 0;
+  }
+}
+
 void Sequence::allocatePoints()
 {
   points32.clear();
@@ -89,6 +116,26 @@ void Sequence::validate() const
     }
   });
   cells.validate(numPoints);
+  for (const DataArray& a : arrays)
+  {
+    if (DataArray::valueSize(a.vtkType) == 0)
+    {
+      throw Error("The data array '" + a.name + "' has a value type (VTK type " +
+        std::to_string(a.vtkType) + ") that cannot be stored; only numeric arrays can.");
+    }
+    if (a.components < 1)
+    {
+      throw Error("The data array '" + a.name + "' has no components.");
+    }
+    const std::size_t tuples =
+      a.association == DataArray::Association::Point ? numPoints : cells.numCells();
+    const std::size_t expected = a.frameBytes(tuples) * (a.timeVarying ? numFrames : 1);
+    if (a.values.size() != expected)
+    {
+      throw Error("The data array '" + a.name + "' holds " + std::to_string(a.values.size()) +
+        " bytes where " + std::to_string(expected) + " are expected.");
+    }
+  }
 }
 
 } // namespace twc

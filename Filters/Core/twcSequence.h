@@ -53,6 +53,33 @@ struct CellArray
   void validate(std::size_t numPoints) const;
 };
 
+/// A point or cell data array carried along with the sequence, exactly: the
+/// codec stores its values losslessly. Values are raw machine values of one
+/// VTK data type (VTK_FLOAT, VTK_INT, ...), tuple by tuple; a time-varying
+/// array holds one such block per frame, frames in order.
+struct DataArray
+{
+  enum class Association : std::uint8_t
+  {
+    Point = 0,
+    Cell = 1,
+  };
+  std::string name;
+  Association association = Association::Point;
+  int vtkType = 10; ///< the VTK type id (10: VTK_FLOAT)
+  int components = 1;
+  bool timeVarying = false;
+  std::vector<std::uint8_t> values;
+
+  /// Bytes of one value of `vtkType`, 0 for a type the codec does not carry.
+  static std::size_t valueSize(int vtkType);
+  /// Bytes of one frame's block for `tuples` tuples.
+  std::size_t frameBytes(std::size_t tuples) const
+  {
+    return tuples * static_cast<std::size_t>(components) * valueSize(vtkType);
+  }
+};
+
 /// T frames of V points in 3D sharing one set of cells. Coordinates are stored
 /// frame-major with xyz interleaved (as vtkPoints does), so that one frame is
 /// a contiguous run of 3V values: the lifting steps are axpys over frames.
@@ -67,6 +94,7 @@ struct Sequence
   std::vector<float> points32;
   std::vector<double> points64;
   CellArray cells;
+  std::vector<DataArray> arrays; ///< point and cell data, kept exactly
 
   std::size_t valuesPerFrame() const { return 3 * numPoints; }
   std::size_t numValues() const { return 3 * numPoints * numFrames; }
@@ -80,7 +108,8 @@ struct Sequence
     return scalar == ScalarKind::Float32 ? points32[i] : points64[i];
   }
   /// Throws twc::Error with a sentence if the sequence cannot be coded:
-  /// sizes that disagree, NaN or infinite coordinates, times that do not increase.
+  /// sizes that disagree, NaN or infinite coordinates, times that do not
+  /// increase, data arrays of the wrong size or of a type not carried.
   void validate() const;
 };
 

@@ -1,5 +1,6 @@
 # The VTK-free .twc format: entropy coding, connectivity, container, codec.
 add_library(twc_format STATIC
+  twcArrayCoder.cxx
   twcBandCoder.cxx
   twcCodec.cxx
   twcCodingOrder.cxx

@@ -1,6 +1,7 @@
 // SPDX-License-Identifier: BSD-3-Clause
 #include "twcCodec.h"
 
+#include "twcArrayCoder.h"
 #include "twcBandCoder.h"
 #include "twcByteIO.h"
 #include "twcCodingOrder.h"
@@ -50,24 +51,6 @@ void report(const EncoderOptions& o, double fraction)
   }
 }
 
-/// The bytes of a decoded sequence must fit in this machine's memory; a
-/// header that asks for more is refused before anything is allocated.
-void checkMemory(std::uint64_t values, std::size_t bytesPerValue)
-{
-  const long pages = sysconf(_SC_PHYS_PAGES), pageSize = sysconf(_SC_PAGE_SIZE);
-  if (pages <= 0 || pageSize <= 0)
-  {
-    return;
-  }
-  const double needed = static_cast<double>(values) * static_cast<double>(bytesPerValue);
-  const double available = static_cast<double>(pages) * static_cast<double>(pageSize);
-  if (needed > available)
-  {
-    throw Error("Decoding this file needs " + str(needed / (1u << 30)) +
-      " GiB, more than this machine's " + str(available / (1u << 30)) + " GiB.");
-  }
-}
-
 EncodeResult encodeWithLevels(const Sequence& seq, const EncoderOptions& opt, int levels)
 {
   EncodeResult result;
@@ -84,8 +67,17 @@ EncodeResult encodeWithLevels(const Sequence& seq, const EncoderOptions& opt, in
   writeHeader(h, head); // its size does not depend on the steps
   writeTimes(seq.times, times);
   encodeConnectivity(seq.cells, conn);
-  const std::size_t fixed = containerOverhead(3 + h.numBands()) + head.size() + times.size() +
-    conn.size();
+  std::vector<std::vector<std::uint8_t>> arrays(seq.arrays.size());
+  std::size_t fixed = containerOverhead(3 + h.numBands() + arrays.size()) + head.size() +
+    times.size() + conn.size();
+  for (std::size_t i = 0; i < arrays.size(); ++i)
+  {
+    const DataArray& a = seq.arrays[i];
+    encodeArray(a,
+      a.association == DataArray::Association::Point ? seq.numPoints : seq.cells.numCells(),
+      seq.numFrames, arrays[i]);
+    fixed += arrays[i].size();
+  }
 
   CodedBands bands = codeBands(seq, opt, levels, fixed);
   result.step = bands.parameter;
@@ -114,6 +106,10 @@ EncodeResult encodeWithLevels(const Sequence& seq, const EncoderOptions& opt, in
   {
     appendSection(out, format::TagBand, p.data(), p.size());
   }
+  for (const auto& p : arrays)
+  {
+    appendSection(out, format::TagArray, p.data(), p.size());
+  }
   appendEnd(out);
   report(opt, 1.0);
   return result;
@@ -126,6 +122,7 @@ struct FileSections
   const Section* times = nullptr;
   const Section* conn = nullptr;
   std::vector<const Section*> bands;
+  std::vector<const Section*> arrays;
 };
 
 FileSections classify(const std::vector<Section>& sections)
@@ -147,6 +144,11 @@ FileSections classify(const std::vector<Section>& sections)
     else if (s.tag == format::TagBand)
     {
       f.bands.push_back(&s);
+      continue;
+    }
+    else if (s.tag == format::TagArray)
+    {
+      f.arrays.push_back(&s);
       continue;
     }
     else
@@ -252,7 +254,8 @@ DecodeResult decode(const std::uint8_t* data, std::size_t size, const DecoderOpt
   const std::size_t outFrames = layout.framesUpToBand(keptBands - 1);
   const std::size_t realSize = h.scalar == ScalarKind::Float32 ? 4 : 8;
   // Coefficients, indices and the transform's scratch copy.
-  checkMemory(3 * h.numPoints * outFrames, 2 * realSize + 4);
+  checkAllocation(3.0 * static_cast<double>(h.numPoints * outFrames) * (2 * realSize + 4),
+    "Decoding this file");
 
   DecodeResult result;
   Sequence& seq = result.sequence;
@@ -276,6 +279,20 @@ DecodeResult decode(const std::uint8_t* data, std::size_t size, const DecoderOpt
     result.originalFrames.push_back(m << skipped);
     seq.times.push_back(times[m << skipped]);
   }
+  for (const Section* s : f.arrays)
+  {
+    DataArray a = decodeArray(s->data, s->size, h.numPoints, seq.cells.numCells(), h.numFrames);
+    if (a.timeVarying && skipped > 0)
+    {
+      // The frames of the reduced frame rate only.
+      const std::size_t fb = a.values.size() / h.numFrames;
+      std::vector<std::uint8_t> kept(fb * outFrames);
+      for (std::size_t m = 0; m < outFrames; ++m)
+        std::copy_n(a.values.begin() + (m << skipped) * fb, fb, kept.begin() + m * fb);
+      a.values = std::move(kept);
+    }
+    seq.arrays.push_back(std::move(a));
+  }
   return result;
 }
 
@@ -289,6 +306,10 @@ FileInfo inspect(const std::uint8_t* data, std::size_t size)
   info.header = readHeader(f.head->data, f.head->size);
   info.times = readTimes(f.times->data, f.times->size, info.header.numFrames);
   info.numCells = decodeConnectivity(f.conn->data, f.conn->size, info.header.numPoints).numCells();
+  for (const Section* s : f.arrays)
+  {
+    info.arrays.push_back(describeArray(s->data, s->size));
+  }
   info.fileBytes = size;
   return info;
 }

@@ -95,6 +95,7 @@ struct FileInfo
   std::size_t fileBytes = 0;
   std::size_t numCells = 0;
   std::vector<Section> sections;
+  std::vector<DataArray> arrays; ///< described, without their values
   std::vector<double> times;
 };
 FileInfo inspect(const std::uint8_t* data, std::size_t size);

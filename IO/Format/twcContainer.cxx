@@ -48,13 +48,29 @@ void writePreamble(std::vector<std::uint8_t>& out)
   w.u32(crc32Of(out.data() + out.size() - 12, 12));
 }
 
+/// The CRC of a section covers its tag and size as well as its payload, so
+/// that damage to a tag cannot turn a section into one a reader skips.
+std::uint32_t sectionCrc(const std::uint8_t* tagAndSize, const std::uint8_t* payload, std::size_t size)
+{
+  uLong crc = crc32(0L, Z_NULL, 0);
+  crc = crc32(crc, tagAndSize, 12);
+  while (size > 0)
+  {
+    const uInt piece = static_cast<uInt>(std::min<std::size_t>(size, 1u << 30));
+    crc = crc32(crc, payload, piece);
+    payload += piece;
+    size -= piece;
+  }
+  return static_cast<std::uint32_t>(crc);
+}
+
 void appendSection(
   std::vector<std::uint8_t>& out, std::uint32_t tag, const std::uint8_t* payload, std::size_t size)
 {
   ByteWriter w(out);
   w.u32(tag);
   w.u64(size);
-  w.u32(crc32Of(payload, size));
+  w.u32(sectionCrc(out.data() + out.size() - 12, payload, size));
   w.bytes(payload, size);
 }
 
@@ -97,6 +113,7 @@ std::vector<Section> parseContainer(const std::uint8_t* data, std::size_t size)
       throw Error("The file ends in the middle of a section header: it is truncated.");
     }
     Section s;
+    const std::uint8_t* tagAndSize = data + r.position();
     s.tag = r.u32();
     const std::uint64_t n = r.u64();
     const std::uint32_t crc = r.u32();
@@ -109,7 +126,7 @@ std::vector<Section> parseContainer(const std::uint8_t* data, std::size_t size)
     s.offset = r.position();
     s.size = static_cast<std::size_t>(n);
     s.data = r.take(s.size);
-    if (crc32Of(s.data, s.size) != crc)
+    if (sectionCrc(tagAndSize, s.data, s.size) != crc)
     {
       throw Error("Section " + tagName(s.tag) + " at byte " + std::to_string(s.offset) +
         " is damaged (its checksum does not match).");

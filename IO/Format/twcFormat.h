@@ -33,6 +33,7 @@ constexpr std::uint32_t TagHeader = makeTag('H', 'E', 'A', 'D');       ///< firs
 constexpr std::uint32_t TagTimes = makeTag('T', 'I', 'M', 'E');        ///< once
 constexpr std::uint32_t TagConnectivity = makeTag('C', 'O', 'N', 'N'); ///< once
 constexpr std::uint32_t TagBand = makeTag('B', 'A', 'N', 'D');         ///< one per subband, coarse to fine
+constexpr std::uint32_t TagArray = makeTag('A', 'R', 'R', 'Y');        ///< one per data array, after the bands
 constexpr std::uint32_t TagEnd = makeTag('T', 'E', 'N', 'D');          ///< last, empty
 
 /// HEAD payload size: kind u8, scalar u8, scheme u8, levels u8, points u64,

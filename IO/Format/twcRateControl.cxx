@@ -405,8 +405,8 @@ public:
         if (Target <= static_cast<double>(fixedBytes))
         {
           throw Error("A rate of " + str(opt.rate) +
-            " bits per vertex per frame cannot be met: the header, time values and connectivity "
-            "alone take " +
+            " bits per vertex per frame cannot be met: the header, time values, connectivity and "
+            "data arrays alone take " +
             str(8.0 * fixedBytes / vt) + ".");
         }
         break;

@@ -81,7 +81,87 @@ std::vector<std::int32_t> roundTripBand(const std::vector<std::int32_t>& q, cons
   return back;
 }
 
+/// Adds a static cell array (int32), a static point array (float64) and a
+/// time-varying point vector (float32) to s.
+void addArrays(twc::Sequence& s)
+{
+  twc::DataArray material{ "material", twc::DataArray::Association::Cell, 6, 1, false, {} };
+  for (std::size_t c = 0; c < s.cells.numCells(); ++c)
+  {
+    const std::int32_t v = static_cast<std::int32_t>(c % 3) - 1;
+    const auto* b = reinterpret_cast<const std::uint8_t*>(&v);
+    material.values.insert(material.values.end(), b, b + 4);
+  }
+  twc::DataArray id{ "GlobalNodeId", twc::DataArray::Association::Point, 11, 1, false, {} };
+  for (std::size_t v = 0; v < s.numPoints; ++v)
+  {
+    const double x = 1000.0 + static_cast<double>(v);
+    const auto* b = reinterpret_cast<const std::uint8_t*>(&x);
+    id.values.insert(id.values.end(), b, b + 8);
+  }
+  twc::DataArray vel{ "velocity", twc::DataArray::Association::Point, 10, 3, true, {} };
+  for (std::size_t t = 0; t < s.numFrames; ++t)
+    for (std::size_t v = 0; v < s.numPoints; ++v)
+      for (int c = 0; c < 3; ++c)
+      {
+        const float x = static_cast<float>(std::sin(0.1 * t + v) * (c + 1));
+        const auto* b = reinterpret_cast<const std::uint8_t*>(&x);
+        vel.values.insert(vel.values.end(), b, b + 4);
+      }
+  s.arrays = { material, id, vel };
+}
+
 } // namespace
+
+TEST(Arrays, SurviveExactlyAndFollowReducedFrameRates)
+{
+  twc::Sequence s = makeSheet(9, 8, 20);
+  addArrays(s);
+  twc::EncoderOptions opt;
+  opt.kgError = 1;
+  opt.control = twc::RateControl::KGError;
+  opt.levels = 2;
+  const twc::EncodeResult r = twc::encode(s, opt);
+  const twc::DecodeResult d = twc::decode(r.bytes.data(), r.bytes.size());
+  ASSERT_EQ(d.sequence.arrays.size(), 3u);
+  for (std::size_t i = 0; i < 3; ++i)
+  {
+    EXPECT_EQ(d.sequence.arrays[i].name, s.arrays[i].name);
+    EXPECT_EQ(d.sequence.arrays[i].association, s.arrays[i].association);
+    EXPECT_EQ(d.sequence.arrays[i].vtkType, s.arrays[i].vtkType);
+    EXPECT_EQ(d.sequence.arrays[i].components, s.arrays[i].components);
+    EXPECT_EQ(d.sequence.arrays[i].timeVarying, s.arrays[i].timeVarying);
+    EXPECT_EQ(d.sequence.arrays[i].values, s.arrays[i].values) << s.arrays[i].name;
+  }
+  // At half the frame rate the time-varying array keeps frames 0, 2, 4...
+  twc::DecoderOptions half;
+  half.detailLevels = 1;
+  const twc::DecodeResult h = twc::decode(r.bytes.data(), r.bytes.size(), half);
+  ASSERT_EQ(h.sequence.numFrames, 10u);
+  const std::size_t fb = 12 * s.numPoints;
+  const std::vector<std::uint8_t>& v = h.sequence.arrays[2].values;
+  ASSERT_EQ(v.size(), 10 * fb);
+  for (std::size_t m = 0; m < 10; ++m)
+    EXPECT_TRUE(std::equal(v.begin() + m * fb, v.begin() + (m + 1) * fb,
+      s.arrays[2].values.begin() + 2 * m * fb));
+  EXPECT_NO_THROW(h.sequence.validate());
+  const twc::FileInfo info = twc::inspect(r.bytes.data(), r.bytes.size());
+  ASSERT_EQ(info.arrays.size(), 3u);
+  EXPECT_EQ(info.arrays[2].name, "velocity");
+  EXPECT_TRUE(info.arrays[2].values.empty());
+}
+
+TEST(Arrays, WrongSizesAndTypesAreRefused)
+{
+  twc::Sequence s = makeSheet(5, 5, 4);
+  addArrays(s);
+  s.arrays[1].values.pop_back();
+  twc::EncoderOptions opt;
+  EXPECT_THROW(twc::encode(s, opt), twc::Error);
+  addArrays(s);
+  s.arrays[0].vtkType = 13; // VTK_STRING
+  EXPECT_THROW(twc::encode(s, opt), twc::Error);
+}
 
 TEST(RangeCoder, RoundTripsSkewedAndDirectBits)
 {
@@ -416,6 +496,15 @@ TEST(Codec, RejectsBadSequences)
   EXPECT_THROW(twc::encode(tooManyLevels, opt), twc::Error);
 }
 
+/// Recomputes the CRC of section s (over its tag, size and payload).
+void fixCrc(std::vector<std::uint8_t>& b, const twc::Section& s)
+{
+  uLong crc = crc32(0, b.data() + s.offset - 16, 12);
+  crc = crc32(crc, b.data() + s.offset, static_cast<uInt>(s.size));
+  for (int i = 0; i < 4; ++i)
+    b[s.offset - 4 + i] = static_cast<std::uint8_t>(crc >> (8 * i));
+}
+
 class CorruptFile : public ::testing::Test
 {
 protected:
@@ -424,7 +513,9 @@ protected:
     twc::EncoderOptions opt;
     opt.control = twc::RateControl::Step;
     opt.step = 1e-3;
-    Bytes = twc::encode(makeSheet(8, 7, 12), opt).bytes;
+    twc::Sequence s = makeSheet(8, 7, 12);
+    addArrays(s);
+    Bytes = twc::encode(s, opt).bytes;
   }
   std::vector<std::uint8_t> Bytes;
 };
@@ -474,9 +565,7 @@ TEST_F(CorruptFile, DamageBehindAValidChecksumNeverCrashes)
       continue;
     for (int k = 0; k < 1 + static_cast<int>(rng() % 3); ++k)
       b[s.offset + rng() % s.size] ^= static_cast<std::uint8_t>(1 + rng() % 255);
-    const std::uint32_t crc = static_cast<std::uint32_t>(crc32(0, b.data() + s.offset, static_cast<uInt>(s.size)));
-    for (int i = 0; i < 4; ++i)
-      b[s.offset - 4 + i] = static_cast<std::uint8_t>(crc >> (8 * i));
+    fixCrc(b, s);
     try
     {
       twc::decode(b.data(), b.size());
@@ -499,9 +588,7 @@ TEST_F(CorruptFile, AbsurdHeaderSizesAreRefusedBeforeAllocating)
   const std::uint64_t huge = std::uint64_t(1) << 31;
   for (int i = 0; i < 8; ++i)
     b[head.offset + 4 + i] = static_cast<std::uint8_t>(huge >> (8 * i));
-  const std::uint32_t crc = static_cast<std::uint32_t>(crc32(0, b.data() + head.offset, static_cast<uInt>(head.size)));
-  for (int i = 0; i < 4; ++i)
-    b[head.offset - 4 + i] = static_cast<std::uint8_t>(crc >> (8 * i));
+  fixCrc(b, head);
   EXPECT_THROW(twc::decode(b.data(), b.size()), twc::Error);
 }
 

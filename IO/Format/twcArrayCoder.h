@@ -1,0 +1,34 @@
+// SPDX-License-Identifier: BSD-3-Clause
+// Lossless coding of the data arrays that travel with a sequence (one ARRY
+// section each). Values are not interpreted: a time-varying array has each
+// frame's bytes XORed with the previous frame's (unchanged values become
+// zeros), then the bytes are regrouped by their position within a value
+// (all first bytes, then all second bytes...: sign and exponent bytes of
+// floats line up), and zstd compresses the result.
+#ifndef twcArrayCoder_h
+#define twcArrayCoder_h
+
+#include "twcSequence.h"
+
+#include <cstdint>
+#include <vector>
+
+namespace twc
+{
+
+/// Appends the ARRY payload of `a` (with `tuples` tuples per frame and
+/// `frames` frames if time-varying) to `out`.
+void encodeArray(const DataArray& a, std::size_t tuples, std::size_t frames,
+  std::vector<std::uint8_t>& out);
+
+/// The inverse. `numPoints`, `numCells` and `numFrames` are the sequence's;
+/// every size is checked against them before anything is allocated.
+DataArray decodeArray(const std::uint8_t* data, std::size_t size, std::size_t numPoints,
+  std::size_t numCells, std::size_t numFrames);
+
+/// The array's description only (values left empty), for `twc info`.
+DataArray describeArray(const std::uint8_t* data, std::size_t size);
+
+} // namespace twc
+
+#endif
