@@ -24,7 +24,9 @@
 #include <vtkObjectFactory.h>
 #include <vtkPLYReader.h>
 #include <vtkPVDReader.h>
+#include <vtkPointData.h>
 #include <vtkPoints.h>
+#include <vtkCellData.h>
 #include <vtkPolyData.h>
 #include <vtkSortFileNames.h>
 #include <vtkStreamingDemandDrivenPipeline.h>
@@ -266,7 +268,42 @@ struct Frame
   CellArray Cells;
   DatasetKind Kind = DatasetKind::PolyData;
   const char* ClassName = "";
+  /// The numeric point and cell data arrays (string and other non-numeric
+  /// arrays are not carried).
+  std::vector<std::pair<DataArray::Association, vtkSmartPointer<vtkDataArray>>> Arrays;
 };
+
+/// The numeric, named arrays of `data` that the codec can carry.
+void collectArrays(vtkFieldData* data, DataArray::Association association, Frame& frame)
+{
+  for (int i = 0; i < data->GetNumberOfArrays(); ++i)
+  {
+    vtkDataArray* a = vtkDataArray::SafeDownCast(data->GetAbstractArray(i));
+    if (a && a->GetName() && DataArray::valueSize(a->GetDataType()) != 0)
+    {
+      frame.Arrays.emplace_back(association, a);
+    }
+  }
+}
+
+/// The raw values of a data array, tuple by tuple.
+std::vector<std::uint8_t> arrayBytes(vtkDataArray* a)
+{
+  const std::size_t n = static_cast<std::size_t>(a->GetNumberOfValues()) *
+    DataArray::valueSize(a->GetDataType());
+  std::vector<std::uint8_t> bytes(n);
+  if (a->HasStandardMemoryLayout())
+  {
+    std::memcpy(bytes.data(), a->GetVoidPointer(0), n);
+    return bytes;
+  }
+  // Other layouts (structure of arrays, implicit arrays): copy into a plain one.
+  vtkSmartPointer<vtkDataArray> plain;
+  plain.TakeReference(vtkDataArray::CreateDataArray(a->GetDataType()));
+  plain->DeepCopy(a);
+  std::memcpy(bytes.data(), plain->GetVoidPointer(0), n);
+  return bytes;
+}
 
 Frame frameOf(vtkPointSet* pointSet, const std::string& where)
 {
@@ -292,6 +329,8 @@ Frame frameOf(vtkPointSet* pointSet, const std::string& where)
     frame.Cells = genericCells(pointSet);
   }
   rejectPolyhedra(frame.Cells, where);
+  collectArrays(pointSet->GetPointData(), DataArray::Association::Point, frame);
+  collectArrays(pointSet->GetCellData(), DataArray::Association::Cell, frame);
   return frame;
 }
 
@@ -408,13 +447,80 @@ public:
       this->Seq.scalar = ScalarKind::Float64;
     }
     visitPoints(this->Seq, [&](auto& points) { appendValues(points, frame.Coordinates); });
+    this->AddArrays(frame, where);
     this->Seq.times.push_back(time);
     ++this->Seq.numFrames;
   }
 
-  Sequence Finish() { return std::move(this->Seq); }
+  /// The sequence; an array whose values never change is stored once.
+  Sequence Finish()
+  {
+    for (std::size_t i = 0; i < this->Seq.arrays.size(); ++i)
+    {
+      DataArray& a = this->Seq.arrays[i];
+      if (!this->Changes[i])
+      {
+        a.values.resize(a.values.size() / std::max<std::size_t>(1, this->Seq.numFrames));
+        a.timeVarying = false;
+      }
+    }
+    return std::move(this->Seq);
+  }
 
 private:
+  /// Appends each array's values of this step; every step must carry the
+  /// arrays of step 0, with the same type and components.
+  void AddArrays(const Frame& frame, const std::string& where)
+  {
+    if (this->Seq.numFrames == 0)
+    {
+      for (const auto& [association, array] : frame.Arrays)
+      {
+        DataArray a;
+        a.name = array->GetName();
+        a.association = association;
+        a.vtkType = array->GetDataType();
+        a.components = array->GetNumberOfComponents();
+        a.timeVarying = true; // until Finish finds it constant
+        a.values = arrayBytes(array);
+        this->Seq.arrays.push_back(std::move(a));
+        this->Changes.push_back(false);
+      }
+      return;
+    }
+    for (std::size_t i = 0; i < this->Seq.arrays.size(); ++i)
+    {
+      DataArray& a = this->Seq.arrays[i];
+      const char* kind = a.association == DataArray::Association::Point ? "point" : "cell";
+      vtkDataArray* found = nullptr;
+      for (const auto& [association, array] : frame.Arrays)
+      {
+        if (association == a.association && a.name == array->GetName())
+        {
+          found = array;
+        }
+      }
+      if (!found)
+      {
+        this->Fail(where + " has no " + kind + " array '" + a.name + "' but " + this->StepNoun +
+          " 0 has; TWC needs the same data arrays at every time step");
+      }
+      if (found->GetDataType() != a.vtkType || found->GetNumberOfComponents() != a.components)
+      {
+        this->Fail(where + " has the " + kind + " array '" + a.name +
+          "' with another type or number of components than " + this->StepNoun + " 0");
+      }
+      const std::vector<std::uint8_t> bytes = arrayBytes(found);
+      const std::size_t frameBytes = a.values.size() / this->Seq.numFrames;
+      if (bytes.size() != frameBytes)
+      {
+        this->Fail(where + " has the " + kind + " array '" + a.name + "' of another size");
+      }
+      this->Changes[i] = this->Changes[i] || !std::equal(bytes.begin(), bytes.end(), a.values.begin());
+      a.values.insert(a.values.end(), bytes.begin(), bytes.end());
+    }
+  }
+
   void CheckSameMesh(const Frame& frame, std::size_t numPoints, const std::string& where) const
   {
     const std::string first = this->StepNoun + " 0";
@@ -459,6 +565,7 @@ private:
   std::string StepNoun;
   std::string FirstClassName;
   Sequence Seq;
+  std::vector<bool> Changes; ///< per array: do its values differ from step 0's anywhere
 };
 
 std::string stepName(std::size_t index, double time)
@@ -818,6 +925,9 @@ Frame exodusFrame(vtkDataObject* data, const std::string& where)
     if (!frame.Coordinates)
     {
       frame.Coordinates = block->GetPoints()->GetData();
+      // Every block carries all nodes (points are not squeezed), so the
+      // nodal fields of the first block are those of the whole mesh.
+      collectArrays(block->GetPointData(), DataArray::Association::Point, frame);
     }
     else if (block->GetNumberOfPoints() != frame.Coordinates->GetNumberOfTuples())
     {
@@ -855,6 +965,9 @@ Sequence readExodus(const std::string& file)
   {
     reader->SetObjectStatus(vtkExodusIIReader::ELEM_BLOCK, b, 1);
   }
+  // The nodal results (temperatures, stresses...) travel as point arrays.
+  // Element results are not carried yet: they live per block.
+  reader->SetAllArrayStatus(vtkExodusIIReader::NODAL, 1);
   std::vector<double> times = timeSteps(reader);
   const bool hasTime = !times.empty();
   if (!hasTime)
@@ -991,6 +1104,23 @@ public:
       std::copy(cells.types.begin(), cells.types.end(), this->Types->GetPointer(0));
       this->Cells = cellArrayOf(cells, 0, cells.numCells());
     }
+    // Arrays that do not change are built once and shared by every frame.
+    this->StaticArrays.resize(seq.arrays.size());
+    for (std::size_t i = 0; i < seq.arrays.size(); ++i)
+    {
+      const DataArray& a = seq.arrays[i];
+      const std::size_t tuples =
+        a.association == DataArray::Association::Point ? seq.numPoints : cells.numCells();
+      if (DataArray::valueSize(a.vtkType) == 0 || a.components < 1 ||
+        a.values.size() != a.frameBytes(tuples) * (a.timeVarying ? seq.numFrames : 1))
+      {
+        throw Error("The data array '" + a.name + "' does not match the sequence.");
+      }
+      if (!a.timeVarying)
+      {
+        this->StaticArrays[i] = this->MakeArray(a, 0);
+      }
+    }
   }
 
   vtkSmartPointer<vtkPointSet> Frame(std::size_t t) const
@@ -1005,6 +1135,7 @@ public:
       std::copy(first, first + this->Seq.valuesPerFrame(), array->GetPointer(0));
       points->SetData(array);
     });
+    vtkSmartPointer<vtkPointSet> out;
     if (this->Seq.kind == DatasetKind::PolyData)
     {
       auto polyData = vtkSmartPointer<vtkPolyData>::New();
@@ -1013,15 +1144,43 @@ public:
       polyData->SetLines(this->Buckets[1]);
       polyData->SetPolys(this->Buckets[2]);
       polyData->SetStrips(this->Buckets[3]);
-      return polyData;
+      out = polyData;
     }
-    auto grid = vtkSmartPointer<vtkUnstructuredGrid>::New();
-    grid->SetPoints(points);
-    grid->SetCells(this->Types, this->Cells);
-    return grid;
+    else
+    {
+      auto grid = vtkSmartPointer<vtkUnstructuredGrid>::New();
+      grid->SetPoints(points);
+      grid->SetCells(this->Types, this->Cells);
+      out = grid;
+    }
+    for (std::size_t i = 0; i < this->Seq.arrays.size(); ++i)
+    {
+      const DataArray& a = this->Seq.arrays[i];
+      vtkFieldData* target = a.association == DataArray::Association::Point
+        ? static_cast<vtkFieldData*>(out->GetPointData())
+        : static_cast<vtkFieldData*>(out->GetCellData());
+      target->AddArray(a.timeVarying ? this->MakeArray(a, t) : this->StaticArrays[i]);
+    }
+    return out;
   }
 
 private:
+  /// The VTK array of `a` at frame t.
+  vtkSmartPointer<vtkDataArray> MakeArray(const DataArray& a, std::size_t t) const
+  {
+    vtkSmartPointer<vtkDataArray> array;
+    array.TakeReference(vtkDataArray::CreateDataArray(a.vtkType));
+    array->SetName(a.name.c_str());
+    array->SetNumberOfComponents(a.components);
+    const std::size_t tuples = a.association == DataArray::Association::Point
+      ? this->Seq.numPoints
+      : this->Seq.cells.numCells();
+    array->SetNumberOfTuples(static_cast<vtkIdType>(tuples));
+    const std::size_t n = a.frameBytes(tuples);
+    std::memcpy(array->GetVoidPointer(0), a.values.data() + (a.timeVarying ? t * n : 0), n);
+    return array;
+  }
+
   void BuildPolyDataCells()
   {
     const CellArray& cells = this->Seq.cells;
@@ -1061,6 +1220,7 @@ private:
   std::array<vtkSmartPointer<vtkCellArray>, 4> Buckets; // verts, lines, polys, strips
   vtkSmartPointer<vtkUnsignedCharArray> Types;
   vtkSmartPointer<vtkCellArray> Cells;
+  std::vector<vtkSmartPointer<vtkDataArray>> StaticArrays; ///< null for time-varying ones
 };
 
 // --- Writing -----------------------------------------------------------------

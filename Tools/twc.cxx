@@ -4,6 +4,7 @@
 #include "twcMetrics.h"
 #include "twcVTKSequence.h"
 
+#include <algorithm>
 #include <chrono>
 #include <functional>
 #include <cstdio>
@@ -25,7 +26,7 @@ const char* Usage = R"(twc: temporal wavelet compression of animated meshes and 
 usage:
   twc encode INPUT -o OUT.twc [--rate BPVF | --kg-error PCT | --max-error ABS | --step Q]
              [--wavelet 4,2] [--levels N|auto] [--allocation model|uniform|operational]
-             [--paper-weights] [--paper]
+             [--arrays all|static|none] [--paper-weights] [--paper]
   twc decode IN.twc -o OUT.pvd [--level K]
   twc info IN.twc [--json]
   twc compare ORIGINAL OTHER [--json]
@@ -44,6 +45,8 @@ encode   --rate BPVF     target bits per vertex per frame, every byte counted (d
          --allocation A  'model' (default): the paper's model-based bit allocation;
                          'uniform': one step scaled by each subband's synthesis gain;
                          'operational': every band coded at many steps, best mix (slower)
+         --arrays A      the point and cell data arrays kept, exactly: 'all' (default),
+                         'static' (those that do not change over time) or 'none'
          --paper-weights weigh subbands by the paper's Table 1 instead of exact gains
          --paper         code the subbands as the paper does (points in file order, the
                          approximation as differences along it) instead of predicting each
@@ -186,11 +189,57 @@ std::function<void(double)> progressLine(const char* what)
   };
 }
 
+/// --arrays all | static | none: which data arrays travel with the geometry.
+void keepArrays(twc::Sequence& seq, const std::string& which)
+{
+  if (which == "none")
+  {
+    seq.arrays.clear();
+  }
+  else if (which == "static")
+  {
+    seq.arrays.erase(std::remove_if(seq.arrays.begin(), seq.arrays.end(),
+                       [](const twc::DataArray& d) { return d.timeVarying; }),
+      seq.arrays.end());
+  }
+  else if (which != "all")
+  {
+    throw twc::Error("Unknown --arrays '" + which + "': choose all, static or none.");
+  }
+}
+
+const char* typeName(int vtkType)
+{
+  switch (vtkType)
+  {
+    case 2: return "char";
+    case 3: return "uint8";
+    case 15: return "int8";
+    case 4: return "int16";
+    case 5: return "uint16";
+    case 6: return "int32";
+    case 7: return "uint32";
+    case 10: return "float32";
+    case 11: return "float64";
+    case 12: return "id";
+    case 8: case 16: return "int64";
+    case 9: case 17: return "uint64";
+    default: return "?";
+  }
+}
+
+std::string describe(const twc::DataArray& d)
+{
+  return d.name + " (" + (d.association == twc::DataArray::Association::Point ? "point" : "cell") +
+    ", " + std::to_string(d.components) + " x " + typeName(d.vtkType) +
+    (d.timeVarying ? ", time-varying)" : ")");
+}
+
 int encodeCommand(int argc, char** argv)
 {
   const Args a = parseArgs(argc, argv,
     { "-o", "--rate", "--step", "--kg-error", "--max-error", "--wavelet", "--levels",
-      "--allocation" });
+      "--allocation", "--arrays" });
   if (a.positional.size() != 1 || !a.options.count("-o"))
   {
     throw twc::Error("usage: twc encode INPUT -o OUT.twc [--rate BPVF | --kg-error PCT | "
@@ -250,7 +299,8 @@ int encodeCommand(int argc, char** argv)
   opt.progress = progressLine("encoding");
 
   const auto t0 = std::chrono::steady_clock::now();
-  const twc::Sequence seq = twc::readSequence(a.positional[0]);
+  twc::Sequence seq = twc::readSequence(a.positional[0]);
+  keepArrays(seq, a.options.count("--arrays") ? a.options.at("--arrays") : "all");
   const double readTime = seconds(t0);
   const auto t1 = std::chrono::steady_clock::now();
   const twc::EncodeResult r = twc::encode(seq, opt);
@@ -260,6 +310,10 @@ int encodeCommand(int argc, char** argv)
   std::printf("input     %s: %zu points, %zu time steps, %zu cells (%s, %s)\n",
     a.positional[0].c_str(), seq.numPoints, seq.numFrames, seq.cells.numCells(),
     kindName(seq.kind), seq.scalar == twc::ScalarKind::Float32 ? "float32" : "float64");
+  for (const twc::DataArray& d : seq.arrays)
+  {
+    std::printf("array     %s, kept exactly\n", describe(d).c_str());
+  }
   std::printf("wavelet   %s, %d levels; %s allocation, %d passes of the rate control\n",
     twc::schemeInfo(r.header.scheme).name, r.header.levels,
     opt.control == twc::RateControl::Step ? "uniform"
@@ -326,9 +380,14 @@ int infoCommand(int argc, char** argv)
   std::vector<Row> rows;
   std::size_t payload = 0;
   int band = 0;
+  std::size_t array = 0;
   for (const twc::Section& s : info.sections)
   {
     std::string name = twc::tagName(s.tag);
+    if (name == "ARRY" && array < info.arrays.size())
+    {
+      name = "ARRY " + describe(info.arrays[array++]);
+    }
     if (name == "BAND")
     {
       name = band == 0 ? "BAND 0 (approximation, level " + std::to_string(h.levels) + ")"
@@ -385,10 +444,10 @@ int infoCommand(int argc, char** argv)
   }
   std::printf("total       %zu bytes, %.4f bits per vertex per frame\n", info.fileBytes,
     8.0 * info.fileBytes / vt);
-  std::printf("%-40s %12s %10s\n", "section", "bytes", "bpvf");
+  std::printf("%-56s %12s %10s\n", "section", "bytes", "bpvf");
   for (const Row& r : rows)
   {
-    std::printf("%-40s %12zu %10.4f\n", r.name.c_str(), r.bytes, 8.0 * r.bytes / vt);
+    std::printf("%-56s %12zu %10.4f\n", r.name.c_str(), r.bytes, 8.0 * r.bytes / vt);
   }
   return 0;
 }

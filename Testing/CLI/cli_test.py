@@ -88,11 +88,47 @@ def case_beam(cli, a):
     if not os.path.exists(source):
         print(f"SKIP: the example {source} was not generated")
         return SKIP
-    info, _ = round_trip(cli, source, 3, 3.0, ("--wavelet", "2,2", "--levels", "3"))
+    # The time-varying displacement array (float64, kept exactly) would take far more
+    # than 3 bpvf: keep the static arrays only.
+    info, _ = round_trip(cli, source, 3, 3.0, ("--wavelet", "2,2", "--levels", "3", "--arrays", "static"))
     check(info["dataset"] == "unstructured grid" and info["precision"] == "float64",
           "the beam did not stay a float64 unstructured grid")
     check(info["wavelet"] == "[2,2]" and info["levels"] == 3, "options were not applied")
+    names = [s["name"] for s in info["sections"] if s["name"].startswith("ARRY")]
+    check(any("distance_from_root" in n for n in names) and any("material" in n for n in names)
+          and not any("displacement" in n for n in names), f"wrong arrays kept: {names}")
+    # With every array: the decoded series holds them exactly.
+    twc = cli.path("all.twc")
+    cli.run("encode", source, "-o", twc, "--kg-error", "1")
+    pvd = cli.path("all.pvd")
+    cli.run("decode", twc, "-o", pvd)
+    check_arrays_equal(os.path.join(a.examples, "beam"), cli.path("all"))
     return 0
+
+
+def check_arrays_equal(original_dir, decoded_dir):
+    """Every point and cell array of every frame, compared value by value with VTK."""
+    from vtkmodules.vtkIOXML import vtkXMLUnstructuredGridReader
+    from vtkmodules.util.numpy_support import vtk_to_numpy
+    import numpy
+    originals = sorted(glob.glob(os.path.join(original_dir, "*.vtu")))
+    decoded = sorted(glob.glob(os.path.join(decoded_dir, "*.vtu")))
+    check(len(originals) == len(decoded) > 0, "decoded frame count differs")
+    for o, d in zip(originals, decoded):
+        data = []
+        for f in (o, d):
+            r = vtkXMLUnstructuredGridReader()
+            r.SetFileName(f)
+            r.Update()
+            data.append(r.GetOutput())
+        for attr in ("GetPointData", "GetCellData"):
+            a, b = getattr(data[0], attr)(), getattr(data[1], attr)()
+            check(a.GetNumberOfArrays() == b.GetNumberOfArrays(), f"{d}: array count differs")
+            for i in range(a.GetNumberOfArrays()):
+                name = a.GetArrayName(i)
+                x, y = a.GetArray(name), b.GetArray(name)
+                check(y is not None and x.GetDataType() == y.GetDataType(), f"{d}: {name} lost")
+                check(numpy.array_equal(vtk_to_numpy(x), vtk_to_numpy(y)), f"{d}: {name} differs")
 
 
 def case_step(cli, a):
