@@ -322,7 +322,9 @@ int encodeCommand(int argc, char** argv)
     r.iterations);
   std::printf("output    %s: %zu bytes, %.4f bits per vertex per frame\n",
     a.options.at("-o").c_str(), r.bytes.size(), r.bitsPerVertexPerFrame());
-  std::printf("time      read %.3f s, encode %.3f s\n", readTime, encodeTime);
+  std::printf("time      read %.3f s, encode %.3f s (transform %.3f s, allocation %.3f s, the rest "
+              "quantization and coding)\n",
+    readTime, encodeTime, r.transformSeconds, r.allocationSeconds);
   return 0;
 }
 

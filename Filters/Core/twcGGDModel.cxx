@@ -12,6 +12,9 @@ namespace twc
 namespace
 {
 constexpr double MinShape = 0.25, MaxShape = 4.0;
+/// Below this step (in units of sigma) the high-resolution formulas are
+/// within a few percent and far cheaper than summing bins.
+constexpr double HighResolution = 0.5;
 
 /// (E|x|)^2 / E[x^2] of a GGD of shape a: increasing from 0 (a -> 0)
 /// through 1/2 (Laplacian) and 2/pi (Gaussian) towards 3/4.
@@ -85,7 +88,7 @@ void unitRateDistortion(double a, double d, double& rate, double& dist)
   dist = 2 * g.partial(2, d / 2);
   double mass = p0;
   double lo[3] = { g.partial(0, d / 2), g.partial(1, d / 2), g.partial(2, d / 2) };
-  for (int k = 1; k < 200000 && 1 - mass > 1e-12; ++k)
+  for (int k = 1; k < 200000 && 1 - mass > 1e-10; ++k)
   {
     const double v = (k + 0.5) * d, c = k * d;
     double hi[3];
@@ -113,7 +116,7 @@ void GGDModel::rateDistortion(double q, double& rate, double& distortion) const
     return;
   }
   const double d = q / sigma;
-  if (d < 0.25)
+  if (d < HighResolution)
   {
     // Fine steps: the high-resolution limits h(X) - log2(d) and q^2 / 12,
     // h the differential entropy of the unit-variance GGD in bits.

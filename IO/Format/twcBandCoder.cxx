@@ -182,8 +182,8 @@ inline std::int64_t predict(int mode, const std::int32_t* cur, const std::int32_
     return 0;
   }
   std::int64_t sum = 0, n = 0;
-  auto add = [&](std::uint32_t u) {
-    const std::size_t k = 3 * std::size_t(m.order[u]) + c;
+  auto add = [&](std::uint32_t point) {
+    const std::size_t k = 3 * std::size_t(point) + c;
     sum += mode == Motion ? std::int64_t(cur[k]) - prev[k] : cur[k];
     ++n;
   };
@@ -193,7 +193,7 @@ inline std::int64_t predict(int mode, const std::int32_t* cur, const std::int32_
   }
   if (n == 0 && i > 0)
   {
-    add(static_cast<std::uint32_t>(i - 1));
+    add(m.order[i - 1]);
   }
   std::int64_t p = n > 0 ? roundedMean(sum, n) : 0;
   if (mode == Motion)
@@ -252,7 +252,7 @@ void traverseMesh(Io& io, std::int32_t* q, const BandView& band, const std::arra
         // coded before (their mean magnitude), the previous coordinate.
         std::uint32_t nsum = 0, n = 0;
         for (std::uint32_t j = m.priorBegin[i]; j < m.priorBegin[i + 1]; ++j, ++n)
-          nsum += std::min(magnitude(s[3 * std::size_t(m.order[m.prior[j]]) + c]), 64u);
+          nsum += std::min(magnitude(s[3 * std::size_t(m.prior[j]) + c]), 64u);
         const std::uint32_t t = sPrev ? std::min(magnitude(sPrev[k]), 64u) : 0;
         const std::uint32_t p = n ? (nsum + n / 2) / n : 0;
         const std::uint32_t o = c > 0 ? std::min(magnitude(s[k - 1]), 64u) : 0;

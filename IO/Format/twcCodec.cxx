@@ -82,6 +82,8 @@ EncodeResult encodeWithLevels(const Sequence& seq, const EncoderOptions& opt, in
   CodedBands bands = codeBands(seq, opt, levels, fixed);
   result.step = bands.parameter;
   result.iterations = bands.passes;
+  result.transformSeconds = bands.transformSeconds;
+  result.allocationSeconds = bands.allocationSeconds;
   if (opt.control == RateControl::Rate)
   {
     const double target = opt.rate * static_cast<double>(seq.numPoints * seq.numFrames) / 8.0;

@@ -66,6 +66,8 @@ struct EncodeResult
   Header header;
   double step = 0;    ///< the search parameter finally used: global step, or lambda
   int iterations = 0; ///< coding (or reconstruction) passes the rate control made
+  double transformSeconds = 0;  ///< of the encoding time: the forward transform
+  double allocationSeconds = 0; ///< the model-based allocation (without coding passes)
   double bitsPerVertexPerFrame() const;
 };
 

@@ -146,7 +146,7 @@ CodingOrder makeCodingOrder(const CellArray& cells, std::size_t numPoints)
     {
       if (position[adjacency[k]] < i)
       {
-        o.prior.push_back(position[adjacency[k]]);
+        o.prior.push_back(adjacency[k]);
       }
     }
     o.priorBegin[i + 1] = static_cast<std::uint32_t>(o.prior.size());

@@ -20,7 +20,8 @@ struct CodingOrder
   /// order[i]: the point coded i-th. Every point appears once.
   std::vector<std::uint32_t> order;
   /// For coding position i, prior[priorBegin[i] .. priorBegin[i+1]) are the
-  /// coding positions (all < i) of its mesh neighbours.
+  /// mesh neighbours of point order[i] that come before it in the order
+  /// (as point ids, which is how the coder looks them up).
   std::vector<std::uint32_t> priorBegin;
   std::vector<std::uint32_t> prior;
 

@@ -8,6 +8,7 @@
 #include "twcParallel.h"
 
 #include <algorithm>
+#include <chrono>
 #include <cmath>
 #include <cstdio>
 #include <functional>
@@ -134,7 +135,7 @@ public:
         double sum = 0;
         std::size_t k = 0;
         for (std::uint32_t j = Mesh.priorBegin[i]; j < Mesh.priorBegin[i + 1]; ++j, ++k)
-          sum += x[3 * std::size_t(Mesh.order[Mesh.prior[j]]) + c];
+          sum += x[3 * std::size_t(Mesh.prior[j]) + c];
         const double pred = k ? sum / double(k) : x[3 * std::size_t(Mesh.order[i - 1]) + c];
         d.push_back(double(x[3 * std::size_t(Mesh.order[i]) + c]) - pred);
       }
@@ -472,22 +473,33 @@ private:
   double Target = 0, Deviation = 0, NumCoefficients = 0;
 };
 
+/// Seconds since `t0`.
+double since(std::chrono::steady_clock::time_point t0)
+{
+  return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+}
+
 /// The model-based allocation, its rate curves corrected by what the real
 /// coder spends: the context coder takes less than the zeroth-order entropy
 /// the models predict, by a factor that differs from band to band. Codes
 /// once near the target, scales each band's curves by what it really took,
 /// and allocates again. Returns the lambda to start the search from.
 template <class Real>
-double calibrateModel(Bands<Real>& bands, Allocator& allocator, double bitsPerCoefficient, int& passes)
+double calibrateModel(Bands<Real>& bands, Allocator& allocator, double bitsPerCoefficient,
+  int& passes, double& codingSeconds)
 {
   double lambda;
   allocator.forRate(bitsPerCoefficient / 0.6, &lambda);
   for (int round = 0; round < 2; ++round)
   {
     const std::vector<double> s = allocator.forLambda(lambda).steps;
-    if (!bands.quantizeAll(s))
+    const auto t0 = std::chrono::steady_clock::now();
+    const bool ok = bands.quantizeAll(s);
+    if (ok)
+      bands.codeAll();
+    codingSeconds += since(t0);
+    if (!ok)
       break;
-    bands.codeAll();
     ++passes;
     std::vector<double> factor(s.size(), 1.0);
     for (int b = 0; b < bands.Layout.numBands(); ++b)
@@ -578,9 +590,11 @@ template <class Real>
 CodedBands codeBandsTyped(
   const Sequence& seq, const EncoderOptions& opt, int levels, std::size_t fixedBytes)
 {
-  Bands<Real> bands(seq, opt, levels);
-  report(opt, 0.05);
   CodedBands out;
+  auto t0 = std::chrono::steady_clock::now();
+  Bands<Real> bands(seq, opt, levels);
+  out.transformSeconds = since(t0);
+  report(opt, 0.05);
   std::vector<double> steps;
   if (opt.control == RateControl::Step)
   {
@@ -600,13 +614,21 @@ CodedBands codeBandsTyped(
         break;
       case Allocation::Model:
       {
+        t0 = std::chrono::steady_clock::now();
         Allocator allocator(bands.models());
-        double lambda;
+        double lambda, coding = 0; // the calibration's coding passes are the coder's time
         if (rate)
-          lambda = calibrateModel(bands, allocator, solver.bandBits() / solver.numCoefficients(), out.passes);
+          lambda = calibrateModel(bands, allocator, solver.bandBits() / solver.numCoefficients(),
+            out.passes, coding);
         else
           allocator.forDistortion(solver.targetMSE(), &lambda);
-        const StepFamily model = [&](double l) { return allocator.forLambda(l).steps; };
+        out.allocationSeconds = since(t0) - coding;
+        const StepFamily model = [&](double l) {
+          const auto t1 = std::chrono::steady_clock::now();
+          std::vector<double> s = allocator.forLambda(l).steps;
+          out.allocationSeconds += since(t1);
+          return s;
+        };
         out.parameter = solver.solve(model, lambda);
         steps = model(out.parameter);
         break;

@@ -24,6 +24,8 @@ struct CodedBands
   std::size_t bytes = 0;                           ///< of all payloads
   double parameter = 0;                            ///< the global step, or lambda
   int passes = 0;                                  ///< coding or reconstruction passes
+  double transformSeconds = 0;  ///< the forward transform and synthesis gains
+  double allocationSeconds = 0; ///< model fitting, rate-distortion curves, lambda choices
 };
 
 /// Transforms, allocates, quantizes and codes the bands of `seq` for the

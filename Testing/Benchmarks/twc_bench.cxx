@@ -86,10 +86,13 @@ int main(int argc, char** argv)
     std::printf("encode           %9.1f MB/s  (%.4f of memcpy; %.1f MB/s per coding pass)\n",
       rawMB / tEnc, tCopy / tEnc, rawMB * enc.iterations / tEnc);
     std::printf("decode           %9.1f MB/s  (%.4f of memcpy)\n", rawMB / tDec, tCopy / tDec);
+    std::printf("allocation       %.4f s of %.4f s encoding (%.1f %%; transform %.4f s)\n",
+      enc.allocationSeconds, tEnc, 100 * enc.allocationSeconds / tEnc, enc.transformSeconds);
 
     // Coder bits against the zeroth-order entropy of the same indices.
     const std::vector<twc::Section> sections = twc::parseContainer(enc.bytes.data(), enc.bytes.size());
     const twc::SubbandLayout layout(seq.numFrames, enc.header.levels);
+    const twc::CodingOrder order = twc::makeCodingOrder(seq.cells, seq.numPoints);
     double coded[2] = { 0, 0 }, entropy[2] = { 0, 0 };
     int band = 0;
     for (const twc::Section& s : sections)
@@ -98,13 +101,16 @@ int main(int argc, char** argv)
         continue;
       const twc::BandView view{ layout.count[band], seq.numPoints };
       std::vector<std::int32_t> q(view.size());
-      twc::decodeBand(s.data + 2, s.size - 2, view, band == 0, q.data());
+      const bool mesh = s.data[1] == static_cast<std::uint8_t>(twc::format::BandCoding::Mesh);
+      twc::decodeBand(s.data + 2, s.size - 2, view, band == 0, q.data(), mesh ? &order : nullptr);
       const int cls = band == 0 ? 0 : 1;
       coded[cls] += 8.0 * (s.size - 2);
-      entropy[cls] += twc::zerothOrderEntropyBits(q.data(), view, band == 0);
+      entropy[cls] += twc::zerothOrderEntropyBits(q.data(), view, band == 0, mesh ? &order : nullptr);
       ++band;
     }
     const double vt = double(seq.numPoints) * seq.numFrames;
+    // (the entropy of the symbols the coder codes: prediction residuals in
+    // the mesh coding, vertex differences or indices in the paper's)
     const char* names[2] = { "approximation", "detail" };
     for (int c = 0; c < 2; ++c)
     {
