@@ -171,34 +171,48 @@ inline std::int64_t roundedMean(std::int64_t sum, std::int64_t n)
   return sum >= 0 ? (sum + n / 2) / n : -((-sum + n / 2) / n);
 }
 
-/// The prediction of point `order[i]`, coordinate c, in frame `cur` (with
-/// `prev` the previous frame of the band, or null): from its neighbours
-/// coded before it, or from the point coded just before when it has none.
-inline std::int64_t predict(int mode, const std::int32_t* cur, const std::int32_t* prev,
+/// What the predictors of point `order[i]`, coordinate c, start from: the
+/// sums over its neighbours coded before it (or, when it has none, over the
+/// point coded just before it) of their indices in frame `cur` and of their
+/// change since frame `prev` (null for the band's first frame).
+struct NeighbourSums
+{
+  std::int64_t value = 0, change = 0, count = 0;
+};
+
+inline NeighbourSums neighbourSums(const std::int32_t* cur, const std::int32_t* prev,
   const CodingOrder& m, std::size_t i, int c)
 {
-  if (mode == NoPrediction)
-  {
-    return 0;
-  }
-  std::int64_t sum = 0, n = 0;
+  NeighbourSums n;
   auto add = [&](std::uint32_t point) {
     const std::size_t k = 3 * std::size_t(point) + c;
-    sum += mode == Motion ? std::int64_t(cur[k]) - prev[k] : cur[k];
-    ++n;
+    n.value += cur[k];
+    n.change += prev ? std::int64_t(cur[k]) - prev[k] : 0;
+    ++n.count;
   };
   for (std::uint32_t k = m.priorBegin[i]; k < m.priorBegin[i + 1]; ++k)
   {
     add(m.prior[k]);
   }
-  if (n == 0 && i > 0)
+  if (n.count == 0 && i > 0)
   {
     add(m.order[i - 1]);
   }
-  std::int64_t p = n > 0 ? roundedMean(sum, n) : 0;
-  if (mode == Motion)
+  return n;
+}
+
+/// The prediction of one index by `mode`; `previous` is the same point's
+/// index in the previous frame (motion only).
+inline std::int64_t predict(int mode, const NeighbourSums& n, std::int64_t previous)
+{
+  std::int64_t p = 0;
+  if (mode == Spatial && n.count > 0)
   {
-    p += prev[3 * std::size_t(m.order[i]) + c];
+    p = roundedMean(n.value, n.count);
+  }
+  else if (mode == Motion)
+  {
+    p = previous + (n.count > 0 ? roundedMean(n.change, n.count) : 0);
   }
   return std::clamp<std::int64_t>(p, -MaxQuantizedMagnitude, MaxQuantizedMagnitude);
 }
@@ -247,7 +261,10 @@ void traverseMesh(Io& io, std::int32_t* q, const BandView& band, const std::arra
         if (!coded[c])
           continue;
         const std::size_t k = 3 * v + c;
-        const std::int64_t pred = predict(mode[c], cur, prev, m, i, c);
+        const std::int64_t pred = mode[c] == NoPrediction
+          ? 0
+          : predict(mode[c], neighbourSums(cur, mode[c] == Motion ? prev : nullptr, m, i, c),
+              mode[c] == Motion ? prev[k] : 0);
         // Contexts: the same point in the previous frame, the neighbours
         // coded before (their mean magnitude), the previous coordinate.
         std::uint32_t nsum = 0, n = 0;
@@ -284,13 +301,14 @@ std::vector<std::uint8_t> choosePredictors(
     for (int c = 0; c < 3; ++c)
     {
       double cost[3] = { 0, 0, 0 };
-      for (int mode = 0; mode < (f > 0 ? 3 : 2); ++mode)
+      for (std::size_t i = 0; i < V; ++i)
       {
-        for (std::size_t i = 0; i < V; ++i)
-        {
-          cost[mode] += std::abs(double(cur[3 * std::size_t(m.order[i]) + c]) -
-            double(predict(mode, cur, prev, m, i, c)));
-        }
+        const std::size_t k = 3 * std::size_t(m.order[i]) + c;
+        const NeighbourSums n = neighbourSums(cur, prev, m, i, c);
+        cost[NoPrediction] += std::abs(double(cur[k]));
+        cost[Spatial] += std::abs(double(cur[k] - predict(Spatial, n, 0)));
+        if (prev)
+          cost[Motion] += std::abs(double(cur[k] - predict(Motion, n, prev[k])));
       }
       int best = 0;
       for (int mode = 1; mode < (f > 0 ? 3 : 2); ++mode)
@@ -426,8 +444,12 @@ double zerothOrderEntropyBits(
         for (int c = 0; c < 3; ++c)
         {
           const std::size_t k = 3 * std::size_t(mesh->order[i]) + c;
-          sym[f * fs + k] = static_cast<std::int32_t>(
-            cur[k] - predict(modes[3 * f + c], cur, f > 0 ? cur - fs : nullptr, *mesh, i, c));
+          const std::int32_t* prev = f > 0 ? cur - fs : nullptr;
+          const int mode = modes[3 * f + c];
+          const std::int64_t pred = mode == NoPrediction
+            ? 0
+            : predict(mode, neighbourSums(cur, prev, *mesh, i, c), prev ? prev[k] : 0);
+          sym[f * fs + k] = static_cast<std::int32_t>(cur[k] - pred);
         }
     }
   }
