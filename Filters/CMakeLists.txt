@@ -5,6 +5,8 @@
 vtk_module_add_module(TWC::Filters
   CLASSES
     vtkTemporalWaveletFilter
+    vtkTemporalWaveletQuantizer
+    vtkTemporalErrorFilter
   # Shared by the filters and the writer of TWC::IO; not wrapped.
   PRIVATE_CLASSES
     vtkTWCCoefficients

@@ -1,8 +1,10 @@
 // SPDX-License-Identifier: BSD-3-Clause
 #include "vtkTWCCoefficients.h"
 
+#include "twcCodec.h"
 #include "twcLifting.h"
 #include "twcSequence.h"
+#include "twcVTKSequence.h"
 
 #include "vtkAOSDataArrayTemplate.h"
 #include "vtkDataArray.h"
@@ -216,6 +218,43 @@ vtkSmartPointer<vtkPointSet> copyOf(vtkPointSet* frame)
   copy.TakeReference(frame->NewInstance());
   copy->ShallowCopy(frame);
   return copy;
+}
+
+void setTarget(EncoderOptions& options, int mode, double rate, double kgError, double maxError,
+  double step)
+{
+  switch (mode)
+  {
+    case 0:
+      options.control = RateControl::Step;
+      options.step = step;
+      break;
+    case 2:
+      options.control = RateControl::KGError;
+      options.kgError = kgError;
+      break;
+    case 3:
+      options.control = RateControl::MaxError;
+      options.maxError = maxError;
+      break;
+    default:
+      options.control = RateControl::Rate;
+      options.rate = rate;
+  }
+}
+
+Sequence sequenceOf(vtkPointSet* frame, const std::vector<double>& times,
+  std::vector<float>&& points32, std::vector<double>&& points64)
+{
+  // The adapter reads the cells exactly as the writer would; the points of
+  // this one frame are then replaced by the sequence's.
+  Sequence seq = fromVTKDatasets({ frame }, { times.empty() ? 0.0 : times[0] });
+  seq.times = times;
+  seq.numFrames = times.size();
+  seq.scalar = points64.empty() ? ScalarKind::Float32 : ScalarKind::Float64;
+  seq.points32 = std::move(points32);
+  seq.points64 = std::move(points64);
+  return seq;
 }
 
 void removeCoefficientArrays(vtkPointSet* frame)

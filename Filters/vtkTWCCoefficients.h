@@ -32,6 +32,7 @@ class vtkPointSet;
 
 namespace twc
 {
+struct EncoderOptions;
 struct Sequence;
 
 namespace vtk
@@ -79,6 +80,16 @@ TWCFILTERS_EXPORT vtkSmartPointer<vtkDataArray> magnitudeArray(const char* name,
 
 /// A copy of `frame` (shallow: arrays shared) that the caller may add arrays to.
 TWCFILTERS_EXPORT vtkSmartPointer<vtkPointSet> copyOf(vtkPointSet* frame);
+
+/// Sets the target of `options` from the writer's and quantizer's properties:
+/// mode 0 step, 1 rate (bits per vertex per frame), 2 KG error (%), 3 max error.
+TWCFILTERS_EXPORT void setTarget(EncoderOptions& options, int mode, double rate, double kgError,
+  double maxError, double step);
+
+/// The cells, kind and point count of `frame` with the given coordinates
+/// (T frames of 3V values, float or double): a Sequence the codec accepts.
+TWCFILTERS_EXPORT Sequence sequenceOf(vtkPointSet* frame, const std::vector<double>& times,
+  std::vector<float>&& points32, std::vector<double>&& points64);
 
 /// Removes the transform's point and field arrays (what the inverse consumes).
 TWCFILTERS_EXPORT void removeCoefficientArrays(vtkPointSet* frame);

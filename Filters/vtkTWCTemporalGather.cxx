@@ -4,6 +4,9 @@
 #include "vtkAlgorithm.h"
 #include "vtkDataObject.h"
 #include "vtkDemandDrivenPipeline.h"
+#include "vtkExecutive.h"
+#include "vtkInformationExecutivePortKey.h"
+#include "vtkInformationExecutivePortVectorKey.h"
 #include "vtkInformation.h"
 #include "vtkInformationVector.h"
 #include "vtkStreamingDemandDrivenPipeline.h"
@@ -43,6 +46,36 @@ void vtkTWCTemporalGather::RequestInformation(vtkInformationVector** inputVector
   }
 }
 
+namespace
+{
+/// True if every output above this input connection feeds one consumer only.
+bool exclusiveUpstream(vtkInformation* inInfo)
+{
+  if (vtkExecutive::CONSUMERS()->Length(inInfo) > 1)
+  {
+    return false;
+  }
+  vtkExecutive* producer = nullptr;
+  int producerPort = 0;
+  vtkExecutive::PRODUCER()->Get(inInfo, producer, producerPort);
+  if (!producer)
+  {
+    return true;
+  }
+  for (int port = 0; port < producer->GetNumberOfInputPorts(); ++port)
+  {
+    for (int c = 0; c < producer->GetNumberOfInputConnections(port); ++c)
+    {
+      if (!exclusiveUpstream(producer->GetInputInformation(port, c)))
+      {
+        return false;
+      }
+    }
+  }
+  return true;
+}
+}
+
 vtkMTimeType vtkTWCTemporalGather::UpstreamMTime() const
 {
   // Each executive stores its pipeline MTime while the update computes it,
@@ -73,13 +106,20 @@ void vtkTWCTemporalGather::RequestUpdateExtent(vtkInformationVector** inputVecto
     const vtkMTimeType upstream = this->UpstreamMTime();
     if (this->Complete && upstream == this->UpstreamTime)
     {
-      // Nothing changed upstream: ask every input for the step it already
-      // holds, so that none of them executes.
+      // Nothing changed upstream. Where this algorithm alone reads the
+      // pipeline above an input, that input is asked for the step it already
+      // holds, so that nothing above executes. Elsewhere the inputs keep the
+      // time the executive copied from downstream, as any filter asks:
+      // anything else would fight with the other consumers, whose requests
+      // land in the same output information (the error filter's reference is
+      // often also the transform's input, and in ParaView every source feeds
+      // a representation).
       for (int port = 0; port < ports && this->HasTime; ++port)
       {
         vtkInformation* inInfo = inputVector[port]->GetInformationObject(0);
         vtkDataObject* data = inInfo ? inInfo->Get(vtkDataObject::DATA_OBJECT()) : nullptr;
-        if (data && data->GetInformation()->Has(vtkDataObject::DATA_TIME_STEP()))
+        if (data && data->GetInformation()->Has(vtkDataObject::DATA_TIME_STEP()) &&
+          exclusiveUpstream(inInfo))
         {
           inInfo->Set(vtkStreamingDemandDrivenPipeline::UPDATE_TIME_STEP(),
             data->GetInformation()->Get(vtkDataObject::DATA_TIME_STEP()));
@@ -91,6 +131,7 @@ void vtkTWCTemporalGather::RequestUpdateExtent(vtkInformationVector** inputVecto
     this->Frames.assign(ports, {});
     this->Gathering = true;
     this->Index = 0;
+    this->Retries = 0;
     this->UpstreamTime = upstream;
     this->Error.clear();
   }
@@ -115,6 +156,34 @@ vtkTWCTemporalGather::Status vtkTWCTemporalGather::RequestData(
     return this->Complete ? Ready : Failed;
   }
   const int ports = this->Owner->GetNumberOfInputPorts();
+  // When an input's output also feeds another algorithm that walks through
+  // time inside this same update (a transform gathering its steps from the
+  // reader that is also this filter's reference), that algorithm may have
+  // moved the shared request on after this one was made: then the input
+  // answered for another time. Ask for the step again; the other algorithm
+  // is cached by then and leaves the request alone.
+  for (int port = 0; port < ports && this->HasTime; ++port)
+  {
+    vtkInformation* inInfo = inputVector[port]->GetInformationObject(0);
+    if (inInfo && inInfo->Has(vtkStreamingDemandDrivenPipeline::UPDATE_TIME_STEP()) &&
+      inInfo->Get(vtkStreamingDemandDrivenPipeline::UPDATE_TIME_STEP()) !=
+        this->TimeSteps[this->Index])
+    {
+      if (++this->Retries > 4)
+      {
+        this->Error = "Input " + std::to_string(port) +
+          " keeps answering for another time than the one asked: is its output also "
+          "read by another filter that moves through time?";
+        request->Remove(vtkStreamingDemandDrivenPipeline::CONTINUE_EXECUTING());
+        this->Gathering = false;
+        this->Release();
+        return Failed;
+      }
+      request->Set(vtkStreamingDemandDrivenPipeline::CONTINUE_EXECUTING(), 1);
+      return Continue;
+    }
+  }
+  this->Retries = 0;
   for (int port = 0; port < ports; ++port)
   {
     vtkInformation* inInfo = inputVector[port]->GetInformationObject(0);

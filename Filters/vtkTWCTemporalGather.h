@@ -12,8 +12,10 @@
  * The steps stay cached until something upstream changes (the inputs'
  * pipeline MTime): moving through time downstream, or changing a property of
  * the owning algorithm only, does not read every step again. While the cache
- * is valid the inputs are asked for the step they already hold, so they do
- * not execute at all.
+ * is valid, an input above which this algorithm alone reads the pipeline is
+ * asked for the step it already holds, so that nothing executes; where
+ * outputs are shared (always, in ParaView) the inputs get the time asked
+ * downstream, as from any filter.
  *
  * Input port 0 sets the time steps; the other ports are asked for the same
  * time values (a reader answers with its nearest step). An input without
@@ -85,6 +87,7 @@ private:
   std::vector<double> TimeSteps;
   std::vector<std::vector<vtkSmartPointer<vtkDataObject>>> Frames; // [port][step]
   std::size_t Index = 0;
+  int Retries = 0; // of the current step, see RequestData
   bool Gathering = false;
   bool Complete = false;
   vtkMTimeType UpstreamTime = 0;

@@ -117,24 +117,8 @@ int vtkTWCWriter::RequestData(
     twc::EncoderOptions options;
     options.scheme = static_cast<twc::WaveletScheme>(this->Wavelet);
     options.levels = this->Levels;
-    switch (this->TargetMode)
-    {
-      case TARGET_STEP:
-        options.control = twc::RateControl::Step;
-        options.step = this->Step;
-        break;
-      case TARGET_KG_ERROR:
-        options.control = twc::RateControl::KGError;
-        options.kgError = this->KGError;
-        break;
-      case TARGET_MAX_ERROR:
-        options.control = twc::RateControl::MaxError;
-        options.maxError = this->MaxError;
-        break;
-      default:
-        options.control = twc::RateControl::Rate;
-        options.rate = this->Rate;
-    }
+    twc::vtk::setTarget(
+      options, this->TargetMode, this->Rate, this->KGError, this->MaxError, this->Step);
     options.progress = [this](double f) { this->UpdateProgress(0.5 + 0.5 * f); };
     const twc::EncodeResult result = twc::encode(seq, options);
     twc::writeFileAtomically(this->FileName, result.bytes);

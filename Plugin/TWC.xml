@@ -254,5 +254,161 @@
         </WarnOnCreate>
       </Hints>
     </SourceProxy>
+    <!-- ================================================================ -->
+    <SourceProxy name="TemporalWaveletQuantizer"
+                 class="vtkTemporalWaveletQuantizer"
+                 label="Temporal Wavelet Quantizer">
+      <Documentation short_help="Quantize temporal wavelet coefficients for a rate or error target, as the .twc encoder would."
+                     long_help="Chooses the quantization steps of the wavelet subbands for a target rate, KG error, maximum error or step with the codec's own allocation, and outputs the dequantized coefficients.">
+        Takes the output of Temporal Wavelet Transform (Forward), chooses the
+        quantization steps of its subbands for the target exactly as the .twc
+        encoder does (the codec's bit allocation and rate control), and outputs
+        the coefficients quantized and dequantized with them. Apply Temporal
+        Wavelet Transform (Inverse) to see the lossy sequence a .twc file with
+        these settings would decode to, before writing any file. Field data:
+        "TWCSteps" (per band and coordinate), "TWCSubbandBytes" and
+        "TWCSubbandRate" (bits per vertex per frame of each band), "TWCRate"
+        (the whole file), "TWCPredictedKGError" (from the coefficient errors
+        and the synthesis gains), "TWCKGError" and "TWCMaxError" (exact). The
+        filter reads every time step of its input.
+      </Documentation>
+      <InputProperty name="Input" command="SetInputConnection">
+        <ProxyGroupDomain name="groups">
+          <Group name="sources" />
+          <Group name="filters" />
+        </ProxyGroupDomain>
+        <DataTypeDomain name="input_type">
+          <DataType value="vtkPolyData" />
+          <DataType value="vtkUnstructuredGrid" />
+        </DataTypeDomain>
+        <Documentation>
+          The wavelet coefficients (output of Temporal Wavelet Transform, Forward).
+        </Documentation>
+      </InputProperty>
+      <IntVectorProperty name="TargetMode"
+                         label="Target"
+                         command="SetTargetMode"
+                         number_of_elements="1"
+                         default_values="1">
+        <EnumerationDomain name="enum">
+          <Entry value="1" text="Rate (bits per vertex per frame)" />
+          <Entry value="2" text="KG error (%)" />
+          <Entry value="3" text="Maximum error" />
+          <Entry value="0" text="Quantization step" />
+        </EnumerationDomain>
+        <Documentation>
+          What the quantization aims at: the rate of the file (every byte
+          counted), a KG error in percent, a largest error of any coordinate,
+          or a quantization step.
+        </Documentation>
+      </IntVectorProperty>
+      <DoubleVectorProperty name="Rate"
+                            command="SetRate"
+                            number_of_elements="1"
+                            default_values="2">
+        <DoubleRangeDomain name="range" min="0" />
+        <Documentation>Target rate in bits per vertex per frame.</Documentation>
+        <Hints>
+          <PropertyWidgetDecorator type="GenericDecorator" mode="visibility"
+                                   property="TargetMode" value="1" />
+        </Hints>
+      </DoubleVectorProperty>
+      <DoubleVectorProperty name="KGError"
+                            label="KG Error (%)"
+                            command="SetKGError"
+                            number_of_elements="1"
+                            default_values="1">
+        <DoubleRangeDomain name="range" min="0" />
+        <Documentation>Target KG error in percent.</Documentation>
+        <Hints>
+          <PropertyWidgetDecorator type="GenericDecorator" mode="visibility"
+                                   property="TargetMode" value="2" />
+        </Hints>
+      </DoubleVectorProperty>
+      <DoubleVectorProperty name="MaxError"
+                            label="Maximum Error"
+                            command="SetMaxError"
+                            number_of_elements="1"
+                            default_values="0.001">
+        <DoubleRangeDomain name="range" min="0" />
+        <Documentation>Largest error of any coordinate, in the units of the points.</Documentation>
+        <Hints>
+          <PropertyWidgetDecorator type="GenericDecorator" mode="visibility"
+                                   property="TargetMode" value="3" />
+        </Hints>
+      </DoubleVectorProperty>
+      <DoubleVectorProperty name="Step"
+                            label="Quantization Step"
+                            command="SetStep"
+                            number_of_elements="1"
+                            default_values="0.001">
+        <DoubleRangeDomain name="range" min="0" />
+        <Documentation>
+          Every subband quantized as finely as a uniform grid of this step on
+          the coordinates would be.
+        </Documentation>
+        <Hints>
+          <PropertyWidgetDecorator type="GenericDecorator" mode="visibility"
+                                   property="TargetMode" value="0" />
+        </Hints>
+      </DoubleVectorProperty>
+      <Hints>
+        <ShowInMenu category="Temporal Wavelet" />
+        <WarnOnCreate title="Potentially slow operation">
+          **Temporal Wavelet Quantizer** reads every time step of its input
+          and encodes the whole sequence to choose its steps, which can take
+          a long time for long sequences. Do you want to continue?
+        </WarnOnCreate>
+      </Hints>
+    </SourceProxy>
+
+    <!-- ================================================================ -->
+    <SourceProxy name="TemporalError"
+                 class="vtkTemporalErrorFilter"
+                 label="Temporal Error">
+      <Documentation short_help="Per-point error of an animated mesh against a reference, and its KG error."
+                     long_help="Adds the error vector and its magnitude at every point and time step against a reference sequence, and the KG error over all steps as field data.">
+        Compares an animated mesh (Input: a decoded .twc file, or the output of
+        Forward, Quantizer, Inverse) with a reference with the same points
+        (Reference: the original), at every time step of the input. Adds the
+        point arrays "Error" (input minus reference) and "ErrorMagnitude" (the
+        active scalars, to colour by), and field data "KGError" (percent, over
+        all time steps, as the paper and 'twc compare' measure it), "RMSE",
+        "MaxError", "MaxErrorRelative" (to the bounding-box diagonal),
+        "FrameRMSE" and "FrameMaxErrorMagnitude". Reads every time step of
+        both inputs.
+      </Documentation>
+      <InputProperty name="Input" command="SetInputConnection" port_index="0">
+        <ProxyGroupDomain name="groups">
+          <Group name="sources" />
+          <Group name="filters" />
+        </ProxyGroupDomain>
+        <DataTypeDomain name="input_type">
+          <DataType value="vtkPolyData" />
+          <DataType value="vtkUnstructuredGrid" />
+        </DataTypeDomain>
+        <Documentation>The sequence to judge (e.g. the decoded one).</Documentation>
+      </InputProperty>
+      <InputProperty name="Reference" command="SetInputConnection" port_index="1">
+        <ProxyGroupDomain name="groups">
+          <Group name="sources" />
+          <Group name="filters" />
+        </ProxyGroupDomain>
+        <DataTypeDomain name="input_type">
+          <DataType value="vtkPolyData" />
+          <DataType value="vtkUnstructuredGrid" />
+        </DataTypeDomain>
+        <Documentation>
+          The reference sequence (the original), with the same points in the same order.
+        </Documentation>
+      </InputProperty>
+      <Hints>
+        <ShowInMenu category="Temporal Wavelet" />
+        <WarnOnCreate title="Potentially slow operation">
+          **Temporal Error** reads every time step of both its inputs, which
+          can take a long time for long sequences. Do you want to continue?
+        </WarnOnCreate>
+      </Hints>
+    </SourceProxy>
   </ProxyGroup>
 </ServerManagerConfiguration>

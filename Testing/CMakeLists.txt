@@ -6,3 +6,5 @@ add_subdirectory(Core)
 add_subdirectory(Format)
 add_subdirectory(CLI)
 add_subdirectory(Benchmarks)
+# The VTK modules and the ParaView plugin.
+add_subdirectory(Cxx)

@@ -1,0 +1,203 @@
+// SPDX-License-Identifier: BSD-3-Clause
+#include "vtkTemporalErrorFilter.h"
+
+#include "vtkTWCCoefficients.h"
+#include "vtkTWCTemporalGather.h"
+
+#include "twcMetrics.h"
+#include "twcSequence.h"
+#include "twcVTKSequence.h"
+
+#include "vtkAlgorithmOutput.h"
+#include "vtkDataObject.h"
+#include "vtkDoubleArray.h"
+#include "vtkFieldData.h"
+#include "vtkInformation.h"
+#include "vtkInformationVector.h"
+#include "vtkObjectFactory.h"
+#include "vtkPointData.h"
+#include "vtkPointSet.h"
+#include "vtkSmartPointer.h"
+#include "vtkStreamingDemandDrivenPipeline.h"
+#include "vtkTimeStamp.h"
+
+#include <algorithm>
+#include <cmath>
+#include <vector>
+
+class vtkTemporalErrorFilter::vtkInternals
+{
+public:
+  explicit vtkInternals(vtkAlgorithm* owner)
+    : Gather(owner)
+  {
+  }
+  vtkTWCTemporalGather Gather;
+  std::vector<vtkSmartPointer<vtkPointSet>> Results;
+  vtkTimeStamp ResultTime;
+};
+
+vtkStandardNewMacro(vtkTemporalErrorFilter);
+
+vtkTemporalErrorFilter::vtkTemporalErrorFilter()
+  : Internals(new vtkInternals(this))
+{
+  this->SetNumberOfInputPorts(2);
+}
+
+vtkTemporalErrorFilter::~vtkTemporalErrorFilter()
+{
+  delete this->Internals;
+}
+
+void vtkTemporalErrorFilter::SetReferenceConnection(vtkAlgorithmOutput* output)
+{
+  this->SetInputConnection(1, output);
+}
+
+void vtkTemporalErrorFilter::SetReferenceData(vtkDataObject* data)
+{
+  this->SetInputData(1, data);
+}
+
+int vtkTemporalErrorFilter::FillInputPortInformation(int, vtkInformation* info)
+{
+  info->Set(vtkAlgorithm::INPUT_REQUIRED_DATA_TYPE(), "vtkPointSet");
+  return 1;
+}
+
+int vtkTemporalErrorFilter::RequestInformation(
+  vtkInformation*, vtkInformationVector** inputVector, vtkInformationVector*)
+{
+  // The output has input 0's time steps (the pipeline copies them from port 0).
+  this->Internals->Gather.RequestInformation(inputVector);
+  return 1;
+}
+
+int vtkTemporalErrorFilter::RequestUpdateExtent(
+  vtkInformation*, vtkInformationVector** inputVector, vtkInformationVector*)
+{
+  this->Internals->Gather.RequestUpdateExtent(inputVector);
+  return 1;
+}
+
+namespace
+{
+
+vtkSmartPointer<vtkDoubleArray> scalar(const char* name, double value)
+{
+  auto array = vtkSmartPointer<vtkDoubleArray>::New();
+  array->SetName(name);
+  array->InsertNextValue(value);
+  return array;
+}
+
+} // namespace
+
+int vtkTemporalErrorFilter::RequestData(
+  vtkInformation* request, vtkInformationVector** inputVector, vtkInformationVector* outputVector)
+{
+  vtkInternals& internals = *this->Internals;
+  switch (internals.Gather.RequestData(request, inputVector))
+  {
+    case vtkTWCTemporalGather::Failed:
+      vtkErrorMacro(<< internals.Gather.GetError());
+      return 0;
+    case vtkTWCTemporalGather::Continue:
+      this->UpdateProgress(0.9 * internals.Gather.GetProgress());
+      return 1;
+    case vtkTWCTemporalGather::Ready:
+      break;
+  }
+
+  if (internals.Results.empty() || internals.ResultTime < this->GetMTime() ||
+    internals.ResultTime < internals.Gather.GetGatherTime())
+  {
+    internals.Results.clear();
+    try
+    {
+      const std::size_t T = internals.Gather.GetNumberOfSteps();
+      std::vector<vtkDataObject*> objects[2];
+      for (std::size_t k = 0; k < T; ++k)
+      {
+        objects[0].push_back(internals.Gather.GetFrame(0, k));
+        objects[1].push_back(internals.Gather.GetFrame(1, k));
+      }
+      const std::vector<vtkPointSet*> frames = twc::vtk::pointSets(objects[0]);
+      const std::vector<double>& times = internals.Gather.GetTimeSteps();
+      const twc::Sequence judged = twc::fromVTKDatasets(frames, times);
+      const twc::Sequence reference =
+        twc::fromVTKDatasets(twc::vtk::pointSets(objects[1]), times);
+      // Throws in words if the point counts differ.
+      const twc::ErrorStats stats = twc::compareSequences(reference, judged);
+      this->KGErrorValue = stats.kgError;
+      this->RMSE = stats.rmse;
+      this->MaxErrorValue = stats.maxError;
+
+      const std::size_t V = judged.numPoints;
+      vtkSmartPointer<vtkDoubleArray> globals[] = { scalar("KGError", stats.kgError),
+        scalar("RMSE", stats.rmse), scalar("MaxError", stats.maxError),
+        scalar("MaxErrorRelative", stats.maxErrorRelative()) };
+      for (std::size_t k = 0; k < T; ++k)
+      {
+        vtkSmartPointer<vtkPointSet> out = twc::vtk::copyOf(frames[k]);
+        vtkNew<vtkDoubleArray> error;
+        error->SetName("Error");
+        error->SetNumberOfComponents(3);
+        error->SetNumberOfTuples(static_cast<vtkIdType>(V));
+        vtkNew<vtkDoubleArray> magnitude;
+        magnitude->SetName("ErrorMagnitude");
+        magnitude->SetNumberOfTuples(static_cast<vtkIdType>(V));
+        double* e = error->GetPointer(0);
+        double sum = 0, largest = 0;
+        for (std::size_t v = 0; v < V; ++v)
+        {
+          double m = 0;
+          for (int c = 0; c < 3; ++c)
+          {
+            e[3 * v + c] = judged.coordinate(k, v, c) - reference.coordinate(k, v, c);
+            m += e[3 * v + c] * e[3 * v + c];
+          }
+          sum += m;
+          m = std::sqrt(m);
+          largest = std::max(largest, m);
+          magnitude->SetValue(static_cast<vtkIdType>(v), m);
+        }
+        out->GetPointData()->AddArray(error);
+        out->GetPointData()->AddArray(magnitude);
+        out->GetPointData()->SetActiveScalars("ErrorMagnitude");
+        for (auto& array : globals)
+        {
+          out->GetFieldData()->AddArray(array);
+        }
+        out->GetFieldData()->AddArray(scalar("FrameRMSE", V ? std::sqrt(sum / V) : 0.0));
+        out->GetFieldData()->AddArray(scalar("FrameMaxErrorMagnitude", largest));
+        internals.Results.push_back(out);
+        this->UpdateProgress(0.9 + 0.1 * (k + 1) / T);
+      }
+    }
+    catch (const twc::Error& e)
+    {
+      vtkErrorMacro(<< "Cannot compare the sequences: " << e.what());
+      internals.Results.clear();
+      return 0;
+    }
+    internals.ResultTime.Modified();
+  }
+
+  vtkInformation* outInfo = outputVector->GetInformationObject(0);
+  const std::size_t k = internals.Gather.RequestedStep(outInfo);
+  vtkPointSet* output = vtkPointSet::GetData(outInfo);
+  output->ShallowCopy(internals.Results[k]);
+  output->GetInformation()->Set(
+    vtkDataObject::DATA_TIME_STEP(), internals.Gather.GetTimeSteps()[k]);
+  return 1;
+}
+
+void vtkTemporalErrorFilter::PrintSelf(ostream& os, vtkIndent indent)
+{
+  this->Superclass::PrintSelf(os, indent);
+  os << indent << "KGError: " << this->KGErrorValue << "\n";
+  os << indent << "RMSE: " << this->RMSE << "\n";
+  os << indent << "MaxError: " << this->MaxErrorValue << "\n";
+}

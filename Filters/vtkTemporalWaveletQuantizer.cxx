@@ -1,0 +1,298 @@
+// SPDX-License-Identifier: BSD-3-Clause
+#include "vtkTemporalWaveletQuantizer.h"
+
+#include "vtkTWCCoefficients.h"
+#include "vtkTWCTemporalGather.h"
+
+#include "twcCodec.h"
+#include "twcContainer.h"
+#include "twcFormat.h"
+#include "twcLifting.h"
+#include "twcMetrics.h"
+#include "twcQuantizer.h"
+#include "twcSequence.h"
+
+#include "vtkDataObject.h"
+#include "vtkDoubleArray.h"
+#include "vtkFieldData.h"
+#include "vtkIdTypeArray.h"
+#include "vtkInformation.h"
+#include "vtkInformationVector.h"
+#include "vtkObjectFactory.h"
+#include "vtkPointData.h"
+#include "vtkPointSet.h"
+#include "vtkSmartPointer.h"
+#include "vtkStreamingDemandDrivenPipeline.h"
+#include "vtkTimeStamp.h"
+
+#include <cmath>
+#include <type_traits>
+#include <vector>
+
+class vtkTemporalWaveletQuantizer::vtkInternals
+{
+public:
+  explicit vtkInternals(vtkAlgorithm* owner)
+    : Gather(owner)
+  {
+  }
+  vtkTWCTemporalGather Gather;
+  std::vector<vtkSmartPointer<vtkPointSet>> Results;
+  vtkTimeStamp ResultTime;
+};
+
+vtkStandardNewMacro(vtkTemporalWaveletQuantizer);
+
+vtkTemporalWaveletQuantizer::vtkTemporalWaveletQuantizer()
+  : Internals(new vtkInternals(this))
+{
+}
+
+vtkTemporalWaveletQuantizer::~vtkTemporalWaveletQuantizer()
+{
+  delete this->Internals;
+}
+
+int vtkTemporalWaveletQuantizer::FillInputPortInformation(int, vtkInformation* info)
+{
+  info->Set(vtkAlgorithm::INPUT_REQUIRED_DATA_TYPE(), "vtkPointSet");
+  return 1;
+}
+
+int vtkTemporalWaveletQuantizer::RequestInformation(
+  vtkInformation*, vtkInformationVector** inputVector, vtkInformationVector*)
+{
+  this->Internals->Gather.RequestInformation(inputVector);
+  return 1;
+}
+
+int vtkTemporalWaveletQuantizer::RequestUpdateExtent(
+  vtkInformation*, vtkInformationVector** inputVector, vtkInformationVector*)
+{
+  this->Internals->Gather.RequestUpdateExtent(inputVector);
+  return 1;
+}
+
+namespace
+{
+
+vtkSmartPointer<vtkDoubleArray> doubles(const char* name, int components, const std::vector<double>& v)
+{
+  auto array = vtkSmartPointer<vtkDoubleArray>::New();
+  array->SetName(name);
+  array->SetNumberOfComponents(components);
+  array->SetNumberOfTuples(static_cast<vtkIdType>(v.size() / components));
+  std::copy(v.begin(), v.end(), array->GetPointer(0));
+  return array;
+}
+
+/// The one of two coordinate vectors that holds Real.
+template <class Real>
+std::vector<Real>& pick(std::vector<float>& v32, std::vector<double>& v64)
+{
+  if constexpr (std::is_same<Real, float>::value)
+    return v32;
+  else
+    return v64;
+}
+
+struct Quantized
+{
+  std::vector<vtkSmartPointer<vtkPointSet>> frames;
+  double rate = 0, predictedKG = 0, kg = 0;
+};
+
+template <class Real>
+Quantized quantizeTyped(const std::vector<vtkPointSet*>& frames, const std::vector<double>& times,
+  const twc::vtk::CoefficientInfo& info, std::vector<Real>& coefficients,
+  twc::EncoderOptions& options)
+{
+  const std::size_t T = frames.size();
+  const std::size_t V = static_cast<std::size_t>(frames[0]->GetNumberOfPoints());
+  const std::size_t fs = 3 * V;
+  const auto scheme = static_cast<twc::WaveletScheme>(info.wavelet);
+
+  // The sequence these coefficients stand for: the codec chooses its steps
+  // on it, with its own allocation and rate control, in the same precision.
+  std::vector<Real> positions = coefficients;
+  twc::inverseTransform(positions.data(), T, fs, scheme, info.levels);
+  std::vector<float> p32;
+  std::vector<double> p64;
+  pick<Real>(p32, p64) = std::move(positions);
+  const twc::Sequence reference = twc::vtk::sequenceOf(frames[0], times, std::move(p32), std::move(p64));
+  options.scheme = scheme;
+  options.levels = info.levels;
+  options.autoLevels = false;
+  const twc::EncodeResult encoded = twc::encode(reference, options);
+  const auto& quantizers = encoded.header.quantizers;
+  const twc::SubbandLayout layout(T, info.levels);
+  if (encoded.header.levels != info.levels ||
+    quantizers.size() != static_cast<std::size_t>(layout.numBands()))
+  {
+    throw twc::Error("The encoder chose another decomposition than the input's.");
+  }
+
+  // Quantize and dequantize each band with the encoder's quantizers: the
+  // values a decoder of that file would reconstruct the coefficients to.
+  std::vector<Real> dequantized(coefficients.size());
+  std::vector<std::int32_t> indices;
+  std::vector<double> steps, bandSquaredError(layout.numBands(), 0.0);
+  for (int b = 0; b < layout.numBands(); ++b)
+  {
+    const std::size_t first = layout.begin[b] * fs, n = layout.count[b] * fs;
+    indices.resize(n);
+    if (!twc::quantize(coefficients.data() + first, n, quantizers[b].data(), indices.data()))
+    {
+      throw twc::Error("The quantization steps are too small for these coefficients.");
+    }
+    twc::dequantize(indices.data(), n, quantizers[b].data(), dequantized.data() + first);
+    for (std::size_t i = first; i < first + n; ++i)
+    {
+      const double e = double(coefficients[i]) - double(dequantized[i]);
+      bandSquaredError[b] += e * e;
+    }
+    for (int c = 0; c < 3; ++c)
+    {
+      steps.push_back(quantizers[b][c].step);
+    }
+  }
+
+  // The coded size of each band, from the file the encoder made.
+  std::vector<double> bandBytes, bandRate;
+  for (const twc::Section& s : twc::parseContainer(encoded.bytes.data(), encoded.bytes.size()))
+  {
+    if (s.tag == twc::format::TagBand)
+    {
+      bandBytes.push_back(static_cast<double>(s.size));
+      bandRate.push_back(twc::bitsPerVertexPerFrame(s.size, V, T));
+    }
+  }
+
+  // Exact errors of the reconstruction, and the prediction from the
+  // coefficient errors alone: a band's squared error shows in the
+  // reconstruction multiplied by its synthesis gain.
+  std::vector<Real> reconstructed = dequantized;
+  twc::inverseTransform(reconstructed.data(), T, fs, scheme, info.levels);
+  std::vector<float> r32;
+  std::vector<double> r64;
+  pick<Real>(r32, r64) = std::move(reconstructed);
+  const twc::Sequence lossy = twc::vtk::sequenceOf(frames[0], times, std::move(r32), std::move(r64));
+  const twc::ErrorStats stats = twc::compareSequences(reference, lossy);
+  const std::vector<double> gains = twc::synthesisGains(T, scheme, info.levels);
+  double predictedSquaredError = 0;
+  for (int b = 0; b < layout.numBands(); ++b)
+  {
+    predictedSquaredError += gains[b] * bandSquaredError[b];
+  }
+  const double squaredError = stats.rmse * stats.rmse * static_cast<double>(V * T);
+  Quantized out;
+  out.rate = encoded.bitsPerVertexPerFrame();
+  out.kg = stats.kgError;
+  out.predictedKG = squaredError > 0 ? stats.kgError * std::sqrt(predictedSquaredError / squaredError) : 0.0;
+
+  vtkSmartPointer<vtkFieldData> summary = vtkSmartPointer<vtkFieldData>::New();
+  summary->AddArray(doubles("TWCSteps", 3, steps));
+  summary->AddArray(doubles("TWCSubbandBytes", 1, bandBytes));
+  summary->AddArray(doubles("TWCSubbandRate", 1, bandRate));
+  summary->AddArray(doubles("TWCRate", 1, { out.rate }));
+  summary->AddArray(doubles("TWCPredictedKGError", 1, { out.predictedKG }));
+  summary->AddArray(doubles("TWCKGError", 1, { out.kg }));
+  summary->AddArray(doubles("TWCMaxError", 1, { stats.maxError }));
+
+  const std::vector<std::size_t> order = twc::vtk::coefficientOrder(T, info.levels);
+  out.frames.resize(T);
+  for (std::size_t p = 0; p < T; ++p)
+  {
+    const std::size_t k = order[p];
+    vtkSmartPointer<vtkPointSet> frame = twc::vtk::copyOf(frames[k]);
+    vtkSmartPointer<vtkDataArray> values =
+      twc::vtk::vectorArray(twc::vtk::CoefficientsName, dequantized.data() + p * fs, V);
+    frame->GetPointData()->AddArray(values); // replaces the input's
+    frame->GetPointData()->AddArray(
+      twc::vtk::magnitudeArray(twc::vtk::CoefficientMagnitudeName, values));
+    for (int a = 0; a < summary->GetNumberOfArrays(); ++a)
+    {
+      frame->GetFieldData()->AddArray(summary->GetAbstractArray(a));
+    }
+    out.frames[k] = frame;
+  }
+  return out;
+}
+
+} // namespace
+
+int vtkTemporalWaveletQuantizer::RequestData(
+  vtkInformation* request, vtkInformationVector** inputVector, vtkInformationVector* outputVector)
+{
+  vtkInternals& internals = *this->Internals;
+  switch (internals.Gather.RequestData(request, inputVector))
+  {
+    case vtkTWCTemporalGather::Failed:
+      vtkErrorMacro(<< internals.Gather.GetError());
+      return 0;
+    case vtkTWCTemporalGather::Continue:
+      this->UpdateProgress(0.3 * internals.Gather.GetProgress());
+      return 1;
+    case vtkTWCTemporalGather::Ready:
+      break;
+  }
+
+  if (internals.Results.empty() || internals.ResultTime < this->GetMTime() ||
+    internals.ResultTime < internals.Gather.GetGatherTime())
+  {
+    internals.Results.clear();
+    try
+    {
+      std::vector<vtkDataObject*> objects;
+      for (std::size_t k = 0; k < internals.Gather.GetNumberOfSteps(); ++k)
+      {
+        objects.push_back(internals.Gather.GetFrame(0, k));
+      }
+      const std::vector<vtkPointSet*> frames = twc::vtk::pointSets(objects);
+      const twc::vtk::CoefficientInfo info = twc::vtk::readCoefficientInfo(frames);
+      twc::EncoderOptions options;
+      twc::vtk::setTarget(
+        options, this->TargetMode, this->Rate, this->KGError, this->MaxError, this->Step);
+      options.progress = [this](double f) { this->UpdateProgress(0.3 + 0.6 * f); };
+      std::vector<float> c32;
+      std::vector<double> c64;
+      twc::vtk::gatherCoefficients(frames, info, c32, c64);
+      const std::vector<double>& times = internals.Gather.GetTimeSteps();
+      Quantized q = info.doublePrecision ? quantizeTyped(frames, times, info, c64, options)
+                                         : quantizeTyped(frames, times, info, c32, options);
+      internals.Results = std::move(q.frames);
+      this->AchievedRate = q.rate;
+      this->PredictedKGError = q.predictedKG;
+      this->AchievedKGError = q.kg;
+    }
+    catch (const twc::Error& e)
+    {
+      vtkErrorMacro(<< "Quantization failed: " << e.what());
+      internals.Results.clear();
+      return 0;
+    }
+    internals.ResultTime.Modified();
+  }
+
+  vtkInformation* outInfo = outputVector->GetInformationObject(0);
+  const std::size_t k = internals.Gather.RequestedStep(outInfo);
+  vtkPointSet* output = vtkPointSet::GetData(outInfo);
+  output->ShallowCopy(internals.Results[k]);
+  output->GetInformation()->Set(
+    vtkDataObject::DATA_TIME_STEP(), internals.Gather.GetTimeSteps()[k]);
+  return 1;
+}
+
+void vtkTemporalWaveletQuantizer::PrintSelf(ostream& os, vtkIndent indent)
+{
+  this->Superclass::PrintSelf(os, indent);
+  static const char* const modes[] = { "Step", "Rate", "KGError", "MaxError" };
+  os << indent << "TargetMode: " << modes[this->TargetMode] << "\n";
+  os << indent << "Rate: " << this->Rate << "\n";
+  os << indent << "KGError: " << this->KGError << "\n";
+  os << indent << "MaxError: " << this->MaxError << "\n";
+  os << indent << "Step: " << this->Step << "\n";
+  os << indent << "AchievedRate: " << this->AchievedRate << "\n";
+  os << indent << "PredictedKGError: " << this->PredictedKGError << "\n";
+  os << indent << "AchievedKGError: " << this->AchievedKGError << "\n";
+}

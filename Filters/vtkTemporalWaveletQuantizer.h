@@ -1,0 +1,108 @@
+// SPDX-License-Identifier: BSD-3-Clause
+/**
+ * @class   vtkTemporalWaveletQuantizer
+ * @brief   quantizes wavelet coefficients for a rate or error target, as the codec would
+ *
+ * The input is the output of vtkTemporalWaveletFilter (Forward): a coefficient
+ * frame per time step. The filter reads every step, chooses the quantization
+ * steps of the 3(N+1) subbands for the target exactly as the .twc encoder
+ * does (it runs twc::encode, so the bit allocation and rate control are the
+ * codec's own), quantizes and dequantizes the coefficients with them, and
+ * outputs the dequantized coefficients at the same time values. Inverting
+ * them (vtkTemporalWaveletFilter, Inverse) gives the sequence a .twc file
+ * written with the same settings decodes to, before any file is written.
+ *
+ * Field data on every output step:
+ *   "TWCSteps"            (N+1 tuples of 3: the step of each band and coordinate)
+ *   "TWCSubbandBytes"     (N+1 values: the coded size of each band)
+ *   "TWCSubbandRate"      (N+1 values: each band's share of the rate, bits per vertex per frame)
+ *   "TWCRate"             (the whole file's rate in bits per vertex per frame, connectivity included)
+ *   "TWCPredictedKGError" (KG error predicted from the coefficient errors and the
+ *                          bands' synthesis gains, without inverting)
+ *   "TWCKGError", "TWCMaxError" (the exact KG error and largest coordinate error
+ *                          of the reconstruction against the input's reconstruction)
+ */
+#ifndef vtkTemporalWaveletQuantizer_h
+#define vtkTemporalWaveletQuantizer_h
+
+#include "TWCFiltersModule.h" // for export macro
+#include "vtkPassInputTypeAlgorithm.h"
+
+class TWCFILTERS_EXPORT vtkTemporalWaveletQuantizer : public vtkPassInputTypeAlgorithm
+{
+public:
+  static vtkTemporalWaveletQuantizer* New();
+  vtkTypeMacro(vtkTemporalWaveletQuantizer, vtkPassInputTypeAlgorithm);
+  void PrintSelf(ostream& os, vtkIndent indent) override;
+
+  enum TargetModes
+  {
+    TARGET_STEP = 0,      ///< a given quantization step
+    TARGET_RATE = 1,      ///< bits per vertex per frame, the default
+    TARGET_KG_ERROR = 2,  ///< KG error in percent
+    TARGET_MAX_ERROR = 3, ///< largest coordinate error
+  };
+  ///@{
+  /** What the quantization aims at; TARGET_RATE by default. */
+  vtkSetClampMacro(TargetMode, int, TARGET_STEP, TARGET_MAX_ERROR);
+  vtkGetMacro(TargetMode, int);
+  ///@}
+
+  ///@{
+  /** Target rate in bits per vertex per frame of the whole file (default 2). */
+  vtkSetClampMacro(Rate, double, 0.0, VTK_DOUBLE_MAX);
+  vtkGetMacro(Rate, double);
+  ///@}
+
+  ///@{
+  /** Target KG error in percent (default 1). */
+  vtkSetClampMacro(KGError, double, 0.0, VTK_DOUBLE_MAX);
+  vtkGetMacro(KGError, double);
+  ///@}
+
+  ///@{
+  /** Largest error of any reconstructed coordinate, in coordinate units (default 0.001). */
+  vtkSetClampMacro(MaxError, double, 0.0, VTK_DOUBLE_MAX);
+  vtkGetMacro(MaxError, double);
+  ///@}
+
+  ///@{
+  /** Quantization step in coordinate units (default 0.001). */
+  vtkSetClampMacro(Step, double, 0.0, VTK_DOUBLE_MAX);
+  vtkGetMacro(Step, double);
+  ///@}
+
+  ///@{
+  /** What the last update achieved (also in the output's field data). */
+  vtkGetMacro(AchievedRate, double);
+  vtkGetMacro(PredictedKGError, double);
+  vtkGetMacro(AchievedKGError, double);
+  ///@}
+
+protected:
+  vtkTemporalWaveletQuantizer();
+  ~vtkTemporalWaveletQuantizer() override;
+
+  int FillInputPortInformation(int port, vtkInformation* info) override;
+  int RequestInformation(vtkInformation*, vtkInformationVector**, vtkInformationVector*) override;
+  int RequestUpdateExtent(vtkInformation*, vtkInformationVector**, vtkInformationVector*) override;
+  int RequestData(vtkInformation*, vtkInformationVector**, vtkInformationVector*) override;
+
+  int TargetMode = TARGET_RATE;
+  double Rate = 2.0;
+  double KGError = 1.0;
+  double MaxError = 0.001;
+  double Step = 0.001;
+  double AchievedRate = 0.0;
+  double PredictedKGError = 0.0;
+  double AchievedKGError = 0.0;
+
+private:
+  vtkTemporalWaveletQuantizer(const vtkTemporalWaveletQuantizer&) = delete;
+  void operator=(const vtkTemporalWaveletQuantizer&) = delete;
+
+  class vtkInternals;
+  vtkInternals* Internals;
+};
+
+#endif

@@ -1,0 +1,15 @@
+# VTK pipeline tests of the modules TWC::Filters and TWC::IO with a mock
+# temporal source that counts the steps it is asked for (TestTemporalPipeline.cxx).
+add_executable(twc_vtk_tests TestTemporalPipeline.cxx)
+# VTK::PythonUsed: the adapter inside the modules links ParaView's
+# VTKExtensionsMisc, which needs libpython in any executable that loads it.
+target_link_libraries(twc_vtk_tests PRIVATE
+  TWC::Filters TWC::IO VTK::CommonCore VTK::CommonDataModel VTK::CommonExecutionModel
+  VTK::PythonUsed)
+target_compile_options(twc_vtk_tests PRIVATE $<$<CXX_COMPILER_ID:GNU,Clang>:-Wall -Wextra>)
+set(_work "${CMAKE_CURRENT_BINARY_DIR}/work")
+file(MAKE_DIRECTORY "${_work}")
+foreach(_case IN ITEMS gather roundtrip subbands quantize fanout writer errors)
+  add_test(NAME twc_vtk_${_case} COMMAND twc_vtk_tests ${_case} "${_work}")
+  set_tests_properties(twc_vtk_${_case} PROPERTIES TIMEOUT 300)
+endforeach()

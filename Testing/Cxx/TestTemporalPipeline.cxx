@@ -1,0 +1,572 @@
+// SPDX-License-Identifier: BSD-3-Clause
+// VTK pipeline tests of the TWC modules against a mock temporal source that
+// counts the time steps it is asked for:
+//   gather       one update of a filter asks for each step exactly once; moving
+//                through time afterwards asks for none
+//   roundtrip    forward -> inverse gives the input back, arrays passed, times kept
+//   subbands     the coefficient frames name their band, level and kind
+//   quantize     forward -> quantize -> inverse -> error: the KG error the error
+//                filter measures is the quantizer's, the rate near the target
+//   fanout       the error filter's reference is also the transform's input: the
+//                error is still measured against the right reference steps
+//   writer       write, then read back: same times, one decode for all steps,
+//                cells shared, reduced frame rate, CanReadFile
+//   errors       the failures users meet are reported in words
+// Usage: twc_vtk_tests CASE WORKDIR
+#include "vtkTWCReader.h"
+#include "vtkTWCWriter.h"
+#include "vtkTemporalErrorFilter.h"
+#include "vtkTemporalWaveletFilter.h"
+#include "vtkTemporalWaveletQuantizer.h"
+
+#include "vtkCallbackCommand.h"
+#include "vtkCellArray.h"
+#include "vtkCellData.h"
+#include "vtkCommand.h"
+#include "vtkDataArray.h"
+#include "vtkFieldData.h"
+#include "vtkFloatArray.h"
+#include "vtkInformation.h"
+#include "vtkInformationVector.h"
+#include "vtkIntArray.h"
+#include "vtkNew.h"
+#include "vtkObjectFactory.h"
+#include "vtkPointData.h"
+#include "vtkPoints.h"
+#include "vtkPolyData.h"
+#include "vtkPolyDataAlgorithm.h"
+#include "vtkSmartPointer.h"
+#include "vtkStreamingDemandDrivenPipeline.h"
+#include "vtkStringArray.h"
+
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <fstream>
+#include <functional>
+#include <map>
+#include <string>
+#include <vector>
+
+namespace
+{
+
+int Failures = 0;
+
+#define CHECK(cond)                                                                                \
+  do                                                                                               \
+  {                                                                                                \
+    if (!(cond))                                                                                   \
+    {                                                                                              \
+      std::fprintf(stderr, "FAILED %s:%d: %s\n", __FILE__, __LINE__, #cond);                       \
+      ++Failures;                                                                                  \
+    }                                                                                              \
+  } while (0)
+
+/// A deforming triangulated grid of NX x NY points over T time steps at
+/// uneven times, with a time-varying point array and a static cell array.
+/// Counts how often each step is produced.
+class MockTemporalSource : public vtkPolyDataAlgorithm
+{
+public:
+  static MockTemporalSource* New();
+  vtkTypeMacro(MockTemporalSource, vtkPolyDataAlgorithm);
+
+  int NumberOfSteps = 37;
+  int ChangeCellsAtStep = -1; // drop a triangle from this step on (a broken sequence)
+  std::map<int, int> Requests;
+
+  double Time(int k) const { return 0.5 * k + 0.01 * k * k; }
+  int TotalRequests() const
+  {
+    int n = 0;
+    for (const auto& r : this->Requests)
+    {
+      n += r.second;
+    }
+    return n;
+  }
+  bool EachStepOnce() const
+  {
+    if (static_cast<int>(this->Requests.size()) != this->NumberOfSteps)
+    {
+      return false;
+    }
+    for (const auto& r : this->Requests)
+    {
+      if (r.second != 1)
+      {
+        return false;
+      }
+    }
+    return true;
+  }
+  /// The position of point (i, j) at step k.
+  static void Position(int i, int j, int k, double x[3])
+  {
+    const double t = 0.2 * k;
+    x[0] = i + 0.3 * std::sin(t + 0.2 * j);
+    x[1] = j + 0.2 * std::cos(0.7 * t + 0.3 * i);
+    x[2] = 0.5 * std::sin(0.5 * i + t) * std::cos(0.4 * j - 0.3 * t);
+  }
+  static constexpr int NX = 12, NY = 9;
+
+protected:
+  MockTemporalSource() { this->SetNumberOfInputPorts(0); }
+
+  int RequestInformation(vtkInformation*, vtkInformationVector**, vtkInformationVector* out) override
+  {
+    std::vector<double> times;
+    for (int k = 0; k < this->NumberOfSteps; ++k)
+    {
+      times.push_back(this->Time(k));
+    }
+    vtkInformation* info = out->GetInformationObject(0);
+    info->Set(vtkStreamingDemandDrivenPipeline::TIME_STEPS(), times.data(), this->NumberOfSteps);
+    const double range[2] = { times.front(), times.back() };
+    info->Set(vtkStreamingDemandDrivenPipeline::TIME_RANGE(), range, 2);
+    return 1;
+  }
+
+  int RequestData(vtkInformation*, vtkInformationVector**, vtkInformationVector* out) override
+  {
+    vtkInformation* info = out->GetInformationObject(0);
+    int k = 0;
+    if (info->Has(vtkStreamingDemandDrivenPipeline::UPDATE_TIME_STEP()))
+    {
+      const double t = info->Get(vtkStreamingDemandDrivenPipeline::UPDATE_TIME_STEP());
+      for (int s = 0; s < this->NumberOfSteps; ++s)
+      {
+        if (std::abs(this->Time(s) - t) < std::abs(this->Time(k) - t))
+        {
+          k = s;
+        }
+      }
+    }
+    ++this->Requests[k];
+    vtkPolyData* output = vtkPolyData::GetData(info);
+    vtkNew<vtkPoints> points; // float, as most animation data
+    vtkNew<vtkFloatArray> temperature;
+    temperature->SetName("Temperature");
+    for (int j = 0; j < NY; ++j)
+    {
+      for (int i = 0; i < NX; ++i)
+      {
+        double x[3];
+        Position(i, j, k, x);
+        points->InsertNextPoint(x);
+        temperature->InsertNextValue(static_cast<float>(100 * k + i + 0.5 * j));
+      }
+    }
+    vtkNew<vtkCellArray> polys;
+    vtkNew<vtkIntArray> material;
+    material->SetName("Material");
+    for (int j = 0; j + 1 < NY; ++j)
+    {
+      for (int i = 0; i + 1 < NX; ++i)
+      {
+        const vtkIdType a = j * NX + i, b = a + 1, c = a + NX, d = c + 1;
+        const vtkIdType t1[3] = { a, b, d }, t2[3] = { a, d, c };
+        polys->InsertNextCell(3, t1);
+        material->InsertNextValue(i % 3);
+        if (!(this->ChangeCellsAtStep >= 0 && k >= this->ChangeCellsAtStep && i == 0 && j == 0))
+        {
+          polys->InsertNextCell(3, t2);
+          material->InsertNextValue(j % 2);
+        }
+      }
+    }
+    output->SetPoints(points);
+    output->SetPolys(polys);
+    output->GetPointData()->AddArray(temperature);
+    output->GetCellData()->AddArray(material);
+    output->GetInformation()->Set(vtkDataObject::DATA_TIME_STEP(), this->Time(k));
+    return 1;
+  }
+};
+vtkStandardNewMacro(MockTemporalSource);
+
+/// Collects the error messages an algorithm reports.
+struct ErrorLog
+{
+  explicit ErrorLog(vtkObject* object)
+  {
+    this->Callback->SetClientData(this);
+    this->Callback->SetCallback([](vtkObject*, unsigned long, void* self, void* message) {
+      static_cast<ErrorLog*>(self)->Text += static_cast<const char*>(message);
+    });
+    object->AddObserver(vtkCommand::ErrorEvent, this->Callback);
+  }
+  bool Has(const std::string& words) const { return this->Text.find(words) != std::string::npos; }
+  vtkNew<vtkCallbackCommand> Callback;
+  std::string Text;
+};
+
+double Field(vtkDataObject* data, const char* name, int tuple = 0)
+{
+  vtkDataArray* array = data->GetFieldData()->GetArray(name);
+  return array ? array->GetTuple1(tuple) : std::nan("");
+}
+
+double Seconds(std::chrono::steady_clock::time_point since)
+{
+  return std::chrono::duration<double>(std::chrono::steady_clock::now() - since).count();
+}
+
+vtkPolyData* Output(vtkAlgorithm* algorithm)
+{
+  return vtkPolyData::SafeDownCast(algorithm->GetOutputDataObject(0));
+}
+
+int TestGather()
+{
+  vtkNew<MockTemporalSource> source;
+  vtkNew<vtkTemporalWaveletFilter> forward;
+  forward->SetInputConnection(source->GetOutputPort());
+  forward->Update();
+  CHECK(source->EachStepOnce());
+  std::printf("gather: %d steps, %d requests in one update\n", source->NumberOfSteps,
+    source->TotalRequests());
+  for (int k = source->NumberOfSteps - 1; k >= 0; --k)
+  {
+    forward->UpdateTimeStep(source->Time(k));
+    CHECK(Output(forward)->GetInformation()->Get(vtkDataObject::DATA_TIME_STEP()) ==
+      source->Time(k));
+  }
+  CHECK(source->EachStepOnce()); // animating costs no more requests
+  // A property change recomputes from the cached steps.
+  forward->SetWavelet(vtkTemporalWaveletFilter::WAVELET_2_2);
+  forward->UpdateTimeStep(source->Time(3));
+  CHECK(source->EachStepOnce());
+  // A change upstream gathers again, each step once more.
+  source->Modified();
+  forward->Update();
+  CHECK(source->TotalRequests() == 2 * source->NumberOfSteps);
+  return 0;
+}
+
+int TestRoundTrip()
+{
+  vtkNew<MockTemporalSource> source;
+  vtkNew<vtkTemporalWaveletFilter> forward;
+  forward->SetInputConnection(source->GetOutputPort());
+  vtkNew<vtkTemporalWaveletFilter> inverse;
+  inverse->SetDirectionToInverse();
+  inverse->SetInputConnection(forward->GetOutputPort());
+  inverse->UpdateInformation();
+  vtkInformation* info = inverse->GetOutputInformation(0);
+  CHECK(info->Length(vtkStreamingDemandDrivenPipeline::TIME_STEPS()) == source->NumberOfSteps);
+  double worst = 0;
+  for (int k = 0; k < source->NumberOfSteps; ++k)
+  {
+    inverse->UpdateTimeStep(source->Time(k));
+    vtkPolyData* out = Output(inverse);
+    CHECK(out->GetNumberOfPoints() == MockTemporalSource::NX * MockTemporalSource::NY);
+    for (vtkIdType p = 0; p < out->GetNumberOfPoints(); ++p)
+    {
+      double x[3], y[3];
+      out->GetPoint(p, y);
+      MockTemporalSource::Position(static_cast<int>(p % MockTemporalSource::NX),
+        static_cast<int>(p / MockTemporalSource::NX), k, x);
+      for (int c = 0; c < 3; ++c)
+      {
+        worst = std::max(worst, std::abs(x[c] - y[c]));
+      }
+    }
+    vtkDataArray* temperature = out->GetPointData()->GetArray("Temperature");
+    CHECK(temperature && temperature->GetTuple1(0) == 100.0 * k);
+    CHECK(out->GetCellData()->GetArray("Material"));
+    CHECK(!out->GetPointData()->GetArray("Coefficients"));
+    CHECK(!out->GetFieldData()->GetArray("TWCBand"));
+  }
+  std::printf("roundtrip: largest coordinate difference %.3g\n", worst);
+  CHECK(worst < 1e-5); // float coordinates
+  CHECK(source->EachStepOnce());
+  return 0;
+}
+
+int TestSubbands()
+{
+  vtkNew<MockTemporalSource> source; // 37 steps: levels 4, bands 3 2 5 9 18
+  vtkNew<vtkTemporalWaveletFilter> forward;
+  forward->SetInputConnection(source->GetOutputPort());
+  const int expectedBand[] = { 0, 4, 3, 4, 2, 4, 3, 4, 1, 4, 3, 4, 2, 4, 3, 4, 0 };
+  for (int k = 0; k < 17; ++k)
+  {
+    forward->UpdateTimeStep(source->Time(k));
+    vtkPolyData* out = Output(forward);
+    CHECK(Field(out, "TWCLevels") == 4);
+    CHECK(Field(out, "TWCWavelet") == 2);
+    CHECK(Field(out, "TWCBand") == expectedBand[k]);
+    const int band = expectedBand[k];
+    CHECK(Field(out, "TWCLevel") == (band == 0 ? 4 : 4 - band + 1));
+    auto* kind = vtkStringArray::SafeDownCast(out->GetFieldData()->GetAbstractArray("TWCKind"));
+    CHECK(kind && kind->GetValue(0) == (band == 0 ? "approximation" : "detail"));
+    vtkDataArray* c = out->GetPointData()->GetArray("Coefficients");
+    CHECK(c && c->GetNumberOfComponents() == 3 && c->GetDataType() == VTK_FLOAT);
+    // The points are those of the input step the coefficient stands for.
+    double x[3], y[3];
+    out->GetPoint(5, y);
+    MockTemporalSource::Position(5, 0, k, x);
+    CHECK(std::abs(x[0] - y[0]) < 1e-6);
+  }
+  return 0;
+}
+
+int TestQuantize()
+{
+  vtkNew<MockTemporalSource> source;
+  vtkNew<vtkTemporalWaveletFilter> forward;
+  forward->SetInputConnection(source->GetOutputPort());
+  vtkNew<vtkTemporalWaveletQuantizer> quantizer;
+  quantizer->SetInputConnection(forward->GetOutputPort());
+  quantizer->SetRate(6);
+  vtkNew<vtkTemporalWaveletFilter> inverse;
+  inverse->SetDirectionToInverse();
+  inverse->SetInputConnection(quantizer->GetOutputPort());
+  // The reference is a second, separate source: no fan-out here.
+  vtkNew<MockTemporalSource> reference;
+  vtkNew<vtkTemporalErrorFilter> error;
+  error->SetInputConnection(inverse->GetOutputPort());
+  error->SetReferenceConnection(reference->GetOutputPort());
+  const auto t0 = std::chrono::steady_clock::now();
+  error->UpdateTimeStep(source->Time(10));
+  std::printf("quantize: rate %.4f bpvf, KG %.5f %% (predicted %.5f %%), error filter KG %.5f %%, "
+              "%.3f s\n",
+    quantizer->GetAchievedRate(), quantizer->GetAchievedKGError(),
+    quantizer->GetPredictedKGError(), error->GetKGErrorValue(), Seconds(t0));
+  CHECK(source->EachStepOnce());
+  CHECK(reference->EachStepOnce());
+  CHECK(std::abs(quantizer->GetAchievedRate() - 6) < 0.3);
+  CHECK(quantizer->GetAchievedKGError() > 0);
+  CHECK(std::abs(error->GetKGErrorValue() / quantizer->GetAchievedKGError() - 1) < 1e-3);
+  CHECK(std::abs(quantizer->GetPredictedKGError() / quantizer->GetAchievedKGError() - 1) < 0.5);
+  vtkPolyData* out = Output(error);
+  CHECK(out->GetPointData()->GetArray("Error")->GetNumberOfComponents() == 3);
+  CHECK(out->GetPointData()->GetArray("ErrorMagnitude"));
+  CHECK(Field(out, "KGError") == error->GetKGErrorValue());
+  CHECK(Field(Output(quantizer), "TWCRate") == quantizer->GetAchievedRate());
+  CHECK(Output(quantizer)->GetFieldData()->GetArray("TWCSteps")->GetNumberOfTuples() == 5);
+  // A finer target: less error. Only the quantizer runs again.
+  const double coarser = error->GetKGErrorValue();
+  quantizer->SetRate(12);
+  error->UpdateTimeStep(source->Time(10));
+  CHECK(source->EachStepOnce());
+  CHECK(error->GetKGErrorValue() < coarser);
+  // Targets in error terms are met.
+  quantizer->SetTargetMode(vtkTemporalWaveletQuantizer::TARGET_MAX_ERROR);
+  quantizer->SetMaxError(0.002);
+  error->UpdateTimeStep(source->Time(0));
+  std::printf("quantize: max error target 0.002 gives %.5g\n", error->GetMaxErrorValue());
+  CHECK(error->GetMaxErrorValue() <= 0.002 + 1e-5); // the codec bounds it against its float input
+  quantizer->SetTargetMode(vtkTemporalWaveletQuantizer::TARGET_KG_ERROR);
+  quantizer->SetKGError(0.5);
+  error->UpdateTimeStep(source->Time(0));
+  std::printf("quantize: KG target 0.5 %% gives %.5g %%\n", error->GetKGErrorValue());
+  CHECK(error->GetKGErrorValue() <= 0.5 * 1.02);
+  return 0;
+}
+
+int TestFanOut()
+{
+  // The transform reads the source, and so does the error filter: both
+  // requests land in the source's one output information.
+  vtkNew<MockTemporalSource> source;
+  vtkNew<vtkTemporalWaveletFilter> forward;
+  forward->SetInputConnection(source->GetOutputPort());
+  vtkNew<vtkTemporalWaveletQuantizer> quantizer;
+  quantizer->SetInputConnection(forward->GetOutputPort());
+  quantizer->SetRate(6);
+  vtkNew<vtkTemporalWaveletFilter> inverse;
+  inverse->SetDirectionToInverse();
+  inverse->SetInputConnection(quantizer->GetOutputPort());
+  vtkNew<vtkTemporalErrorFilter> error;
+  error->SetInputConnection(inverse->GetOutputPort());
+  error->SetReferenceConnection(source->GetOutputPort());
+  error->Update();
+  std::printf("fanout: KG %.5f %% against the quantizer's %.5f %%, %d requests of %d steps\n",
+    error->GetKGErrorValue(), quantizer->GetAchievedKGError(), source->TotalRequests(),
+    source->NumberOfSteps);
+  CHECK(std::abs(error->GetKGErrorValue() / quantizer->GetAchievedKGError() - 1) < 1e-3);
+  // A shared source is walked once by each of the four filters that gather
+  // (cached filters in between pass the time asked downstream on to it, so
+  // that the error filter's request for its reference is not overwritten),
+  // plus at most one step asked again where two requests crossed.
+  CHECK(source->TotalRequests() <= 4 * source->NumberOfSteps + 1);
+  return 0;
+}
+
+int TestWriter(const std::string& work)
+{
+  const std::string file = work + "/mock.twc";
+  std::remove(file.c_str());
+  vtkNew<MockTemporalSource> source;
+  vtkNew<vtkTWCWriter> writer;
+  writer->SetInputConnection(source->GetOutputPort());
+  writer->SetFileName(file.c_str());
+  writer->SetRate(6);
+  CHECK(writer->Write() == 1);
+  CHECK(source->EachStepOnce());
+  std::printf("writer: %lld bytes, %.4f bpvf\n", static_cast<long long>(writer->GetWrittenBytes()),
+    writer->GetWrittenRate());
+  CHECK(std::abs(writer->GetWrittenRate() - 6) < 0.3);
+  CHECK(vtkTWCReader::CanReadFile(file.c_str()) == 1);
+  {
+    std::ofstream(work + "/not.twc") << "# not a twc file\n";
+  }
+  CHECK(vtkTWCReader::CanReadFile((work + "/not.twc").c_str()) == 0);
+  CHECK(vtkTWCReader::CanReadFile((work + "/missing.twc").c_str()) == 0);
+
+  vtkNew<vtkTWCReader> reader;
+  reader->SetFileName(file.c_str());
+  reader->UpdateInformation();
+  vtkInformation* info = reader->GetOutputInformation(0);
+  const int n = info->Length(vtkStreamingDemandDrivenPipeline::TIME_STEPS());
+  CHECK(n == source->NumberOfSteps);
+  const double* times = info->Get(vtkStreamingDemandDrivenPipeline::TIME_STEPS());
+  for (int k = 0; k < n; ++k)
+  {
+    CHECK(times[k] == source->Time(k));
+  }
+  CHECK(info->Get(vtkStreamingDemandDrivenPipeline::TIME_RANGE())[1] == source->Time(n - 1));
+  CHECK(reader->GetNumberOfDecodes() == 0); // information alone decodes nothing
+
+  vtkCellArray* polys = nullptr;
+  vtkMTimeType polysTime = 0;
+  const auto t0 = std::chrono::steady_clock::now();
+  for (int k = 0; k < n; ++k)
+  {
+    reader->UpdateTimeStep(source->Time(k) + 0.01); // nearest step
+    vtkPolyData* out = Output(reader);
+    CHECK(out && out->GetInformation()->Get(vtkDataObject::DATA_TIME_STEP()) == source->Time(k));
+    CHECK(out->GetNumberOfPoints() == MockTemporalSource::NX * MockTemporalSource::NY);
+    CHECK(out->GetNumberOfCells() == 2 * (MockTemporalSource::NX - 1) * (MockTemporalSource::NY - 1));
+    if (k == 0)
+    {
+      polys = out->GetPolys();
+      polysTime = polys->GetMTime();
+    }
+    CHECK(out->GetPolys() == polys && polys->GetMTime() == polysTime);
+    CHECK(Field(out, "TWCOriginalFrame") == k);
+  }
+  std::printf("reader: %d steps in %.4f s, %d decode(s)\n", n, Seconds(t0),
+    reader->GetNumberOfDecodes());
+  CHECK(reader->GetNumberOfDecodes() == 1);
+
+  // The error against the source is the one the writer's target aimed at.
+  vtkNew<vtkTemporalErrorFilter> error;
+  error->SetInputConnection(reader->GetOutputPort());
+  error->SetReferenceConnection(source->GetOutputPort());
+  error->Update();
+  std::printf("reader: KG error of the file %.5f %%\n", error->GetKGErrorValue());
+  CHECK(error->GetKGErrorValue() > 0 && error->GetKGErrorValue() < 5);
+  CHECK(reader->GetNumberOfDecodes() == 1);
+
+  // A reduced frame rate: 1 detail level of 4 keeps frames 0, 8, 16, 24, 32.
+  reader->SetDetailLevels(1);
+  reader->UpdateInformation();
+  CHECK(info->Length(vtkStreamingDemandDrivenPipeline::TIME_STEPS()) == 5);
+  CHECK(info->Get(vtkStreamingDemandDrivenPipeline::TIME_STEPS())[2] == source->Time(16));
+  reader->UpdateTimeStep(source->Time(17));
+  CHECK(Field(Output(reader), "TWCOriginalFrame") == 16);
+  CHECK(reader->GetNumberOfDecodes() == 2);
+  // The error filter compares the reduced sequence with the frames it stands for.
+  error->Update();
+  std::printf("reader: KG error at 1/8 of the frame rate %.5f %%\n", error->GetKGErrorValue());
+  CHECK(error->GetKGErrorValue() > 0 && error->GetKGErrorValue() < 10);
+  return 0;
+}
+
+int TestErrors(const std::string& work)
+{
+  {
+    vtkNew<MockTemporalSource> source;
+    source->ChangeCellsAtStep = 3;
+    vtkNew<vtkTemporalWaveletFilter> forward;
+    forward->SetInputConnection(source->GetOutputPort());
+    ErrorLog log(forward);
+    forward->Update();
+    std::printf("errors: %s", log.Text.c_str());
+    CHECK(log.Has("frame 3") && log.Has("same points and cells"));
+    // After the error, a fixed input is gathered again from the start.
+    source->ChangeCellsAtStep = -1;
+    source->Modified();
+    forward->Update();
+    CHECK(Output(forward)->GetPointData()->GetArray("Coefficients"));
+  }
+  {
+    vtkNew<MockTemporalSource> source;
+    vtkNew<vtkTemporalWaveletFilter> inverse;
+    inverse->SetDirectionToInverse();
+    inverse->SetInputConnection(source->GetOutputPort());
+    ErrorLog log(inverse);
+    inverse->Update();
+    std::printf("errors: %s", log.Text.c_str());
+    CHECK(log.Has("holds no wavelet coefficients"));
+  }
+  {
+    vtkNew<MockTemporalSource> source;
+    vtkNew<vtkTemporalWaveletFilter> forward;
+    forward->SetInputConnection(source->GetOutputPort());
+    forward->SetLevels(9);
+    ErrorLog log(forward);
+    forward->Update();
+    std::printf("errors: %s", log.Text.c_str());
+    CHECK(log.Has("at most 5 wavelet levels"));
+  }
+  {
+    vtkNew<MockTemporalSource> source;
+    vtkNew<vtkTWCWriter> writer;
+    writer->SetInputConnection(source->GetOutputPort());
+    writer->SetFileName((work + "/no/such/folder/x.twc").c_str());
+    ErrorLog log(writer);
+    CHECK(writer->Write() == 0);
+    std::printf("errors: %s", log.Text.c_str());
+    CHECK(log.Has("Cannot"));
+  }
+  {
+    std::ofstream(work + "/broken.twc") << "\x89TWC\r\n\x1a\n garbage";
+    vtkNew<vtkTWCReader> reader;
+    reader->SetFileName((work + "/broken.twc").c_str());
+    ErrorLog log(reader);
+    reader->Update();
+    std::printf("errors: %s", log.Text.c_str());
+    CHECK(log.Has("Cannot read"));
+  }
+  return 0;
+}
+
+} // namespace
+
+int main(int argc, char* argv[])
+{
+  if (argc < 3)
+  {
+    std::fprintf(stderr, "usage: twc_vtk_tests CASE WORKDIR\n");
+    return 2;
+  }
+  const std::string which = argv[1], work = argv[2];
+  const std::map<std::string, std::function<int()>> cases = {
+    { "gather", TestGather },
+    { "roundtrip", TestRoundTrip },
+    { "subbands", TestSubbands },
+    { "quantize", TestQuantize },
+    { "fanout", TestFanOut },
+    { "writer", [&] { return TestWriter(work); } },
+    { "errors", [&] { return TestErrors(work); } },
+  };
+  const auto found = cases.find(which);
+  if (found == cases.end())
+  {
+    std::fprintf(stderr, "unknown case %s\n", which.c_str());
+    return 2;
+  }
+  found->second();
+  if (Failures)
+  {
+    std::fprintf(stderr, "%d check(s) failed\n", Failures);
+    return 1;
+  }
+  std::printf("%s: all checks passed\n", which.c_str());
+  return 0;
+}
