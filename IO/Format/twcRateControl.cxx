@@ -479,40 +479,52 @@ double since(std::chrono::steady_clock::time_point t0)
   return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
 }
 
-/// The model-based allocation, its rate curves corrected by what the real
-/// coder spends: the context coder takes less than the zeroth-order entropy
-/// the models predict, by a factor that differs from band to band. Codes
-/// once near the target, scales each band's curves by what it really took,
-/// and allocates again. Returns the lambda to start the search from.
+/// Corrects the allocator's rate curves by what the real coder spends: the
+/// context coder takes less than the zeroth-order entropy the models
+/// predict, by a factor that differs from band to band. Codes once with the
+/// steps of `lambda` and scales each band's curves by what it really took.
+/// Returns false if those steps are too fine to quantize.
+template <class Real>
+bool calibrateAt(Bands<Real>& bands, Allocator& allocator, double lambda, int& passes,
+  double& codingSeconds)
+{
+  const std::vector<double> s = allocator.forLambda(lambda).steps;
+  const auto t0 = std::chrono::steady_clock::now();
+  const bool ok = bands.quantizeAll(s);
+  if (ok)
+    bands.codeAll();
+  codingSeconds += since(t0);
+  if (!ok)
+    return false;
+  ++passes;
+  std::vector<double> factor(s.size(), 1.0);
+  for (int b = 0; b < bands.Layout.numBands(); ++b)
+  {
+    double predicted = 0;
+    for (int c = 0; c < 3; ++c)
+      predicted += allocator.rateAt(3 * b + c, s[3 * b + c]);
+    predicted *= static_cast<double>(bands.Layout.count[b] * bands.Seq.numPoints);
+    const double actual = 8.0 * static_cast<double>(bands.Payloads[b].size());
+    for (int c = 0; c < 3; ++c)
+      factor[3 * b + c] = predicted > 0 ? std::clamp(actual / predicted, 0.05, 2.0) : 1.0;
+  }
+  allocator.scaleRates(factor);
+  return true;
+}
+
+/// The model-based allocation for a rate, calibrated on the real coder near
+/// that rate (`rounds` times; the first guess assumes the coder takes 0.6 of
+/// the entropy). Returns the lambda to start the search from.
 template <class Real>
 double calibrateModel(Bands<Real>& bands, Allocator& allocator, double bitsPerCoefficient,
-  int& passes, double& codingSeconds)
+  int rounds, int& passes, double& codingSeconds)
 {
   double lambda;
   allocator.forRate(bitsPerCoefficient / 0.6, &lambda);
-  for (int round = 0; round < 2; ++round)
+  for (int round = 0; round < rounds; ++round)
   {
-    const std::vector<double> s = allocator.forLambda(lambda).steps;
-    const auto t0 = std::chrono::steady_clock::now();
-    const bool ok = bands.quantizeAll(s);
-    if (ok)
-      bands.codeAll();
-    codingSeconds += since(t0);
-    if (!ok)
+    if (!calibrateAt(bands, allocator, lambda, passes, codingSeconds))
       break;
-    ++passes;
-    std::vector<double> factor(s.size(), 1.0);
-    for (int b = 0; b < bands.Layout.numBands(); ++b)
-    {
-      double predicted = 0;
-      for (int c = 0; c < 3; ++c)
-        predicted += allocator.rateAt(3 * b + c, s[3 * b + c]);
-      predicted *= static_cast<double>(bands.Layout.count[b] * bands.Seq.numPoints);
-      const double actual = 8.0 * static_cast<double>(bands.Payloads[b].size());
-      for (int c = 0; c < 3; ++c)
-        factor[3 * b + c] = predicted > 0 ? std::clamp(actual / predicted, 0.05, 2.0) : 1.0;
-    }
-    allocator.scaleRates(factor);
     allocator.forRate(bitsPerCoefficient, &lambda);
   }
   return lambda;
@@ -619,7 +631,7 @@ CodedBands codeBandsTyped(
         double lambda, coding = 0; // the calibration's coding passes are the coder's time
         if (rate)
           lambda = calibrateModel(bands, allocator, solver.bandBits() / solver.numCoefficients(),
-            out.passes, coding);
+            2, out.passes, coding);
         else
           allocator.forDistortion(solver.targetMSE(), &lambda);
         out.allocationSeconds = since(t0) - coding;
@@ -668,31 +680,30 @@ CodedBands codeBandsTyped(
   return out;
 }
 
-/// What the model predicts for `levels`: the reconstruction MSE at the
-/// target rate, or the rate at the target distortion (lower is better).
+/// What the model, calibrated on one coding pass, predicts for `levels`:
+/// the reconstruction MSE at the target rate, or the rate at the target
+/// distortion (lower is better).
 template <class Real>
 double predictedCost(const Sequence& seq, const EncoderOptions& opt, int levels)
 {
   Bands<Real> bands(seq, opt, levels);
-  const Allocator allocator(bands.models());
+  Allocator allocator(bands.models());
   const double numCoefficients = 3.0 * seq.numPoints * seq.numFrames;
-  switch (opt.control)
+  int passes = 0;
+  double coding = 0;
+  if (opt.control == RateControl::Rate)
   {
-    case RateControl::Rate:
-      return allocator.forRate(opt.rate / 3 / 0.6).distortion;
-    case RateControl::KGError:
-      return allocator.forDistortion(std::pow(opt.kgError / 100, 2) * bands.deviation() / numCoefficients).rate;
-    case RateControl::MaxError:
-      return allocator.forDistortion(opt.maxError * opt.maxError / 12).rate;
-    case RateControl::Step:
-      break;
+    const double bits = opt.rate / 3;
+    return allocator.forLambda(calibrateModel(bands, allocator, bits, 1, passes, coding)).distortion;
   }
-  const std::vector<double> s = bands.uniformSteps(opt.step);
-  double rate = 0;
-  const std::vector<SubbandModel> m = bands.models();
-  for (std::size_t i = 0; i < m.size(); ++i)
-    rate += m[i].share * m[i].model.rate(s[i]);
-  return rate;
+  const double mse = opt.control == RateControl::KGError
+    ? std::pow(opt.kgError / 100, 2) * bands.deviation() / numCoefficients
+    : opt.control == RateControl::MaxError ? opt.maxError * opt.maxError / 12
+                                           : opt.step * opt.step / 12;
+  double lambda;
+  allocator.forDistortion(mse, &lambda);
+  calibrateAt(bands, allocator, lambda, passes, coding);
+  return allocator.forDistortion(mse).rate;
 }
 
 } // namespace
