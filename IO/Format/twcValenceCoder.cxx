@@ -1921,8 +1921,8 @@ std::string ValenceAnalysis::describe() const
     s << "The valence (Touma-Gotsman) coder does not apply: " << reason;
     return s.str();
   }
-  s << "The valence (Touma-Gotsman) coder applies: " << numCells << " cells, " << numFaces << " triangles, "
-    << numUsedPoints << " points used";
+  s << "The valence (Touma-Gotsman) coder applies: " << numCells << (numCells == 1 ? " cell, " : " cells, ")
+    << numFaces << (numFaces == 1 ? " triangle, " : " triangles, ") << numUsedPoints << " points used";
   if (numIsolatedPoints)
   {
     s << " and " << numIsolatedPoints << " unused";

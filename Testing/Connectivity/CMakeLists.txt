@@ -10,6 +10,12 @@ target_include_directories(twc_connectivity PUBLIC "${PROJECT_SOURCE_DIR}/IO/For
 target_link_libraries(twc_connectivity PUBLIC twc_format twc_core)
 target_compile_options(twc_connectivity PRIVATE $<$<CXX_COMPILER_ID:GNU,Clang>:-Wall -Wextra -O3>)
 
+# The CGAL mesh check: its own target, the only one that compiles CGAL.
+add_library(twc_meshcheck STATIC "${PROJECT_SOURCE_DIR}/Filters/Core/twcMeshCheck.cxx")
+target_include_directories(twc_meshcheck PUBLIC "${PROJECT_SOURCE_DIR}/Filters/Core")
+target_link_libraries(twc_meshcheck PUBLIC twc_connectivity PRIVATE CGAL::CGAL)
+target_compile_options(twc_meshcheck PRIVATE $<$<CXX_COMPILER_ID:GNU,Clang>:-Wall -Wextra>)
+
 # Cells of the shared data (read in place) and synthetic meshes, for the
 # tests and the benchmark.
 find_package(VTK REQUIRED COMPONENTS IOHDF)
@@ -19,11 +25,11 @@ target_include_directories(twc_connectivity_data PUBLIC "${CMAKE_CURRENT_SOURCE_
 target_link_libraries(twc_connectivity_data PUBLIC twc_core twc_vtkio VTK::IOHDF PRIVATE ZLIB::ZLIB)
 
 add_executable(twc_connectivity_bench twc_connectivity_bench.cxx)
-target_link_libraries(twc_connectivity_bench PRIVATE twc_connectivity twc_connectivity_data zstd::libzstd_shared)
+target_link_libraries(twc_connectivity_bench PRIVATE twc_connectivity twc_meshcheck twc_connectivity_data zstd::libzstd_shared)
 target_compile_definitions(twc_connectivity_bench PRIVATE "TWC_SHARED_DATA_DIR=\"${TWC_SHARED_DATA_DIR}\"")
 
-add_executable(twc_connectivity_tests TestConnectivity.cxx)
-target_link_libraries(twc_connectivity_tests PRIVATE twc_connectivity twc_connectivity_data GTest::gtest_main)
+add_executable(twc_connectivity_tests TestConnectivity.cxx TestMeshCheck.cxx)
+target_link_libraries(twc_connectivity_tests PRIVATE twc_connectivity twc_meshcheck twc_connectivity_data GTest::gtest_main)
 target_compile_definitions(twc_connectivity_tests PRIVATE "TWC_SHARED_DATA_DIR=\"${TWC_SHARED_DATA_DIR}\"")
 target_compile_options(twc_connectivity_tests PRIVATE $<$<CXX_COMPILER_ID:GNU,Clang>:-Wall -Wextra>)
 gtest_discover_tests(twc_connectivity_tests TEST_PREFIX "twc_connectivity." DISCOVERY_TIMEOUT 60)

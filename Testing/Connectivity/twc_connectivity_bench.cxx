@@ -2,9 +2,11 @@
 // twc_connectivity_bench [DATA_DIR]: connectivity bits per vertex on every
 // sequence of the shared data: Touma-Gotsman (valence stream; point
 // permutation and cell order reported apart), the general cell coder, and
-// zstd -19 of the index arrays as stored (int32).
+// zstd -19 of the index arrays as stored (int32); then what the CGAL mesh
+// check reports for each (self-intersections included).
 #include "twcCellCoder.h"
 #include "twcConnectivityData.h"
+#include "twcMeshCheck.h"
 #include "twcValenceCoder.h"
 
 #include <zstd.h>
@@ -89,6 +91,14 @@ int main(int argc, char** argv)
       bpv(e.cost.cellBytes), bpv(e.cost.total()), bpv(et.cost.total()), bpv(ec.cost.total()), bpv(general.size()),
       bpv(z), e.stats.splits, e.stats.merges, e.stats.dummies,
       std::chrono::duration<double, std::milli>(t1 - t0).count(), std::chrono::duration<double, std::milli>(t2 - t1).count());
+  }
+  std::printf("\n");
+  for (const auto& m : meshes)
+  {
+    const auto t0 = std::chrono::steady_clock::now();
+    const MeshReport r = checkMesh(m.cells, m.numPoints, m.points.data(), true);
+    const double ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
+    std::printf("== %s (checked in %.0f ms)\n%s\n", m.name.c_str(), ms, r.describe().c_str());
   }
   return 0;
 }
