@@ -192,8 +192,9 @@ def case_cow(cli, a):
     if pattern is None:
         print(f"SKIP: {a.shared}/cow is absent")
         return SKIP
-    # Within 1.5x of the straightforward prototype of the paper (issue #2).
-    for rate, max_kg in ((2, 1.5 * 6.4), (4, 1.5 * 2.6), (8, 1.5 * 0.77)):
+    # No worse than the straightforward prototype of the paper measured for us
+    # (entropy-estimated, operational allocation, zstd connectivity).
+    for rate, max_kg in ((2, 6.4), (4, 2.6), (8, 0.77)):
         info, _ = round_trip(cli, pattern, rate, max_kg)
         check(info["points"] == 2904 and info["time_steps"] == 204, "cow has the wrong size")
     return 0
@@ -204,9 +205,24 @@ def case_horse(cli, a):
     if pattern is None:
         print(f"SKIP: {a.shared}/horse-gallop is absent")
         return SKIP
-    for rate, max_kg in ((2, 1.5 * 8.3), (4, 1.5 * 2.7), (8, 1.5 * 0.82)):
+    for rate, max_kg in ((2, 8.3), (4, 2.7), (8, 0.82)):
         info, _ = round_trip(cli, pattern, rate, max_kg)
         check(info["points"] == 8431 and info["time_steps"] == 48, "horse has the wrong size")
+    return 0
+
+
+def case_dance(cli, a):
+    npz = os.path.join(a.shared, "dance", "dance.npz")
+    if not os.path.exists(npz):
+        print(f"SKIP: {npz} is absent")
+        return SKIP
+    pvd = os.path.join(a.work, "dance.pvd")
+    if not os.path.exists(pvd):
+        subprocess.run(["/usr/bin/python3", os.path.join(os.path.dirname(__file__), "..", "tools",
+                        "npz_to_series.py"), npz, pvd], check=True, capture_output=True)
+    for rate, max_kg in ((2, 2.8), (4, 1.2), (8, 0.43)):
+        info, _ = round_trip(cli, pvd, rate, max_kg)
+        check(info["points"] == 7061 and info["time_steps"] == 201, "dance has the wrong size")
     return 0
 
 
