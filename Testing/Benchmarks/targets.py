@@ -61,8 +61,10 @@ def prepare(shared, work, name):
 
 
 def encode(twc, source, out, *args):
+    """Geometry and connectivity only: data arrays (kept exactly when asked) are not the
+    codec's rate-distortion business."""
     t0 = time.perf_counter()
-    run([twc, "encode", source, "-o", out, *args])
+    run([twc, "encode", source, "-o", out, "--arrays", "none", *args])
     seconds = time.perf_counter() - t0
     c = json.loads(run([twc, "compare", source, out, "--json"]))
     c["seconds"] = seconds
@@ -129,7 +131,11 @@ def main():
             for r in (2, 4):
                 line = f"alloc    {name:22s} {r:g} bpvf:"
                 for al in ("model", "uniform", "operational"):
-                    c = encode(a.twc, source, out, "--rate", str(r), "--allocation", al)
+                    try:
+                        c = encode(a.twc, source, out, "--rate", str(r), "--allocation", al)
+                    except RuntimeError as e:
+                        line += f"  {al}: {str(e).split(': ', 2)[-1]}"
+                        continue
                     rows.append(dict(study="alloc-" + al, sequence=name, target=r, bpvf=c["bpvf"],
                                      kg=c["kg_error_percent"],
                                      max_rel=c["max_error_relative_to_diagonal"], seconds=c["seconds"]))
