@@ -497,17 +497,38 @@ bool calibrateAt(Bands<Real>& bands, Allocator& allocator, double lambda, int& p
   if (!ok)
     return false;
   ++passes;
-  std::vector<double> factor(s.size(), 1.0);
-  for (int b = 0; b < bands.Layout.numBands(); ++b)
+  // A band's factor: its stream's bits (without the band's fixed bytes and
+  // the coder's flush) over the model's. A band the steps leave (nearly)
+  // empty tells nothing about its curve, and its overhead would read as a
+  // huge factor that keeps it empty: it takes the median of the other
+  // detail bands' factors instead.
+  const int nb = bands.Layout.numBands();
+  std::vector<double> bandFactor(nb, 0.0), known;
+  for (int b = 0; b < nb; ++b)
   {
     double predicted = 0;
     for (int c = 0; c < 3; ++c)
       predicted += allocator.rateAt(3 * b + c, s[3 * b + c]);
     predicted *= static_cast<double>(bands.Layout.count[b] * bands.Seq.numPoints);
-    const double actual = 8.0 * static_cast<double>(bands.Payloads[b].size());
-    for (int c = 0; c < 3; ++c)
-      factor[3 * b + c] = predicted > 0 ? std::clamp(actual / predicted, 0.05, 2.0) : 1.0;
+    const double overhead = 8.0 * (format::BandPreambleSize + 5);
+    const double actual = std::max(0.0, 8.0 * static_cast<double>(bands.Payloads[b].size()) - overhead);
+    if (predicted >= 256)
+    {
+      bandFactor[b] = std::clamp(actual / predicted, 0.05, 2.0);
+      if (b > 0)
+        known.push_back(bandFactor[b]);
+    }
   }
+  double median = 1.0;
+  if (!known.empty())
+  {
+    std::nth_element(known.begin(), known.begin() + known.size() / 2, known.end());
+    median = known[known.size() / 2];
+  }
+  std::vector<double> factor(s.size(), 1.0);
+  for (int b = 0; b < nb; ++b)
+    for (int c = 0; c < 3; ++c)
+      factor[3 * b + c] = bandFactor[b] > 0 ? bandFactor[b] : median;
   allocator.scaleRates(factor);
   return true;
 }
