@@ -7,6 +7,8 @@
 
 #include <algorithm>
 #include <array>
+#include <cmath>
+#include <cstdlib>
 #include <numeric>
 #include <sstream>
 #include <stdexcept>
@@ -1251,7 +1253,62 @@ struct PointModels
 {
   BitModel copy;
   UIntModel copyOf;
-  SIntModel delta[2]; ///< met from a vertex; a seed
+  SIntModel delta[2]; ///< per predictor
+};
+
+/// The twin of every half-edge of the real faces of a conquest (None on a
+/// boundary), found by sorting the directed edges.
+std::vector<u32> twinsOf(const Conquest& q)
+{
+  const u32 numHe = static_cast<u32>(q.faces.size());
+  std::vector<std::pair<u64, u32>> directed(numHe);
+  for (u32 h = 0; h < numHe; ++h)
+  {
+    directed[h] = { (u64(q.faces[h]) << 32) | q.faces[nextHe(h)], h };
+  }
+  std::sort(directed.begin(), directed.end());
+  std::vector<u32> twin(numHe, None);
+  for (u32 h = 0; h < numHe; ++h)
+  {
+    const u64 reverse = (u64(q.faces[nextHe(h)]) << 32) | q.faces[h];
+    const auto it = std::lower_bound(directed.begin(), directed.end(), std::make_pair(reverse, u32(0)));
+    if (it != directed.end() && it->first == reverse)
+    {
+      twin[h] = it->second;
+    }
+  }
+  return twin;
+}
+
+/// For each met vertex w, three vertices met before it whose ids predict
+/// its own: in the first real face (x, y, w) that holds w, x and y, and the
+/// vertex o across the edge x y: a parallelogram, id(w) ~ id(x) + id(y) - id(o),
+/// exact where ids run along a grid and close wherever neighbours have close
+/// ids. None where such vertices were not met before w.
+struct IdPredictors
+{
+  std::vector<std::array<u32, 3>> xyo;
+  IdPredictors(const Conquest& q, const std::vector<u32>& twin)
+    : xyo(q.numMet(), { None, None, None })
+  {
+    std::vector<std::uint8_t> seen(q.numMet(), 0);
+    for (u32 h = 0; h < q.faces.size(); ++h)
+    {
+      const u32 w = q.faces[h];
+      if (seen[w])
+      {
+        continue;
+      }
+      seen[w] = 1;
+      const u32 x = q.faces[nextHe(h)], y = q.faces[prevHe(h)];
+      const u32 t = twin[nextHe(h)]; // y -> x, across the edge x -> y
+      const u32 o = t == None ? None : q.faces[prevHe(t)];
+      if (x < w && y < w)
+      {
+        xyo[w] = { x, y, o != None && o < w ? o : None };
+      }
+    }
+  }
 };
 
 /// Labels: with kept ids the point ids, else the rank of each point in the
@@ -1262,24 +1319,57 @@ struct PointLabels
   std::vector<std::int64_t> order;
 };
 
-/// The prediction of the id of met vertex i: the id of the vertex it was met
-/// from when that is a point, else the previous point's id plus one.
-std::int64_t predictedId(const Conquest& q, const std::vector<std::int64_t>& label, u32 i, std::int64_t previous)
+/// Two predictions of the id of met vertex i, and which has done better
+/// lately: the parallelogram x + y - o (good where ids follow a grid or a
+/// smooth numbering) and the id of the vertex it was met from (good where
+/// ids are only locally close). Each side scores both after every id, so the
+/// choice costs nothing to transmit.
+struct IdPredictor
 {
-  const u32 from = q.parent[i];
-  return from != None && label[from] >= 0 ? label[from] : previous + 1;
-}
+  const Conquest& q;
+  IdPredictors ip;
+  double score[2] = { 0, 0 };
+  std::int64_t previous = -1;
+
+  IdPredictor(const Conquest& conquest)
+    : q(conquest)
+    , ip(conquest, twinsOf(conquest))
+  {
+  }
+  std::array<std::int64_t, 2> predictions(const std::vector<std::int64_t>& label, u32 i) const
+  {
+    const auto& p = ip.xyo[i];
+    auto known = [&](u32 v) { return v != None && label[v] >= 0; };
+    const u32 from = q.parent[i];
+    const std::int64_t near = from != None && label[from] >= 0 ? label[from]
+      : known(p[0])                                           ? label[p[0]]
+                                                              : previous + 1;
+    const std::int64_t parallelogram =
+      known(p[0]) && known(p[1]) && known(p[2]) ? label[p[0]] + label[p[1]] - label[p[2]] : near;
+    return { parallelogram, near };
+  }
+  int choice() const { return score[1] < score[0] ? 1 : 0; }
+  void learn(const std::array<std::int64_t, 2>& p, std::int64_t id)
+  {
+    for (int k = 0; k < 2; ++k)
+    {
+      const double miss = std::log2(1.0 + double(std::llabs(id - p[k])));
+      score[k] = 0.99 * score[k] + miss;
+    }
+    previous = id;
+  }
+};
 
 PointLabels encodePoints(const Conquest& q, const std::vector<std::int64_t>& pointOfMet, bool keepIds, bool hasCopies,
   std::size_t numPoints, std::vector<std::uint8_t>& stream)
 {
   RangeEncoder rc(stream);
   PointModels m;
+  IdPredictor predictor(q);
   PointLabels out;
   out.label.assign(q.numMet(), -1);
   std::vector<u32> rankOf(numPoints, None);
   std::vector<std::int64_t> primaries; // point ids in the order met
-  std::int64_t previous = -1;
   for (u32 i = 0; i < q.numMet(); ++i)
   {
     if (q.dummy[i])
@@ -1300,13 +1390,14 @@ PointLabels encodePoints(const Conquest& q, const std::vector<std::int64_t>& poi
     }
     if (keepIds)
     {
-      const std::int64_t predicted = predictedId(q, out.label, i, previous);
-      m.delta[q.parent[i] == None].encode(rc, point - predicted);
+      const auto p = predictor.predictions(out.label, i);
+      const int k = predictor.choice();
+      m.delta[k].encode(rc, point - p[k]);
+      predictor.learn(p, point);
     }
     rankOf[point] = static_cast<u32>(primaries.size());
     out.label[i] = keepIds ? point : static_cast<std::int64_t>(primaries.size());
     primaries.push_back(point);
-    previous = out.label[i];
   }
   rc.finish();
   // The encoder's order is in original ids whether or not they are kept.
@@ -1326,11 +1417,11 @@ PointLabels decodePoints(const std::uint8_t* data, std::size_t size, const Conqu
 {
   RangeDecoder rd(data, size);
   PointModels m;
+  IdPredictor predictor(q);
   PointLabels out;
   out.label.assign(q.numMet(), -1);
   std::vector<std::uint8_t> used(keepIds ? numPoints : 0, 0);
   std::vector<std::int64_t> primaries;
-  std::int64_t previous = -1;
   for (u32 i = 0; i < q.numMet(); ++i)
   {
     if (q.dummy[i])
@@ -1355,16 +1446,18 @@ PointLabels decodePoints(const std::uint8_t* data, std::size_t size, const Conqu
     std::int64_t label = static_cast<std::int64_t>(primaries.size());
     if (keepIds)
     {
-      label = predictedId(q, out.label, i, previous) + m.delta[q.parent[i] == None].decode(rd);
+      const auto p = predictor.predictions(out.label, i);
+      const int k = predictor.choice();
+      label = p[k] + m.delta[k].decode(rd);
       if (label < 0 || label >= static_cast<std::int64_t>(numPoints) || used[label])
       {
         throw corrupt("holds a point id out of range or twice");
       }
       used[label] = 1;
+      predictor.learn(p, label);
     }
     out.label[i] = label;
     primaries.push_back(label);
-    previous = label;
     if (rd.overrun())
     {
       throw Error("The valence-coded point ids end early: the file is truncated or corrupt.");
@@ -1483,8 +1576,23 @@ FanCorner acrossStart(const SurfaceView& s, FanCorner c, bool flip)
 inline u32 fanSecond(FanCorner c, bool flip) { return 3 * c.face + (flip ? (c.d + 2) % 3 : (c.d + 1) % 3); }
 inline u32 fanThird(FanCorner c, bool flip) { return 3 * c.face + (flip ? (c.d + 1) % 3 : (c.d + 2) % 3); }
 
-/// Candidates for v0's label, tried in this order; each has its models.
-constexpr int LabelPredictors = 6; // v0..v3 of the previous cell, its v0 + 1, the next label unseen
+/// How the decoder is told where a cell is, in order of preference: its
+/// first point is the previous cell's (cells in fans around a point), or
+/// that plus one, or the smallest
+/// id no cell has used yet (cells sorted by point, or points numbered in
+/// first use); or one of its first three points, the anchor, is among the
+/// RecentLabels points the last cells used (its index there and its place
+/// in the cell); or, failing all, its first point as a difference to the
+/// previous cell's.
+enum AnchorKind : int
+{
+  Same = 0,
+  Successor = 1,
+  Fresh = 2,
+  Recent = 3,
+  Explicit = 4,
+};
+constexpr std::size_t RecentLabels = 32;
 
 struct CellModels
 {
@@ -1493,11 +1601,20 @@ struct CellModels
   BitModel quad;
   UIntModel polygonSize;
   BitModel flip[2];
-  BitModel predictor[LabelPredictors + 1][LabelPredictors];
+  BitModel anchor[5][4]; ///< per previous kind: not the Same, not a Successor, not Fresh, not Recent
+  UIntModel recentIndex[2];
+  ChoiceModel place[2][2]; ///< triangles, polygons; the anchor is the most recent point or not
   SIntModel v0Delta;
   ChoiceModel firstFace[8];
   ChoiceModel apex;
   UIntModel fanIndex;
+};
+
+/// Where the anchor of a cell is: its label and its place (0, 1, 2) in the cell.
+struct Anchor
+{
+  std::int64_t label;
+  u32 place;
 };
 
 /// The state both sides of the cell stream keep, and its steps, shared so
@@ -1514,8 +1631,9 @@ struct CellCoding
   std::uint8_t kindType = VtkTriangle;
   std::size_t kindSize = 3;
   int previousFlip = 0;
-  int previousPredictor = 0;
+  int previousAnchor = Explicit;
   std::vector<std::int64_t> previousCell;
+  std::vector<std::int64_t> recent; ///< most recent first, distinct
   std::int64_t previousV0 = -1;
   std::int64_t maxLabel = -1;
   CellArray cells;
@@ -1529,74 +1647,52 @@ struct CellCoding
     , hasFlips(flips)
     , used(q.faces.size() / 3, 0)
   {
+    recent.reserve(RecentLabels + 1);
   }
 
   std::int64_t labelAt(u32 h) const { return label[q.faces[h]]; }
+  bool possible(std::int64_t l) const { return l >= 0 && l < static_cast<std::int64_t>(numPoints); }
 
-  /// The label predictions, in order, with duplicates and ids out of range
-  /// marked -1 so that each value is offered once.
-  std::array<std::int64_t, LabelPredictors> predictions() const
-  {
-    std::array<std::int64_t, LabelPredictors> p;
-    p.fill(-1);
-    for (std::size_t j = 0; j < 4 && j < previousCell.size(); ++j)
-    {
-      p[j] = previousCell[j];
-    }
-    p[4] = previousV0 + 1;
-    p[5] = maxLabel + 1;
-    for (int i = 0; i < LabelPredictors; ++i)
-    {
-      if (p[i] >= static_cast<std::int64_t>(numPoints))
-      {
-        p[i] = -1;
-      }
-      for (int j = 0; j < i && p[i] >= 0; ++j)
-      {
-        if (p[j] == p[i])
-        {
-          p[i] = -1;
-        }
-      }
-    }
-    return p;
-  }
-
-  /// Free fan triangles with apex label v0, most likely first: those that
-  /// share points with the previous cell, then by the labels that follow v0.
-  std::vector<FanCorner> candidates(std::int64_t v0, bool flip) const
+  /// Free fan triangles whose corner at `place` has label `a`, as the fan
+  /// corner of their v0; most likely first: those whose other points the
+  /// previous cell has, or that bring the next unseen id, then by the labels
+  /// that follow v0.
+  std::vector<FanCorner> candidates(Anchor a, bool flip) const
   {
     struct Keyed
     {
-      int shared;
+      int score;
       std::int64_t second, third;
       FanCorner c;
     };
+    auto scoreOf = [&](std::int64_t l) {
+      return int(std::find(previousCell.begin(), previousCell.end(), l) != previousCell.end()) +
+        int(l == maxLabel + 1);
+    };
     std::vector<Keyed> found;
-    for (u32 v = view.firstOfLabel[v0]; v != None; v = view.nextOfLabel[v])
+    for (u32 v = view.firstOfLabel[a.label]; v != None; v = view.nextOfLabel[v])
     {
       for (u32 i = view.cornerStart[v]; i < view.cornerStart[v + 1]; ++i)
       {
-        const FanCorner c{ view.corners[i] / 3, view.corners[i] % 3 };
-        if (used[c.face])
+        const u32 face = view.corners[i] / 3, d = view.corners[i] % 3;
+        if (used[face])
         {
           continue;
         }
+        // In the cell's orientation v_r follows v0 by r corners.
+        const FanCorner c{ face, flip ? (d + a.place) % 3 : (d + 3 - a.place) % 3 };
         const std::int64_t second = labelAt(fanSecond(c, flip)), third = labelAt(fanThird(c, flip));
-        const int shared =
-          int(std::find(previousCell.begin(), previousCell.end(), second) != previousCell.end()) +
-          int(std::find(previousCell.begin(), previousCell.end(), third) != previousCell.end());
-        found.push_back({ shared, second, third, c });
+        found.push_back({ scoreOf(second) + scoreOf(third), second, third, c });
       }
     }
-    std::sort(found.begin(), found.end(), [](const Keyed& a, const Keyed& b) {
-      if (a.shared != b.shared)
-        return a.shared > b.shared;
-      if (a.second != b.second)
-        return a.second < b.second;
-      if (a.third != b.third)
-        return a.third < b.third;
-      return a.c.face < b.c.face;
+    std::sort(found.begin(), found.end(), [](const Keyed& x, const Keyed& y) {
+      if (x.score != y.score)
+        return x.score > y.score;
+      if (x.second != y.second)
+        return x.second < y.second;
+      if (x.third != y.third)
+        return x.third < y.third;
+      return x.c.face < y.c.face;
     });
     std::vector<FanCorner> out;
     out.reserve(found.size());
@@ -1635,9 +1731,24 @@ struct CellCoding
     cells.offsets.push_back(static_cast<std::int64_t>(cells.connectivity.size()));
     previousCell.assign(cells.connectivity.begin() + static_cast<std::ptrdiff_t>(first), cells.connectivity.end());
     previousV0 = previousCell[0];
-    for (std::int64_t l : previousCell)
+    // Last corner first, so that v0 ends at the front: a fan around one
+    // point is then index 0 again and again.
+    for (auto l = previousCell.rbegin(); l != previousCell.rend(); ++l)
     {
-      maxLabel = std::max(maxLabel, l);
+      maxLabel = std::max(maxLabel, *l);
+      const auto it = std::find(recent.begin(), recent.end(), *l);
+      if (it != recent.end())
+      {
+        std::rotate(recent.begin(), it, it + 1);
+      }
+      else
+      {
+        recent.insert(recent.begin(), *l);
+        if (recent.size() > RecentLabels)
+        {
+          recent.pop_back();
+        }
+      }
     }
   }
 
@@ -1708,43 +1819,115 @@ struct CellCoding
     return previousFlip == 1;
   }
 
-  void encodeV0(RangeEncoder& rc, std::int64_t v0)
+  // The anchor of a cell whose first labels (in its own order) are given.
+  Anchor encodeAnchor(RangeEncoder& rc, const std::int64_t* labels, std::size_t k)
   {
-    const auto p = predictions();
-    for (int i = 0; i < LabelPredictors; ++i)
+    BitModel* flags = m.anchor[previousAnchor];
+    const std::int64_t successor = previousV0 + 1, fresh = maxLabel + 1;
+    const bool freshOffered = possible(fresh) && fresh != successor;
+    std::size_t index = RecentLabels, place = 0;
+    for (std::size_t r = 0; r < std::min<std::size_t>(k, 3); ++r)
     {
-      if (p[i] < 0)
+      const std::size_t i = static_cast<std::size_t>(std::find(recent.begin(), recent.end(), labels[r]) - recent.begin());
+      if (i < index)
       {
-        continue;
-      }
-      rc.encode(m.predictor[previousPredictor][i], p[i] == v0 ? 0 : 1);
-      if (p[i] == v0)
-      {
-        previousPredictor = i;
-        return;
+        index = i;
+        place = r;
       }
     }
-    m.v0Delta.encode(rc, v0 - std::max<std::int64_t>(previousV0, 0));
-    previousPredictor = LabelPredictors;
+    // Between a far recent point and a near difference, the shorter code
+    // (their Exp-Golomb lengths, the place counted as 2 bits).
+    auto length = [](std::uint64_t n) {
+      int l = 0;
+      while ((n + 1) >> (l + 1))
+        ++l;
+      return 2 * l + 1;
+    };
+    const std::int64_t delta = labels[0] - std::max<std::int64_t>(previousV0, 0);
+    int kind = Explicit;
+    if (previousV0 >= 0 && labels[0] == previousV0)
+      kind = Same;
+    else if (possible(successor) && labels[0] == successor)
+      kind = Successor;
+    else if (freshOffered && labels[0] == fresh)
+      kind = Fresh;
+    else if (index < recent.size() && length(index) + 2 <= length(static_cast<std::uint64_t>(std::llabs(delta))) + 1)
+      kind = Recent;
+    if (previousV0 >= 0)
+    {
+      rc.encode(flags[0], kind != Same);
+    }
+    if (kind > Same && possible(successor))
+    {
+      rc.encode(flags[1], kind != Successor);
+    }
+    if (kind > Successor && freshOffered)
+    {
+      rc.encode(flags[2], kind != Fresh);
+    }
+    if (kind > Fresh && !recent.empty())
+    {
+      rc.encode(flags[3], kind != Recent);
+    }
+    if (kind == Recent)
+    {
+      m.recentIndex[previousAnchor == Recent].encode(rc, index);
+      m.place[k > 3][index == 0].encode(rc, place, std::min<std::size_t>(k, 3));
+    }
+    else if (kind == Explicit)
+    {
+      m.v0Delta.encode(rc, delta);
+    }
+    previousAnchor = kind;
+    return kind == Recent ? Anchor{ labels[place], static_cast<u32>(place) } : Anchor{ labels[0], 0 };
   }
-  std::int64_t decodeV0(RangeDecoder& rd)
+  Anchor decodeAnchor(RangeDecoder& rd, std::size_t k)
   {
-    const auto p = predictions();
-    for (int i = 0; i < LabelPredictors; ++i)
+    BitModel* flags = m.anchor[previousAnchor];
+    const std::int64_t successor = previousV0 + 1, fresh = maxLabel + 1;
+    const bool freshOffered = possible(fresh) && fresh != successor;
+    Anchor a{ 0, 0 };
+    int kind = Explicit;
+    if (previousV0 >= 0 && !rd.decode(flags[0]))
+      kind = Same;
+    else if (possible(successor) && !rd.decode(flags[1]))
+      kind = Successor;
+    else if (freshOffered && !rd.decode(flags[2]))
+      kind = Fresh;
+    else if (!recent.empty() && !rd.decode(flags[3]))
+      kind = Recent;
+    if (kind == Same)
     {
-      if (p[i] >= 0 && !rd.decode(m.predictor[previousPredictor][i]))
+      a.label = previousV0;
+    }
+    else if (kind == Successor)
+    {
+      a.label = successor;
+    }
+    else if (kind == Fresh)
+    {
+      a.label = fresh;
+    }
+    else if (kind == Recent)
+    {
+      const std::uint64_t index = m.recentIndex[previousAnchor == Recent].decode(rd);
+      if (index >= recent.size())
       {
-        previousPredictor = i;
-        return p[i];
+        throw corrupt("starts a cell at a point it has not used");
+      }
+      a.label = recent[static_cast<std::size_t>(index)];
+      a.place = static_cast<u32>(m.place[k > 3][index == 0].decode(rd, std::min<std::size_t>(k, 3)));
+    }
+    else
+    {
+      a.label = std::max<std::int64_t>(previousV0, 0) + m.v0Delta.decode(rd);
+      if (!possible(a.label))
+      {
+        throw corrupt("starts a cell at a point id out of range");
       }
     }
-    previousPredictor = LabelPredictors;
-    const std::int64_t v0 = std::max<std::int64_t>(previousV0, 0) + m.v0Delta.decode(rd);
-    if (v0 < 0 || v0 >= static_cast<std::int64_t>(numPoints))
-    {
-      throw corrupt("starts a cell at a point id out of range");
-    }
-    return v0;
+    previousAnchor = kind;
+    return a;
   }
   ChoiceModel& firstFaceModel(std::size_t count) { return m.firstFace[std::min<std::size_t>(count, 8) - 1]; }
 };
@@ -1776,9 +1959,10 @@ void encodeCellStream(CellCoding& cc, const CellTruth& truth, bool keepOrder, st
       cc.encodeKind(rc, cells.types[c], k);
       cc.encodeFlip(rc, flip);
       const FanCorner first = truth.first(c);
-      const std::int64_t v0 = cc.labelAt(3 * first.face + first.d);
-      cc.encodeV0(rc, v0);
-      const std::vector<FanCorner> options = cc.candidates(v0, flip);
+      // The cell's labels, as the decoder will see them, locate its anchor.
+      const std::int64_t labels[3] = { cc.labelAt(3 * first.face + first.d), cc.labelAt(fanSecond(first, flip)),
+        cc.labelAt(fanThird(first, flip)) };
+      const std::vector<FanCorner> options = cc.candidates(cc.encodeAnchor(rc, labels, k), flip);
       std::size_t index = 0;
       while (index < options.size() && options[index].face != first.face)
       {
@@ -1851,8 +2035,8 @@ CellArray decodeCellStream(
     {
       cc.decodeKind(rd);
       const bool flip = cc.decodeFlip(rd);
-      const std::int64_t v0 = cc.decodeV0(rd);
-      const std::vector<FanCorner> options = cc.candidates(v0, flip);
+      const Anchor anchor = cc.decodeAnchor(rd, cc.kindSize);
+      const std::vector<FanCorner> options = cc.candidates(anchor, flip);
       if (options.empty())
       {
         throw corrupt("starts a cell where no triangle is free");
@@ -2008,17 +2192,24 @@ ValenceEncoding encodeValence(const CellArray& cells, std::size_t numPoints, con
     out.cost.cellBytes = cellStream.size();
     return out;
   };
+  // What is not required may still be kept where that is smaller: original
+  // ids help predict the cell order (cells are often sorted by them), and
+  // the original order of quads can cost less than their place in the
+  // traversal. The decoder returns what was kept, which the caller handles
+  // the same way (through `order`).
   ValenceEncoding out = assemble(options.keepPointIds, options.keepCellOrder);
-  // Original ids help predict the cell order (cells are often sorted by
-  // them): when the order is kept but the ids are not needed, coding them
-  // anyway can be smaller. The decoder then returns them, which the caller
-  // handles like traversal ids, through `order`.
-  if (!options.keepPointIds && options.keepCellOrder)
+  for (int variant = 1; variant < 4; ++variant)
   {
-    ValenceEncoding withIds = assemble(true, true);
-    if (withIds.bytes.size() < out.bytes.size())
+    const bool keepIds = options.keepPointIds || (variant & 1);
+    const bool keepOrder = options.keepCellOrder || (variant & 2);
+    if (keepIds == options.keepPointIds && keepOrder == options.keepCellOrder)
     {
-      out = std::move(withIds);
+      continue;
+    }
+    ValenceEncoding other = assemble(keepIds, keepOrder);
+    if (other.bytes.size() < out.bytes.size())
+    {
+      out = std::move(other);
     }
   }
   return out;

@@ -44,8 +44,9 @@ namespace twc
 {
 
 /// What the decoder must give back beyond the connectivity itself. The coder
-/// may keep more where that is smaller (original ids can make the cell order
-/// cheaper to code); ValenceDecoding::order says what was kept.
+/// keeps more where that is smaller (original ids can make the cell order
+/// cheaper to code, the original order of quads cheaper than their place in
+/// the traversal); the decoder returns what was kept (see ValenceDecoding).
 struct ValenceOptions
 {
   /// Decoded cells use the original point ids (else ids are the traversal
@@ -125,8 +126,8 @@ ValenceEncoding encodeValence(
 
 struct ValenceDecoding
 {
-  /// With keepCellOrder the original order and rotations, else traversal
-  /// order. Point ids: see `order`.
+  /// In the original order and rotations when that was kept (always with
+  /// keepCellOrder), else in traversal order. Point ids: see `order`.
   CellArray cells;
   /// Point order[i] of `cells` is the i-th point of the traversal (the
   /// order in which a codec codes coordinates). With the original ids kept

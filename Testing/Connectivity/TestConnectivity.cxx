@@ -95,7 +95,8 @@ void checkValence(const TestMesh& m)
   EXPECT_EQ(canonicalCells(di.cells), canonicalCells(m.cells));
   // Dropping what is not needed never costs more.
   EXPECT_LE(et.cost.total(), e.cost.total());
-  EXPECT_LE(ec.cost.valenceBytes, e.cost.valenceBytes);
+  EXPECT_LE(ec.cost.total(), et.cost.total());
+  EXPECT_LE(ei.cost.total(), e.cost.total());
 }
 
 void checkGeneral(const TestMesh& m)
