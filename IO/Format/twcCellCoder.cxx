@@ -177,12 +177,48 @@ enum Mode : std::uint8_t
 {
   Translate = 0, ///< corner j of the previous cell, moved as this cell's corner 0 moved
   Fresh = 1,     ///< the smallest id not met yet (ids numbered in first-use order)
-  Recent = 2,    ///< an id among the CacheSize most recently used
-  Explicit = 3,  ///< a signed difference to the previous id of the cell
+  Adjacent = 2,  ///< a neighbour of the previous id of the cell in the last cell that used it
+  Recent = 3,    ///< an id among the CacheSize most recently used
+  Explicit = 4,  ///< a signed difference to the previous id of the cell
+};
+constexpr int Modes = 5;
+
+/// For each point, its neighbours in the last cell that used it (the ids
+/// before and after it there): a cell that shares an edge with an earlier
+/// one names the second point of the edge from the first. A direct-mapped
+/// table of at most 2^20 entries tagged with the id, so that memory stays
+/// bounded whatever a stream declares; a collision only loses a prediction.
+class NeighbourTable
+{
+public:
+  explicit NeighbourTable(std::size_t numPoints)
+  {
+    std::size_t n = 1;
+    while (n < numPoints && n < (std::size_t(1) << 20))
+    {
+      n <<= 1;
+    }
+    Entries.assign(n, { -1, -1, -1 });
+  }
+  /// The neighbours before and after `id`, -1 where unknown.
+  std::array<std::int64_t, 2> of(std::int64_t id) const
+  {
+    const auto& e = Entries[static_cast<std::size_t>(id) & (Entries.size() - 1)];
+    return e[0] == id ? std::array<std::int64_t, 2>{ e[1], e[2] } : std::array<std::int64_t, 2>{ -1, -1 };
+  }
+  void set(std::int64_t id, std::int64_t before, std::int64_t after)
+  {
+    Entries[static_cast<std::size_t>(id) & (Entries.size() - 1)] = { id, before, after };
+  }
+
+private:
+  std::vector<std::array<std::int64_t, 3>> Entries;
 };
 
-/// The state both sides keep, and the models, in one place so that the
-/// encoder and the decoder cannot drift apart.
+std::size_t cornerClass(std::size_t j);
+
+/// The state both sides keep, the models, and the coding of one point id,
+/// in one place so that the encoder and the decoder cannot drift apart.
 struct CellContext
 {
   std::size_t numPoints = 0;
@@ -192,6 +228,7 @@ struct CellContext
   std::array<std::uint8_t, CornerClasses> previousMode{};
   std::int64_t maxSeen = -1;
   std::vector<std::int64_t> cache; // most recent first, distinct ids
+  NeighbourTable neighbours;
   std::uint8_t previousType = 5;
   std::array<std::uint64_t, 256> lastSize{};
 
@@ -199,12 +236,14 @@ struct CellContext
   std::array<BitModel, 256> typeTree;
   std::array<BitModel, 256> sameSize;
   UIntModel size;
-  BitModel mode[CornerClasses][4][3];
+  BitModel mode[CornerClasses][Modes][Modes - 1];
+  BitModel after[CornerClasses];
   UIntModel recent[2];
   SIntModel delta[2];
 
   explicit CellContext(std::size_t n)
     : numPoints(n)
+    , neighbours(n)
   {
     for (int t = 0; t < 256; ++t)
     {
@@ -213,8 +252,10 @@ struct CellContext
     cache.reserve(CacheSize + 1);
   }
 
-  /// The Translate prediction of corner j given corner 0 of this cell (if
-  /// j > 0), or -1 when there is none.
+  bool inRange(std::int64_t id) const { return id >= 0 && id < static_cast<std::int64_t>(numPoints); }
+
+  /// The Translate prediction of corner j of the cell whose corner 0 is
+  /// `first` (when j > 0), or -1 when there is none.
   std::int64_t translated(std::size_t j, std::int64_t first) const
   {
     if (j >= previous.size())
@@ -222,9 +263,111 @@ struct CellContext
       return -1;
     }
     const std::int64_t p = j == 0 ? previous[0] + stride : previous[j] + (first - previous[0]);
-    return p >= 0 && p < static_cast<std::int64_t>(numPoints) ? p : -1;
+    return inRange(p) ? p : -1;
   }
-  bool freshPossible() const { return maxSeen + 1 < static_cast<std::int64_t>(numPoints); }
+
+  /// Codes ids[j] (ids[0..j) are known to the decoder); returns its mode.
+  std::uint8_t encodeId(RangeEncoder& rc, const std::int64_t* ids, std::size_t j)
+  {
+    const std::int64_t id = ids[j];
+    BitModel* m = mode[cornerClass(j)][previousMode[cornerClass(j)]];
+    const std::int64_t t = translated(j, j > 0 ? ids[0] : 0);
+    const std::int64_t fresh = maxSeen + 1;
+    const auto near = j > 0 ? neighbours.of(ids[j - 1]) : std::array<std::int64_t, 2>{ -1, -1 };
+    const bool adjacent = near[0] >= 0 || near[1] >= 0;
+    const auto hit = std::find(cache.begin(), cache.end(), id);
+    std::uint8_t chosen = Explicit;
+    if (t >= 0 && id == t)
+      chosen = Translate;
+    else if (inRange(fresh) && id == fresh)
+      chosen = Fresh;
+    else if (adjacent && (id == near[0] || id == near[1]))
+      chosen = Adjacent;
+    else if (hit != cache.end())
+      chosen = Recent;
+    if (t >= 0)
+      rc.encode(m[0], chosen != Translate);
+    if (chosen > Translate && inRange(fresh))
+      rc.encode(m[1], chosen != Fresh);
+    if (chosen > Fresh && adjacent)
+      rc.encode(m[2], chosen != Adjacent);
+    if (chosen > Adjacent && !cache.empty())
+      rc.encode(m[3], chosen != Recent);
+    if (chosen == Adjacent && near[0] >= 0 && near[1] >= 0 && near[0] != near[1])
+    {
+      rc.encode(after[cornerClass(j)], id == near[1] && id != near[0]);
+    }
+    else if (chosen == Recent)
+    {
+      recent[j > 0].encode(rc, static_cast<std::uint64_t>(hit - cache.begin()));
+    }
+    else if (chosen == Explicit)
+    {
+      delta[j > 0].encode(rc, id - reference(ids, j));
+    }
+    use(id);
+    return chosen;
+  }
+  /// The inverse: decodes ids[j]; throws twc::Error on an impossible id.
+  std::uint8_t decodeId(RangeDecoder& rd, std::int64_t* ids, std::size_t j)
+  {
+    BitModel* m = mode[cornerClass(j)][previousMode[cornerClass(j)]];
+    const std::int64_t t = translated(j, j > 0 ? ids[0] : 0);
+    const std::int64_t fresh = maxSeen + 1;
+    const auto near = j > 0 ? neighbours.of(ids[j - 1]) : std::array<std::int64_t, 2>{ -1, -1 };
+    const bool adjacent = near[0] >= 0 || near[1] >= 0;
+    std::uint8_t chosen = Explicit;
+    if (t >= 0 && !rd.decode(m[0]))
+      chosen = Translate;
+    else if (inRange(fresh) && !rd.decode(m[1]))
+      chosen = Fresh;
+    else if (adjacent && !rd.decode(m[2]))
+      chosen = Adjacent;
+    else if (!cache.empty() && !rd.decode(m[3]))
+      chosen = Recent;
+    std::int64_t id;
+    switch (chosen)
+    {
+      case Translate:
+        id = t;
+        break;
+      case Fresh:
+        id = fresh;
+        break;
+      case Adjacent:
+        if (near[0] >= 0 && near[1] >= 0 && near[0] != near[1])
+          id = rd.decode(after[cornerClass(j)]) ? near[1] : near[0];
+        else
+          id = near[0] >= 0 ? near[0] : near[1];
+        break;
+      case Recent:
+      {
+        const std::uint64_t index = recent[j > 0].decode(rd);
+        if (index >= cache.size())
+        {
+          throw Error("The cell connectivity stream refers to a point it has not used: the file is corrupt.");
+        }
+        id = cache[static_cast<std::size_t>(index)];
+        break;
+      }
+      default:
+        id = reference(ids, j) + delta[j > 0].decode(rd);
+        if (!inRange(id))
+        {
+          throw Error("The cell connectivity stream holds a point id out of range: the file is corrupt.");
+        }
+    }
+    ids[j] = id;
+    use(id);
+    return chosen;
+  }
+
+  /// What an explicit id is the difference to: the previous id of the cell,
+  /// or for corner 0 the previous cell's corner 0.
+  std::int64_t reference(const std::int64_t* ids, std::size_t j) const
+  {
+    return j > 0 ? ids[j - 1] : (previous.empty() ? 0 : previous[0]);
+  }
 
   void use(std::int64_t id)
   {
@@ -251,6 +394,10 @@ struct CellContext
     for (std::size_t j = 0; j < CornerClasses; ++j)
     {
       previousMode[j] = j < k ? modes[j] : std::uint8_t(Explicit);
+    }
+    for (std::size_t j = 0; j < k; ++j)
+    {
+      neighbours.set(ids[j], ids[(j + k - 1) % k], ids[(j + 1) % k]);
     }
   }
 };
@@ -303,45 +450,7 @@ CellCodingCost encodeCells(const CellArray& cells, std::size_t numPoints, std::v
     modes.assign(k, Explicit);
     for (std::size_t j = 0; j < k; ++j)
     {
-      const std::int64_t id = ids[j];
-      BitModel* m = cx.mode[cornerClass(j)][cx.previousMode[cornerClass(j)]];
-      const std::int64_t t = cx.translated(j, j > 0 ? ids[0] : 0);
-      if (t >= 0)
-      {
-        rc.encode(m[0], id == t ? 0 : 1);
-        if (id == t)
-        {
-          modes[j] = Translate;
-          cx.use(id);
-          continue;
-        }
-      }
-      if (cx.freshPossible())
-      {
-        rc.encode(m[1], id == cx.maxSeen + 1 ? 0 : 1);
-        if (id == cx.maxSeen + 1)
-        {
-          modes[j] = Fresh;
-          cx.use(id);
-          continue;
-        }
-      }
-      const auto hit = std::find(cx.cache.begin(), cx.cache.end(), id);
-      if (!cx.cache.empty())
-      {
-        rc.encode(m[2], hit != cx.cache.end() ? 0 : 1);
-      }
-      if (hit != cx.cache.end())
-      {
-        modes[j] = Recent;
-        cx.recent[j > 0].encode(rc, static_cast<std::uint64_t>(hit - cx.cache.begin()));
-      }
-      else
-      {
-        const std::int64_t reference = j > 0 ? ids[j - 1] : (cx.previous.empty() ? 0 : cx.previous[0]);
-        cx.delta[j > 0].encode(rc, id - reference);
-      }
-      cx.use(id);
+      modes[j] = cx.encodeId(rc, ids, j);
     }
     cx.endCell(ids, k, modes.data());
   }
@@ -412,40 +521,7 @@ CellArray decodeCells(const std::uint8_t* data, std::size_t size, std::size_t nu
     modes.assign(k, Explicit);
     for (std::size_t j = 0; j < k; ++j)
     {
-      BitModel* m = cx.mode[cornerClass(j)][cx.previousMode[cornerClass(j)]];
-      const std::int64_t t = cx.translated(j, j > 0 ? ids[0] : 0);
-      std::int64_t id;
-      if (t >= 0 && !rd.decode(m[0]))
-      {
-        modes[j] = Translate;
-        id = t;
-      }
-      else if (cx.freshPossible() && !rd.decode(m[1]))
-      {
-        modes[j] = Fresh;
-        id = cx.maxSeen + 1;
-      }
-      else if (!cx.cache.empty() && !rd.decode(m[2]))
-      {
-        modes[j] = Recent;
-        const std::uint64_t index = cx.recent[j > 0].decode(rd);
-        if (index >= cx.cache.size())
-        {
-          throw Error("The cell connectivity stream refers to a point it has not used: the file is corrupt.");
-        }
-        id = cx.cache[index];
-      }
-      else
-      {
-        const std::int64_t reference = j > 0 ? ids[j - 1] : (cx.previous.empty() ? 0 : cx.previous[0]);
-        id = reference + cx.delta[j > 0].decode(rd);
-        if (id < 0 || id >= static_cast<std::int64_t>(numPoints))
-        {
-          throw Error("The cell connectivity stream holds a point id out of range: the file is corrupt.");
-        }
-      }
-      ids[j] = id;
-      cx.use(id);
+      modes[j] = cx.decodeId(rd, ids, j);
     }
     cx.endCell(ids, k, modes.data());
     used += k;

@@ -2,10 +2,11 @@
 // The general lossless cell coder: any VTK cell types (triangles, quads,
 // polygons, tetrahedra, hexahedra, wedges, pyramids, lines, mixed), cells in
 // their own order with their own point ids. Each point id is predicted from
-// what the decoder already has (the same corner of the previous cell plus the
-// step it made, the next point never seen, a recently used point, an edge a
-// recent cell used) and only the choice and a small correction are arithmetic
-// coded, with adaptive models. docs/CONNECTIVITY.md gives the stream format.
+// what the decoder already has (the same corner of the previous cell moved as
+// the cell moved, the next point never seen, a neighbour of the previous
+// point in the last cell that used it, a recently used point) and only the
+// choice and a small correction are arithmetic coded, with adaptive models.
+// docs/CONNECTIVITY.md gives the stream format.
 //
 // This header also holds the adaptive integer binarizations that the
 // Touma-Gotsman coder (twcValenceCoder.h) shares.
