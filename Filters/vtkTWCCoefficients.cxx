@@ -63,6 +63,22 @@ std::vector<vtkPointSet*> pointSets(const std::vector<vtkDataObject*>& frames)
   return out;
 }
 
+bool allEmpty(const std::vector<vtkPointSet*>& frames)
+{
+  return std::all_of(
+    frames.begin(), frames.end(), [](vtkPointSet* f) { return f->GetNumberOfPoints() == 0; });
+}
+
+std::vector<vtkSmartPointer<vtkPointSet>> copiesOf(const std::vector<vtkPointSet*>& frames)
+{
+  std::vector<vtkSmartPointer<vtkPointSet>> copies;
+  for (vtkPointSet* frame : frames)
+  {
+    copies.push_back(copyOf(frame));
+  }
+  return copies;
+}
+
 namespace
 {
 bool intField(vtkPointSet* frame, const char* name, int& value)
@@ -243,14 +259,34 @@ void setTarget(EncoderOptions& options, int mode, double rate, double kgError, d
   }
 }
 
-Sequence sequenceOf(vtkPointSet* frame, const std::vector<double>& times,
+void keepArrays(Sequence& seq, int which)
+{
+  if (which <= 0)
+  {
+    seq.arrays.clear();
+  }
+  else if (which == 1)
+  {
+    seq.arrays.erase(std::remove_if(seq.arrays.begin(), seq.arrays.end(),
+                       [](const DataArray& d) { return d.timeVarying; }),
+      seq.arrays.end());
+  }
+}
+
+Sequence sequenceOf(const std::vector<vtkPointSet*>& frames, const std::vector<double>& times,
   std::vector<float>&& points32, std::vector<double>&& points64)
 {
-  // The adapter reads the cells exactly as the writer would; the points of
-  // this one frame are then replaced by the sequence's.
-  Sequence seq = fromVTKDatasets({ frame }, { times.empty() ? 0.0 : times[0] });
-  seq.times = times;
-  seq.numFrames = times.size();
+  // The adapter reads cells and arrays exactly as the writer does; only the
+  // points are then replaced.
+  std::vector<vtkSmartPointer<vtkPointSet>> copies;
+  std::vector<vtkPointSet*> plain;
+  for (vtkPointSet* frame : frames)
+  {
+    copies.push_back(copyOf(frame));
+    removeCoefficientArrays(copies.back());
+    plain.push_back(copies.back());
+  }
+  Sequence seq = fromVTKDatasets(plain, times);
   seq.scalar = points64.empty() ? ScalarKind::Float32 : ScalarKind::Float64;
   seq.points32 = std::move(points32);
   seq.points64 = std::move(points64);

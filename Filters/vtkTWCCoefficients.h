@@ -55,6 +55,13 @@ TWCFILTERS_EXPORT std::vector<std::size_t> coefficientOrder(std::size_t numFrame
 /// The gathered frames as point sets; throws twc::Error naming a frame that is not one.
 TWCFILTERS_EXPORT std::vector<vtkPointSet*> pointSets(const std::vector<vtkDataObject*>& frames);
 
+/// True if no frame has a point: the empty piece a parallel run gives the
+/// ranks that hold no data (the gathering filters pass it through, silently).
+TWCFILTERS_EXPORT bool allEmpty(const std::vector<vtkPointSet*>& frames);
+/// Copies of the frames, for such an empty piece.
+TWCFILTERS_EXPORT std::vector<vtkSmartPointer<vtkPointSet>> copiesOf(
+  const std::vector<vtkPointSet*>& frames);
+
 /// The wavelet and levels the forward transform recorded in frame 0, checked
 /// against every frame; throws twc::Error with what to do when they are missing.
 struct TWCFILTERS_EXPORT CoefficientInfo
@@ -86,10 +93,17 @@ TWCFILTERS_EXPORT vtkSmartPointer<vtkPointSet> copyOf(vtkPointSet* frame);
 TWCFILTERS_EXPORT void setTarget(EncoderOptions& options, int mode, double rate, double kgError,
   double maxError, double step);
 
-/// The cells, kind and point count of `frame` with the given coordinates
-/// (T frames of 3V values, float or double): a Sequence the codec accepts.
-TWCFILTERS_EXPORT Sequence sequenceOf(vtkPointSet* frame, const std::vector<double>& times,
-  std::vector<float>&& points32, std::vector<double>&& points64);
+/// Which data arrays travel with the geometry (as `twc encode --arrays`):
+/// 0 none, 1 the static ones, 2 all (time-varying ones included).
+TWCFILTERS_EXPORT void keepArrays(Sequence& seq, int which);
+
+/// The coefficient frames as the sequence they stand for: their cells and
+/// data arrays (the transform's own removed) as the writer would read them
+/// from the original, with the given coordinates (T frames of 3V values,
+/// float or double) in place of the frames' points.
+TWCFILTERS_EXPORT Sequence sequenceOf(const std::vector<vtkPointSet*>& frames,
+  const std::vector<double>& times, std::vector<float>&& points32,
+  std::vector<double>&& points64);
 
 /// Removes the transform's point and field arrays (what the inverse consumes).
 TWCFILTERS_EXPORT void removeCoefficientArrays(vtkPointSet* frame);

@@ -125,6 +125,12 @@ int vtkTemporalErrorFilter::RequestData(
       }
       const std::vector<vtkPointSet*> frames = twc::vtk::pointSets(objects[0]);
       const std::vector<double>& times = internals.Gather.GetTimeSteps();
+      if (twc::vtk::allEmpty(frames))
+      {
+        internals.Results = twc::vtk::copiesOf(frames);
+        internals.ResultTime.Modified();
+        return this->OutputStep(outputVector);
+      }
       const twc::Sequence judged = twc::fromVTKDatasets(frames, times);
       const twc::Sequence reference =
         twc::fromVTKDatasets(twc::vtk::pointSets(objects[1]), times);
@@ -185,6 +191,12 @@ int vtkTemporalErrorFilter::RequestData(
     internals.ResultTime.Modified();
   }
 
+  return this->OutputStep(outputVector);
+}
+
+int vtkTemporalErrorFilter::OutputStep(vtkInformationVector* outputVector)
+{
+  vtkInternals& internals = *this->Internals;
   vtkInformation* outInfo = outputVector->GetInformationObject(0);
   const std::size_t k = internals.Gather.RequestedStep(outInfo);
   vtkPointSet* output = vtkPointSet::GetData(outInfo);

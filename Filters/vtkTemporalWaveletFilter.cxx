@@ -207,9 +207,16 @@ int vtkTemporalWaveletFilter::RequestData(
     {
       const std::vector<vtkPointSet*> pointSets = twc::vtk::pointSets(frames);
       this->UpdateProgress(0.85);
-      internals.Results = this->Direction == FORWARD
-        ? forward(pointSets, internals.Gather.GetTimeSteps(), this->Wavelet, this->Levels)
-        : inverse(pointSets);
+      if (twc::vtk::allEmpty(pointSets))
+      {
+        internals.Results = twc::vtk::copiesOf(pointSets);
+      }
+      else
+      {
+        internals.Results = this->Direction == FORWARD
+          ? forward(pointSets, internals.Gather.GetTimeSteps(), this->Wavelet, this->Levels)
+          : inverse(pointSets);
+      }
     }
     catch (const twc::Error& e)
     {

@@ -105,7 +105,7 @@ struct Quantized
 template <class Real>
 Quantized quantizeTyped(const std::vector<vtkPointSet*>& frames, const std::vector<double>& times,
   const twc::vtk::CoefficientInfo& info, std::vector<Real>& coefficients,
-  twc::EncoderOptions& options)
+  twc::EncoderOptions& options, int arrays)
 {
   const std::size_t T = frames.size();
   const std::size_t V = static_cast<std::size_t>(frames[0]->GetNumberOfPoints());
@@ -119,7 +119,8 @@ Quantized quantizeTyped(const std::vector<vtkPointSet*>& frames, const std::vect
   std::vector<float> p32;
   std::vector<double> p64;
   pick<Real>(p32, p64) = std::move(positions);
-  const twc::Sequence reference = twc::vtk::sequenceOf(frames[0], times, std::move(p32), std::move(p64));
+  twc::Sequence reference = twc::vtk::sequenceOf(frames, times, std::move(p32), std::move(p64));
+  twc::vtk::keepArrays(reference, arrays);
   options.scheme = scheme;
   options.levels = info.levels;
   options.autoLevels = false;
@@ -173,10 +174,11 @@ Quantized quantizeTyped(const std::vector<vtkPointSet*>& frames, const std::vect
   // reconstruction multiplied by its synthesis gain.
   std::vector<Real> reconstructed = dequantized;
   twc::inverseTransform(reconstructed.data(), T, fs, scheme, info.levels);
-  std::vector<float> r32;
-  std::vector<double> r64;
-  pick<Real>(r32, r64) = std::move(reconstructed);
-  const twc::Sequence lossy = twc::vtk::sequenceOf(frames[0], times, std::move(r32), std::move(r64));
+  twc::Sequence lossy; // points only: all compareSequences reads
+  lossy.numPoints = V;
+  lossy.numFrames = T;
+  lossy.scalar = reference.scalar;
+  twc::pointsOf<Real>(lossy) = std::move(reconstructed);
   const twc::ErrorStats stats = twc::compareSequences(reference, lossy);
   const std::vector<double> gains = twc::synthesisGains(T, scheme, info.levels);
   double predictedSquaredError = 0;
@@ -249,6 +251,12 @@ int vtkTemporalWaveletQuantizer::RequestData(
         objects.push_back(internals.Gather.GetFrame(0, k));
       }
       const std::vector<vtkPointSet*> frames = twc::vtk::pointSets(objects);
+      if (twc::vtk::allEmpty(frames))
+      {
+        internals.Results = twc::vtk::copiesOf(frames);
+        internals.ResultTime.Modified();
+        return this->OutputStep(outputVector);
+      }
       const twc::vtk::CoefficientInfo info = twc::vtk::readCoefficientInfo(frames);
       twc::EncoderOptions options;
       twc::vtk::setTarget(
@@ -258,8 +266,8 @@ int vtkTemporalWaveletQuantizer::RequestData(
       std::vector<double> c64;
       twc::vtk::gatherCoefficients(frames, info, c32, c64);
       const std::vector<double>& times = internals.Gather.GetTimeSteps();
-      Quantized q = info.doublePrecision ? quantizeTyped(frames, times, info, c64, options)
-                                         : quantizeTyped(frames, times, info, c32, options);
+      Quantized q = info.doublePrecision ? quantizeTyped(frames, times, info, c64, options, this->Arrays)
+                                         : quantizeTyped(frames, times, info, c32, options, this->Arrays);
       internals.Results = std::move(q.frames);
       this->AchievedRate = q.rate;
       this->PredictedKGError = q.predictedKG;
@@ -274,6 +282,12 @@ int vtkTemporalWaveletQuantizer::RequestData(
     internals.ResultTime.Modified();
   }
 
+  return this->OutputStep(outputVector);
+}
+
+int vtkTemporalWaveletQuantizer::OutputStep(vtkInformationVector* outputVector)
+{
+  vtkInternals& internals = *this->Internals;
   vtkInformation* outInfo = outputVector->GetInformationObject(0);
   const std::size_t k = internals.Gather.RequestedStep(outInfo);
   vtkPointSet* output = vtkPointSet::GetData(outInfo);
@@ -288,6 +302,7 @@ void vtkTemporalWaveletQuantizer::PrintSelf(ostream& os, vtkIndent indent)
   this->Superclass::PrintSelf(os, indent);
   static const char* const modes[] = { "Step", "Rate", "KGError", "MaxError" };
   os << indent << "TargetMode: " << modes[this->TargetMode] << "\n";
+  os << indent << "Arrays: " << this->Arrays << "\n";
   os << indent << "Rate: " << this->Rate << "\n";
   os << indent << "KGError: " << this->KGError << "\n";
   os << indent << "MaxError: " << this->MaxError << "\n";

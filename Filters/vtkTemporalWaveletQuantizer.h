@@ -72,6 +72,21 @@ public:
   vtkGetMacro(Step, double);
   ///@}
 
+  enum ArraysModes
+  {
+    ARRAYS_NONE = 0,   ///< geometry only
+    ARRAYS_STATIC = 1, ///< the point and cell arrays that do not change over time
+    ARRAYS_ALL = 2,    ///< every point and cell array, time-varying ones included (default)
+  };
+  ///@{
+  /**
+   * The point and cell data arrays stored with the geometry, exactly (their
+   * bytes count in the rate): ARRAYS_ALL by default, as `twc encode --arrays`.
+   */
+  vtkSetClampMacro(Arrays, int, ARRAYS_NONE, ARRAYS_ALL);
+  vtkGetMacro(Arrays, int);
+  ///@}
+
   ///@{
   /** What the last update achieved (also in the output's field data). */
   vtkGetMacro(AchievedRate, double);
@@ -89,6 +104,7 @@ protected:
   int RequestData(vtkInformation*, vtkInformationVector**, vtkInformationVector*) override;
 
   int TargetMode = TARGET_RATE;
+  int Arrays = ARRAYS_ALL;
   double Rate = 2.0;
   double KGError = 1.0;
   double MaxError = 0.001;
@@ -100,6 +116,9 @@ protected:
 private:
   vtkTemporalWaveletQuantizer(const vtkTemporalWaveletQuantizer&) = delete;
   void operator=(const vtkTemporalWaveletQuantizer&) = delete;
+
+  /// Shallow-copies the cached result for the requested time to the output.
+  int OutputStep(vtkInformationVector* outputVector);
 
   class vtkInternals;
   vtkInternals* Internals;

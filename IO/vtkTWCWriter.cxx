@@ -112,8 +112,8 @@ int vtkTWCWriter::RequestData(
     {
       frames.push_back(gather.GetFrame(0, k));
     }
-    const twc::Sequence seq =
-      twc::fromVTKDatasets(twc::vtk::pointSets(frames), gather.GetTimeSteps());
+    twc::Sequence seq = twc::fromVTKDatasets(twc::vtk::pointSets(frames), gather.GetTimeSteps());
+    twc::vtk::keepArrays(seq, this->Arrays);
     twc::EncoderOptions options;
     options.scheme = static_cast<twc::WaveletScheme>(this->Wavelet);
     options.levels = this->Levels;
@@ -148,6 +148,7 @@ void vtkTWCWriter::PrintSelf(ostream& os, vtkIndent indent)
   static const char* const modes[] = { "Step", "Rate", "KGError", "MaxError" };
   os << indent << "FileName: " << (this->FileName ? this->FileName : "(none)") << "\n";
   os << indent << "TargetMode: " << modes[this->TargetMode] << "\n";
+  os << indent << "Arrays: " << this->Arrays << "\n";
   os << indent << "Rate: " << this->Rate << "\n";
   os << indent << "KGError: " << this->KGError << "\n";
   os << indent << "MaxError: " << this->MaxError << "\n";

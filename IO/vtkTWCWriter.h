@@ -12,8 +12,8 @@
  *
  * The compression target is one of: a rate in bits per vertex per frame (the
  * whole file counted), a KG error in percent, a maximum coordinate error, or a
- * quantization step. Point and cell data arrays are not stored yet: the .twc
- * format holds positions, cells and time values.
+ * quantization step. Point and cell data arrays are stored exactly (all of
+ * them by default, see Arrays); their bytes count in the rate.
  */
 #ifndef vtkTWCWriter_h
 #define vtkTWCWriter_h
@@ -74,6 +74,21 @@ public:
   vtkGetMacro(Step, double);
   ///@}
 
+  enum ArraysModes
+  {
+    ARRAYS_NONE = 0,   ///< geometry only
+    ARRAYS_STATIC = 1, ///< the point and cell arrays that do not change over time
+    ARRAYS_ALL = 2,    ///< every point and cell array, time-varying ones included (default)
+  };
+  ///@{
+  /**
+   * The point and cell data arrays stored with the geometry, exactly (their
+   * bytes count in the rate): ARRAYS_ALL by default, as `twc encode --arrays`.
+   */
+  vtkSetClampMacro(Arrays, int, ARRAYS_NONE, ARRAYS_ALL);
+  vtkGetMacro(Arrays, int);
+  ///@}
+
   ///@{
   /** Lifting scheme: 0 [2,0], 1 [2,2], 2 [4,2] (default), 3 [6,2]. */
   vtkSetClampMacro(Wavelet, int, 0, 3);
@@ -106,6 +121,7 @@ protected:
 
   char* FileName = nullptr;
   int TargetMode = TARGET_RATE;
+  int Arrays = ARRAYS_ALL;
   double Rate = 2.0;
   double KGError = 1.0;
   double MaxError = 0.001;

@@ -38,6 +38,27 @@
           approximation only), faster to decode and lighter in memory.
         </Documentation>
       </IntVectorProperty>
+      <IntVectorProperty name="NumberOfLevels"
+                         label="Levels In File"
+                         command="GetNumberOfLevels"
+                         information_only="1">
+        <SimpleIntInformationHelper />
+        <Documentation>The temporal decomposition levels the file holds.</Documentation>
+      </IntVectorProperty>
+      <DoubleVectorProperty name="FileRate"
+                            label="File Rate (bpvf)"
+                            command="GetFileRate"
+                            information_only="1">
+        <SimpleDoubleInformationHelper />
+        <Documentation>The file's size in bits per vertex per frame.</Documentation>
+      </DoubleVectorProperty>
+      <IntVectorProperty name="NumberOfDecodes"
+                         command="GetNumberOfDecodes"
+                         information_only="1"
+                         panel_visibility="never">
+        <SimpleIntInformationHelper />
+        <Documentation>How many times the file was decoded (once per Detail Levels value).</Documentation>
+      </IntVectorProperty>
       <Hints>
         <ReaderFactory extensions="twc"
                        file_description="TWC Compressed Animated Mesh" />
@@ -54,7 +75,7 @@
         file with the temporal wavelet coder. All time steps are read, whatever
         time is shown. The file is written under a temporary name and renamed,
         so that a failure never leaves a half-written file. Point and cell data
-        arrays are not stored yet.
+        arrays are stored exactly (see Data Arrays).
       </Documentation>
       <InputProperty name="Input" command="SetInputConnection" panel_visibility="never">
         <DataTypeDomain name="input_type">
@@ -138,6 +159,22 @@
                                    property="TargetMode" value="0" />
         </Hints>
       </DoubleVectorProperty>
+      <IntVectorProperty name="Arrays"
+                         label="Data Arrays"
+                         command="SetArrays"
+                         number_of_elements="1"
+                         default_values="2">
+        <EnumerationDomain name="enum">
+          <Entry value="2" text="All" />
+          <Entry value="1" text="Static only" />
+          <Entry value="0" text="None" />
+        </EnumerationDomain>
+        <Documentation>
+          The point and cell data arrays stored with the geometry, exactly: all
+          of them, only those that do not change over time, or none. Their
+          bytes count in the rate.
+        </Documentation>
+      </IntVectorProperty>
       <IntVectorProperty name="Wavelet"
                          command="SetWavelet"
                          number_of_elements="1"
@@ -308,7 +345,23 @@
                             default_values="2">
         <DoubleRangeDomain name="range" min="0" />
         <Documentation>Target rate in bits per vertex per frame.</Documentation>
-        <Hints>
+        <IntVectorProperty name="Arrays"
+                         label="Data Arrays"
+                         command="SetArrays"
+                         number_of_elements="1"
+                         default_values="2">
+        <EnumerationDomain name="enum">
+          <Entry value="2" text="All" />
+          <Entry value="1" text="Static only" />
+          <Entry value="0" text="None" />
+        </EnumerationDomain>
+        <Documentation>
+          The point and cell data arrays stored with the geometry, exactly: all
+          of them, only those that do not change over time, or none. Their
+          bytes count in the rate the steps are chosen for.
+        </Documentation>
+      </IntVectorProperty>
+      <Hints>
           <PropertyWidgetDecorator type="GenericDecorator" mode="visibility"
                                    property="TargetMode" value="1" />
         </Hints>

@@ -8,3 +8,4 @@ add_subdirectory(CLI)
 add_subdirectory(Benchmarks)
 # The VTK modules and the ParaView plugin.
 add_subdirectory(Cxx)
+add_subdirectory(Python)

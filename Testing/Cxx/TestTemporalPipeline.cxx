@@ -10,7 +10,8 @@
 //   fanout       the error filter's reference is also the transform's input: the
 //                error is still measured against the right reference steps
 //   writer       write, then read back: same times, one decode for all steps,
-//                cells shared, reduced frame rate, CanReadFile
+//                cells shared, point and cell arrays exact, reduced frame rate,
+//                CanReadFile
 //   errors       the failures users meet are reported in words
 // Usage: twc_vtk_tests CASE WORKDIR
 #include "vtkTWCReader.h"
@@ -320,6 +321,7 @@ int TestQuantize()
   forward->SetInputConnection(source->GetOutputPort());
   vtkNew<vtkTemporalWaveletQuantizer> quantizer;
   quantizer->SetInputConnection(forward->GetOutputPort());
+  quantizer->SetArrays(vtkTemporalWaveletQuantizer::ARRAYS_NONE); // the rate is the geometry's
   quantizer->SetRate(6);
   vtkNew<vtkTemporalWaveletFilter> inverse;
   inverse->SetDirectionToInverse();
@@ -376,6 +378,7 @@ int TestFanOut()
   forward->SetInputConnection(source->GetOutputPort());
   vtkNew<vtkTemporalWaveletQuantizer> quantizer;
   quantizer->SetInputConnection(forward->GetOutputPort());
+  quantizer->SetArrays(vtkTemporalWaveletQuantizer::ARRAYS_NONE); // the rate is the geometry's
   quantizer->SetRate(6);
   vtkNew<vtkTemporalWaveletFilter> inverse;
   inverse->SetDirectionToInverse();
@@ -404,6 +407,9 @@ int TestWriter(const std::string& work)
   vtkNew<vtkTWCWriter> writer;
   writer->SetInputConnection(source->GetOutputPort());
   writer->SetFileName(file.c_str());
+  // First the geometry alone at a rate; the arrays (a float per point and
+  // step) would take far more than 6 bits per vertex per frame.
+  writer->SetArrays(vtkTWCWriter::ARRAYS_NONE);
   writer->SetRate(6);
   CHECK(writer->Write() == 1);
   CHECK(source->EachStepOnce());
@@ -461,6 +467,35 @@ int TestWriter(const std::string& work)
   std::printf("reader: KG error of the file %.5f %%\n", error->GetKGErrorValue());
   CHECK(error->GetKGErrorValue() > 0 && error->GetKGErrorValue() < 5);
   CHECK(reader->GetNumberOfDecodes() == 1);
+
+  // With the arrays, for a KG target: they come back exactly.
+  const std::string withArrays = work + "/mock_arrays.twc";
+  writer->SetFileName(withArrays.c_str());
+  writer->SetArrays(vtkTWCWriter::ARRAYS_ALL);
+  writer->SetTargetMode(vtkTWCWriter::TARGET_KG_ERROR);
+  writer->SetKGError(0.5);
+  CHECK(writer->Write() == 1);
+  std::printf("writer: with arrays, KG target 0.5 %%: %.4f bpvf\n", writer->GetWrittenRate());
+  {
+    vtkNew<vtkTWCReader> arraysReader;
+    arraysReader->SetFileName(withArrays.c_str());
+    for (int k : { 0, 13, n - 1 })
+    {
+      arraysReader->UpdateTimeStep(source->Time(k));
+      vtkPolyData* out = Output(arraysReader);
+      vtkDataArray* temperature = out->GetPointData()->GetArray("Temperature");
+      vtkDataArray* material = out->GetCellData()->GetArray("Material");
+      CHECK(temperature && temperature->GetDataType() == VTK_FLOAT);
+      CHECK(material && material->GetDataType() == VTK_INT);
+      if (temperature && material)
+      {
+        CHECK(temperature->GetTuple1(7) == static_cast<float>(100 * k + 7));
+        CHECK(temperature->GetTuple1(MockTemporalSource::NX + 1) ==
+          static_cast<float>(100 * k + 1 + 0.5));
+        CHECK(material->GetTuple1(0) == 0 && material->GetTuple1(2) == 1);
+      }
+    }
+  }
 
   // A reduced frame rate: 1 detail level of 4 keeps frames 0, 8, 16, 24, 32.
   reader->SetDetailLevels(1);

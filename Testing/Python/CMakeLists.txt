@@ -1,0 +1,57 @@
+# ParaView and Python tests of the plugin and the Python package. Each needs
+# a ParaView program from the Debian packages; a missing one drops its test
+# with a message (exit code 77 is a skip, e.g. without ../shared/data).
+find_program(TWC_PVPYTHON pvpython)
+find_program(TWC_PVBATCH pvbatch)
+find_program(TWC_PARAVIEW paraview)
+find_program(TWC_XVFB_RUN xvfb-run)
+find_program(TWC_MPIRUN mpirun)
+
+set(_here "${CMAKE_CURRENT_SOURCE_DIR}")
+set(_work "${CMAKE_CURRENT_BINARY_DIR}/work")
+set(_plugin $<TARGET_FILE:TWCPlugin>)
+set(_plugin_dir $<TARGET_FILE_DIR:TWCPlugin>)
+set(_python_dir "${CMAKE_BINARY_DIR}/${TWC_PYTHON_DESTINATION}")
+
+if(TWC_PVPYTHON)
+  # forward -> quantize (2 bpvf) -> inverse on the shared COW, SaveData, OpenDataFile.
+  add_test(NAME twc_paraview_cow
+    COMMAND "${TWC_PVPYTHON}" --force-offscreen-rendering "${_here}/test_cow_pipeline.py"
+      --plugin ${_plugin} --twc $<TARGET_FILE:twc> --python3 "${TWC_PYTHON3}"
+      --npz2pvd "${CMAKE_SOURCE_DIR}/Testing/tools/npz_to_series.py"
+      --shared "${TWC_SHARED_DATA_DIR}" --work "${_work}/cow")
+  set_tests_properties(twc_paraview_cow PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 600)
+else()
+  message(STATUS "Testing/Python: no pvpython, twc_paraview_cow not added")
+endif()
+
+if(TWC_PARAVIEW AND TWC_XVFB_RUN AND TWC_EXAMPLES_AVAILABLE)
+  # The real GUI under Xvfb: plugin from PV_PLUGIN_PATH, .twc opened, colours checked.
+  add_test(NAME twc_paraview_gui
+    COMMAND "${TWC_PYTHON3}" "${_here}/gui_test.py" --paraview "${TWC_PARAVIEW}"
+      --xvfb-run "${TWC_XVFB_RUN}" --plugin-dir ${_plugin_dir} --twc $<TARGET_FILE:twc>
+      --examples "${TWC_EXAMPLES_DIR}" --work "${_work}/gui")
+  set_tests_properties(twc_paraview_gui PROPERTIES TIMEOUT 600)
+else()
+  message(STATUS "Testing/Python: no paraview or xvfb-run, twc_paraview_gui not added")
+endif()
+
+if(TWC_PVBATCH AND TWC_MPIRUN AND TWC_EXAMPLES_AVAILABLE)
+  # mpirun -np 2 pvbatch: the serial reader's data on rank 0, empty pieces elsewhere.
+  add_test(NAME twc_paraview_mpi
+    COMMAND "${TWC_PYTHON3}" "${_here}/mpi_test.py" --mpirun "${TWC_MPIRUN}"
+      --pvbatch "${TWC_PVBATCH}" --plugin ${_plugin} --twc $<TARGET_FILE:twc>
+      --examples "${TWC_EXAMPLES_DIR}" --work "${_work}/mpi")
+  set_tests_properties(twc_paraview_mpi PROPERTIES TIMEOUT 600 PROCESSORS 2)
+else()
+  message(STATUS "Testing/Python: no pvbatch or mpirun, twc_paraview_mpi not added")
+endif()
+
+if(TWC_EXAMPLES_AVAILABLE)
+  # import twc from /usr/bin/python3: writer -> reader on the beam example, arrays kept.
+  add_test(NAME twc_python_package
+    COMMAND "${TWC_PYTHON3}" "${_here}/test_python_package.py" --twc $<TARGET_FILE:twc>
+      --examples "${TWC_EXAMPLES_DIR}" --work "${_work}/python")
+  set_tests_properties(twc_python_package PROPERTIES TIMEOUT 300
+    ENVIRONMENT "PYTHONPATH=${_python_dir}")
+endif()

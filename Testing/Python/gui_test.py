@@ -1,0 +1,102 @@
+#!/usr/bin/python3
+"""The ParaView GUI test: the real `paraview` client under Xvfb loads the
+plugin (PV_PLUGIN_PATH), opens a .twc, renders a time step coloured by the
+Temporal Error, and the screenshot is checked for the expected colours.
+
+    /usr/bin/python3 gui_test.py --paraview paraview --xvfb-run xvfb-run
+        --plugin-dir DIR --twc bin/twc --examples Data --work WORKDIR
+
+The .twc is the project's wave example encoded at 2 bpvf by the CLI, so the
+test never needs the shared data. Checks: the script ran, the TWC reader was
+picked for .twc, the image shows the mesh over the background, every mesh
+pixel is a colour of the error colour map (lighting is flat), and the colours
+span much of the map.
+"""
+import argparse
+import json
+import os
+import subprocess
+import sys
+
+import numpy as np
+from vtkmodules.util.numpy_support import vtk_to_numpy
+from vtkmodules.vtkIOImage import vtkPNGReader
+
+
+def main():
+    parser = argparse.ArgumentParser()
+    for option in ("--paraview", "--xvfb-run", "--plugin-dir", "--twc", "--examples", "--work"):
+        parser.add_argument(option, required=True)
+    args = parser.parse_args()
+    os.makedirs(args.work, exist_ok=True)
+    pvd = os.path.join(args.examples, "wave.pvd")
+    twc_file = os.path.join(args.work, "wave.twc")
+    subprocess.run([args.twc, "encode", pvd, "-o", twc_file, "--rate", "2"], check=True,
+                   stdout=subprocess.DEVNULL)
+    out = os.path.join(args.work, "gui")
+    for suffix in (".png", ".json"):
+        if os.path.exists(out + suffix):
+            os.remove(out + suffix)
+
+    env = dict(os.environ, PV_PLUGIN_PATH=args.plugin_dir, TWC_GUI_TWC=twc_file,
+               TWC_GUI_PVD=pvd, TWC_GUI_OUT=out)
+    script = os.path.join(os.path.dirname(os.path.abspath(__file__)), "gui_script.py")
+    command = [args.xvfb_run, "-a", "-s", "-screen 0 1024x768x24", args.paraview, "--dr",
+               "--script=" + script]
+    run = subprocess.run(command, env=env, capture_output=True, text=True, timeout=600)
+    if not os.path.exists(out + ".json"):
+        print(run.stdout, run.stderr)
+        print("FAILED: the GUI script wrote no result (exit code %d)" % run.returncode)
+        return 1
+    with open(out + ".json") as f:
+        result = json.load(f)
+    failures = []
+
+    def check(condition, message):
+        print(("ok      " if condition else "FAILED  ") + message)
+        if not condition:
+            failures.append(message)
+
+    check(result["status"] == "ok", "the script ran in the GUI" +
+          ("" if result["status"] == "ok" else ":\n" + result.get("traceback", "")))
+    if result["status"] != "ok":
+        return 1
+    check(result["plugin_loaded"], "PV_PLUGIN_PATH loaded the plugin")
+    check(result["reader"] == "TWCReader", "the reader factory chose the TWC reader for .twc")
+    check(result["time_steps"] == 120, "120 time steps")
+    print("KG error of the file %.4f %%, error range %.3g .. %.3g" %
+          (result["kg_error"], result["range"][0], result["range"][1]))
+
+    reader = vtkPNGReader()
+    reader.SetFileName(out + ".png")
+    reader.Update()
+    image = reader.GetOutput()
+    width, height, _ = image.GetDimensions()
+    pixels = vtk_to_numpy(image.GetPointData().GetScalars())[:, :3].astype(float)
+    background = pixels[0]
+    mesh = pixels[np.abs(pixels - background).sum(axis=1) > 30]
+    coverage = len(mesh) / len(pixels)
+    check(0.03 < coverage < 0.8, "the mesh covers %.1f %% of the %dx%d image" %
+          (100 * coverage, width, height))
+    ramp = np.array(result["ramp"])
+    distance = np.sqrt(((mesh[:, None, :] - ramp[None, :, :]) ** 2).sum(axis=2))
+    nearest = distance.argmin(axis=1)
+    on_map = (distance.min(axis=1) < 12).mean()
+    check(on_map > 0.95, "%.1f %% of the mesh pixels are colours of the error map" % (100 * on_map))
+    # The range is the step's; the largest errors may face away from the camera,
+    # so ask for the lower half and a good part of the upper half of the map.
+    low = (nearest < 32).mean()
+    high = (nearest >= 32).mean()
+    span = nearest.max() - nearest.min()
+    check(low > 0.1 and high > 0.001 and span >= 32,
+          "the colours span %d of the map's 64 (low errors on %.1f %% of the mesh, "
+          "upper half on %.2f %%)" % (span, 100 * low, 100 * high))
+    if failures:
+        print("%d check(s) failed" % len(failures))
+        return 1
+    print("all checks passed")
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())

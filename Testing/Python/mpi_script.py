@@ -1,0 +1,31 @@
+"""Run by mpi_test.py under `mpirun -np 2 pvbatch`: the plugin in a parallel
+batch session. Opens a .twc and the original PVD, applies forward -> inverse
+-> Temporal Error and Process Ids, and prints one RESULT line (rank 0).
+
+    pvbatch mpi_script.py PLUGIN FILE.twc ORIGINAL.pvd
+"""
+import json
+import sys
+
+from paraview import servermanager
+from paraview.simple import LoadPlugin, OpenDataFile, ProcessIdScalars
+
+plugin, twc_file, pvd = sys.argv[1:4]
+LoadPlugin(plugin, ns=globals())  # defines TemporalWaveletTransform, TemporalError...
+pm = servermanager.vtkProcessModule.GetProcessModule()
+reader = OpenDataFile(twc_file)
+original = OpenDataFile(pvd)
+forward = TemporalWaveletTransform(Input=reader)
+inverse = TemporalWaveletTransform(Input=forward, Direction="Inverse")
+error = TemporalError(Input=inverse, Reference=original)
+ranks = ProcessIdScalars(Input=error)
+ranks.UpdatePipeline(reader.TimestepValues[7])
+info = ranks.GetDataInformation()
+kg = servermanager.Fetch(error).GetFieldData().GetArray("KGError").GetValue(0)
+print("RESULT " + json.dumps({
+    "ranks": pm.GetNumberOfLocalPartitions(),
+    "points": info.GetNumberOfPoints(),
+    "process_id_range": list(ranks.PointData["ProcessId"].GetRange()),
+    "time_steps": len(reader.TimestepValues),
+    "kg_error": kg,
+}))

@@ -1,0 +1,66 @@
+#!/usr/bin/python3
+"""MPI smoke test: the plugin under `mpirun -np 2 pvbatch` (mpi_script.py).
+
+    /usr/bin/python3 mpi_test.py --mpirun mpirun --pvbatch pvbatch --plugin TWCPlugin.so
+        --twc bin/twc --examples Data --work WORKDIR
+
+The reader is serial: rank 0 decodes and holds every point, rank 1 an empty
+piece, which the filters pass through without complaint. Checks: 2 ranks, all
+2562 points of the wave example, the KG error of forward -> inverse of the
+decoded file against the original equals `twc compare` (the transform is
+lossless), no error messages, no hang (timeout).
+"""
+import argparse
+import json
+import os
+import subprocess
+import sys
+
+
+def main():
+    parser = argparse.ArgumentParser()
+    for option in ("--mpirun", "--pvbatch", "--plugin", "--twc", "--examples", "--work"):
+        parser.add_argument(option, required=True)
+    args = parser.parse_args()
+    os.makedirs(args.work, exist_ok=True)
+    pvd = os.path.join(args.examples, "wave.pvd")
+    twc_file = os.path.join(args.work, "wave_mpi.twc")
+    subprocess.run([args.twc, "encode", pvd, "-o", twc_file, "--rate", "2"], check=True,
+                   stdout=subprocess.DEVNULL)
+    stats = json.loads(subprocess.run([args.twc, "compare", pvd, twc_file, "--json"],
+                                      check=True, capture_output=True, text=True).stdout)
+    script = os.path.join(os.path.dirname(os.path.abspath(__file__)), "mpi_script.py")
+    command = [args.mpirun, "--allow-run-as-root", "--oversubscribe", "-np", "2",
+               args.pvbatch, script, args.plugin, twc_file, pvd]
+    run = subprocess.run(command, capture_output=True, text=True, timeout=600)
+    lines = [l for l in run.stdout.splitlines() if l.startswith("RESULT ")]
+    if run.returncode != 0 or len(lines) != 1:
+        print(run.stdout, run.stderr)
+        print("FAILED: exit code %d, %d result lines" % (run.returncode, len(lines)))
+        return 1
+    result = json.loads(lines[0][len("RESULT "):])
+    print(result)
+    failures = []
+
+    def check(condition, message):
+        print(("ok      " if condition else "FAILED  ") + message)
+        if not condition:
+            failures.append(message)
+
+    check(result["ranks"] == 2, "2 ranks")
+    check(result["points"] == 2562, "all 2562 points over the ranks")
+    check(result["time_steps"] == 120, "120 time steps")
+    check(abs(result["kg_error"] / stats["kg_error_percent"] - 1) < 1e-4,
+          "KG error %.6f %% = twc compare %.6f %%" % (result["kg_error"],
+                                                      stats["kg_error_percent"]))
+    errors = [l for l in (run.stdout + run.stderr).splitlines() if " ERR| " in l]
+    check(not errors, "no error messages" + ("" if not errors else ": " + errors[0]))
+    if failures:
+        print("%d check(s) failed" % len(failures))
+        return 1
+    print("all checks passed")
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
