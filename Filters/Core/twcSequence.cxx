@@ -2,9 +2,17 @@
 #include "twcSequence.h"
 
 #include <cmath>
+#include <cstdio>
 
 namespace twc
 {
+
+std::string formatNumber(double value)
+{
+  char buf[32];
+  std::snprintf(buf, sizeof buf, "%.4g", value);
+  return buf;
+}
 
 void CellArray::validate(std::size_t numPoints) const
 {

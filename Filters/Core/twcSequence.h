@@ -22,6 +22,9 @@ public:
   using std::runtime_error::runtime_error;
 };
 
+/// A number as a person writes it in a message (4, 0.25, 1.5e-06).
+std::string formatNumber(double value);
+
 /// The VTK dataset type the sequence came from and is returned as.
 enum class DatasetKind : std::uint8_t
 {

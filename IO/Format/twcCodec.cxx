@@ -35,22 +35,6 @@ double EncodeResult::bitsPerVertexPerFrame() const
 namespace
 {
 
-/// A number as a person writes it (4, 0.25, 1.5e-06), for messages.
-std::string str(double v)
-{
-  char buf[32];
-  std::snprintf(buf, sizeof buf, "%.4g", v);
-  return buf;
-}
-
-void report(const EncoderOptions& o, double fraction)
-{
-  if (o.progress)
-  {
-    o.progress(fraction);
-  }
-}
-
 EncodeResult encodeWithLevels(const Sequence& seq, const EncoderOptions& opt, int levels)
 {
   EncodeResult result;
@@ -89,9 +73,9 @@ EncodeResult encodeWithLevels(const Sequence& seq, const EncoderOptions& opt, in
     const double target = opt.rate * static_cast<double>(seq.numPoints * seq.numFrames) / 8.0;
     if (static_cast<double>(fixed + bands.bytes) > 1.05 * target)
     {
-      throw Error("A rate of " + str(opt.rate) +
+      throw Error("A rate of " + formatNumber(opt.rate) +
         " bits per vertex per frame cannot be met: even the coarsest quantization needs " +
-        str(bitsPerVertexPerFrame(fixed + bands.bytes, seq.numPoints, seq.numFrames)) + ".");
+        formatNumber(bitsPerVertexPerFrame(fixed + bands.bytes, seq.numPoints, seq.numFrames)) + ".");
     }
   }
 
@@ -113,7 +97,7 @@ EncodeResult encodeWithLevels(const Sequence& seq, const EncoderOptions& opt, in
     appendSection(out, format::TagArray, p.data(), p.size());
   }
   appendEnd(out);
-  report(opt, 1.0);
+  opt.reportProgress(1.0);
   return result;
 }
 

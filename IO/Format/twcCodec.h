@@ -58,6 +58,12 @@ struct EncoderOptions
   double rounding = 0.5;        ///< quantizer rounding (1/2 = uniform, less = dead zone)
   /// Called with the fraction of work done; may be empty.
   std::function<void(double)> progress;
+
+  void reportProgress(double fraction) const
+  {
+    if (progress)
+      progress(fraction < 1 ? fraction : 1.0);
+  }
 };
 
 struct EncodeResult

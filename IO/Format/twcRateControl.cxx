@@ -22,21 +22,6 @@ namespace twc
 namespace
 {
 
-std::string str(double v)
-{
-  char buf[32];
-  std::snprintf(buf, sizeof buf, "%.4g", v);
-  return buf;
-}
-
-void report(const EncoderOptions& o, double fraction)
-{
-  if (o.progress)
-  {
-    o.progress(std::min(1.0, fraction));
-  }
-}
-
 /// The paper's Table 1 weights turned into per-coefficient gains: w_i / a_i
 /// with a_0 = 2^-N and a_i = 2^-(N-i+1), w_0 = wlf^N, w_i = whf wlf^(N-i).
 std::vector<double> paperGains(WaveletScheme scheme, int levels)
@@ -318,7 +303,7 @@ double searchParameter(double x0, double target, bool increasing, double toleran
     Probe p{ u, measure(std::exp(u)) };
     probes.push_back(p);
     ++passes;
-    report(opt, 0.1 + 0.85 * static_cast<double>(probes.size()) / maxPasses);
+    opt.reportProgress(0.1 + 0.85 * static_cast<double>(probes.size()) / maxPasses);
     return p;
   };
   auto good = [&](const Probe& p) {
@@ -405,10 +390,10 @@ public:
         Target = opt.rate * vt / 8.0;
         if (Target <= static_cast<double>(fixedBytes))
         {
-          throw Error("A rate of " + str(opt.rate) +
+          throw Error("A rate of " + formatNumber(opt.rate) +
             " bits per vertex per frame cannot be met: the header, time values, connectivity and "
             "data arrays alone take " +
-            str(8.0 * fixedBytes / vt) + ".");
+            formatNumber(8.0 * fixedBytes / vt) + ".");
         }
         break;
       case RateControl::KGError:
@@ -627,7 +612,7 @@ CodedBands codeBandsTyped(
   auto t0 = std::chrono::steady_clock::now();
   Bands<Real> bands(seq, opt, levels);
   out.transformSeconds = since(t0);
-  report(opt, 0.05);
+  opt.reportProgress(0.05);
   std::vector<double> steps;
   if (opt.control == RateControl::Step)
   {
