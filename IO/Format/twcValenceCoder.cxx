@@ -7,8 +7,6 @@
 
 #include <algorithm>
 #include <array>
-#include <cmath>
-#include <cstdlib>
 #include <numeric>
 #include <sstream>
 #include <stdexcept>
@@ -552,7 +550,7 @@ struct ValenceModels
   void encodeValence(RangeEncoder& rc, u32 d)
   {
     const int c = context();
-    previousValence = d;
+    previousValence = std::min<u32>(d, 15);
     rc.encode(regular[c], d == 6 ? 0 : 1);
     if (d == 6)
     {
@@ -1243,10 +1241,10 @@ Conquest decodeTraversal(const std::uint8_t* data, std::size_t size, u32 numVert
 // ===========================================================================
 // Point ids. The traversal gives every coded vertex a met id; this stream
 // says which point each is: whether it is a copy (a further fan of a point
-// met before: which one), and, when the original ids are kept, the point id,
-// as the difference to the id of the vertex it was met from (neighbours have
-// close ids in most meshes) or, for seeds, of the previous point. The points
-// no cell uses are the ids left over, in increasing order: they cost nothing.
+// met before: which one), and, when the original ids are kept, the point id
+// as a difference to a prediction from the ids of its neighbours met before
+// it (IdPredictor). The points no cell uses are the ids left over, in
+// increasing order: they cost nothing.
 // ===========================================================================
 
 struct PointModels
@@ -1323,17 +1321,18 @@ struct PointLabels
 /// lately: the parallelogram x + y - o (good where ids follow a grid or a
 /// smooth numbering) and the id of the vertex it was met from (good where
 /// ids are only locally close). Each side scores both after every id, so the
-/// choice costs nothing to transmit.
+/// choice costs nothing to transmit; in integers, so that every platform
+/// makes the same choice.
 struct IdPredictor
 {
   const Conquest& q;
   IdPredictors ip;
-  double score[2] = { 0, 0 };
+  std::int64_t score[2] = { 0, 0 };
   std::int64_t previous = -1;
 
-  IdPredictor(const Conquest& conquest)
+  IdPredictor(const Conquest& conquest, const std::vector<u32>& twin)
     : q(conquest)
-    , ip(conquest, twinsOf(conquest))
+    , ip(conquest, twin)
   {
   }
   std::array<std::int64_t, 2> predictions(const std::vector<std::int64_t>& label, u32 i) const
@@ -1349,23 +1348,31 @@ struct IdPredictor
     return { parallelogram, near };
   }
   int choice() const { return score[1] < score[0] ? 1 : 0; }
+  /// Score: a running sum, decaying by 1/128 an id, of the bit length of
+  /// each miss (in 1/256 of a bit).
   void learn(const std::array<std::int64_t, 2>& p, std::int64_t id)
   {
     for (int k = 0; k < 2; ++k)
     {
-      const double miss = std::log2(1.0 + double(std::llabs(id - p[k])));
-      score[k] = 0.99 * score[k] + miss;
+      std::uint64_t miss = static_cast<std::uint64_t>(id > p[k] ? id - p[k] : p[k] - id);
+      std::int64_t bits = 0;
+      while (miss)
+      {
+        ++bits;
+        miss >>= 1;
+      }
+      score[k] += (bits << 8) - (score[k] >> 7);
     }
     previous = id;
   }
 };
 
-PointLabels encodePoints(const Conquest& q, const std::vector<std::int64_t>& pointOfMet, bool keepIds, bool hasCopies,
-  std::size_t numPoints, std::vector<std::uint8_t>& stream)
+PointLabels encodePoints(const Conquest& q, const std::vector<u32>& twin, const std::vector<std::int64_t>& pointOfMet,
+  bool keepIds, bool hasCopies, std::size_t numPoints, std::vector<std::uint8_t>& stream)
 {
   RangeEncoder rc(stream);
   PointModels m;
-  IdPredictor predictor(q);
+  IdPredictor predictor(q, twin);
   PointLabels out;
   out.label.assign(q.numMet(), -1);
   std::vector<u32> rankOf(numPoints, None);
@@ -1412,12 +1419,12 @@ PointLabels encodePoints(const Conquest& q, const std::vector<std::int64_t>& poi
   return out;
 }
 
-PointLabels decodePoints(const std::uint8_t* data, std::size_t size, const Conquest& q, bool keepIds, bool hasCopies,
-  std::size_t numPoints)
+PointLabels decodePoints(const std::uint8_t* data, std::size_t size, const Conquest& q, const std::vector<u32>& twin,
+  bool keepIds, bool hasCopies, std::size_t numPoints)
 {
   RangeDecoder rd(data, size);
   PointModels m;
-  IdPredictor predictor(q);
+  IdPredictor predictor(q, twin);
   PointLabels out;
   out.label.assign(q.numMet(), -1);
   std::vector<std::uint8_t> used(keepIds ? numPoints : 0, 0);
@@ -1493,8 +1500,10 @@ PointLabels decodePoints(const std::uint8_t* data, std::size_t size, const Conqu
 // polygons are fans of conquered triangles around their first point v0 (only
 // the first triangle of a fan is coded; the others lie across the diagonals),
 // flips restore each cell's own orientation, and with the cell order kept
-// each cell is named by its first point (predicted from the previous cell)
-// and its first triangle among the free ones around that point.
+// each cell is named by an anchor (one of its first three points, predicted
+// from the cells before it) and its first triangle among the free ones
+// around that point; without it, cells come in the order the traversal met
+// their triangles.
 // ===========================================================================
 
 /// The decoded surface seen from its real faces, as both sides build it.
@@ -1504,25 +1513,10 @@ struct SurfaceView
   std::vector<u32> cornerStart, corners;  ///< per met vertex, its corners 3 q + d
   std::vector<u32> firstOfLabel, nextOfLabel;
 
-  SurfaceView(const Conquest& q, const std::vector<std::int64_t>& label, std::size_t numPoints)
+  SurfaceView(const Conquest& q, std::vector<u32> twins, const std::vector<std::int64_t>& label, std::size_t numPoints)
+    : twin(std::move(twins))
   {
     const u32 numHe = static_cast<u32>(q.faces.size());
-    std::vector<std::pair<u64, u32>> directed(numHe);
-    for (u32 h = 0; h < numHe; ++h)
-    {
-      directed[h] = { (u64(q.faces[h]) << 32) | q.faces[nextHe(h)], h };
-    }
-    std::sort(directed.begin(), directed.end());
-    twin.assign(numHe, None);
-    for (u32 h = 0; h < numHe; ++h)
-    {
-      const u64 reverse = (u64(q.faces[nextHe(h)]) << 32) | q.faces[h];
-      const auto it = std::lower_bound(directed.begin(), directed.end(), std::make_pair(reverse, u32(0)));
-      if (it != directed.end() && it->first == reverse)
-      {
-        twin[h] = it->second;
-      }
-    }
     cornerStart.assign(q.numMet() + 1, 0);
     for (u32 v : q.faces)
     {
@@ -2160,14 +2154,15 @@ ValenceEncoding encodeValence(const CellArray& cells, std::size_t numPoints, con
   }
   const bool hasCopies = p.analysis.duplicatedPoints > 0;
   const bool hasFlips = p.analysis.flippedCells > 0;
+  const std::vector<u32> twin = twinsOf(q);
 
   auto assemble = [&](bool keepIds, bool keepOrder) {
     ValenceEncoding out;
     out.analysis = p.analysis;
     out.stats = q.stats;
     std::vector<std::uint8_t> pointStream, cellStream;
-    PointLabels labels = encodePoints(q, pointOfMet, keepIds, hasCopies, numPoints, pointStream);
-    const SurfaceView view(q, labels.label, numPoints);
+    PointLabels labels = encodePoints(q, twin, pointOfMet, keepIds, hasCopies, numPoints, pointStream);
+    const SurfaceView view(q, twin, labels.label, numPoints);
     CellCoding cc(q, labels.label, view, numPoints, hasFlips);
     encodeCellStream(cc, CellTruth{ cells, p, t }, keepOrder, cellStream);
     out.order = std::move(labels.order);
@@ -2258,10 +2253,11 @@ ValenceDecoding decodeValence(const std::uint8_t* data, std::size_t size, std::s
     static_cast<u32>(numDummies), static_cast<u32>(numFaces), static_cast<u32>(numComponents));
   stream += valenceBytes;
   const bool keepIds = flags & FlagKeepPointIds;
-  PointLabels labels = decodePoints(stream, static_cast<std::size_t>(pointBytes), q, keepIds,
+  std::vector<u32> twin = twinsOf(q);
+  PointLabels labels = decodePoints(stream, static_cast<std::size_t>(pointBytes), q, twin, keepIds,
     (flags & FlagCopies) != 0, numPoints);
   stream += pointBytes;
-  const SurfaceView view(q, labels.label, numPoints);
+  const SurfaceView view(q, std::move(twin), labels.label, numPoints);
   CellCoding cc(q, labels.label, view, numPoints, (flags & FlagFlips) != 0);
   ValenceDecoding out;
   out.cells = decodeCellStream(cc, stream, static_cast<std::size_t>(cellBytes), static_cast<std::size_t>(numCells),

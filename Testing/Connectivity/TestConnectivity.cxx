@@ -138,6 +138,28 @@ void checkDamage(const std::vector<std::uint8_t>& bytes, Decode decode)
   }
 }
 
+/// The smallest surfaces: one triangle, two, a tetrahedron, a hexagon.
+std::vector<TestMesh> tinySurfaces()
+{
+  std::vector<TestMesh> out(4);
+  const std::vector<std::vector<std::int64_t>> cells[4] = { { { 0, 1, 2 } }, { { 0, 1, 2 }, { 2, 1, 3 } },
+    { { 0, 2, 1 }, { 0, 1, 3 }, { 1, 2, 3 }, { 2, 0, 3 } }, { { 0, 1, 2, 3, 4, 5 } } };
+  for (int i = 0; i < 4; ++i)
+  {
+    out[i].name = "tiny" + std::to_string(i);
+    for (const auto& c : cells[i])
+    {
+      out[i].cells.types.push_back(c.size() == 3 ? 5 : 7);
+      out[i].cells.connectivity.insert(out[i].cells.connectivity.end(), c.begin(), c.end());
+      out[i].cells.offsets.push_back(static_cast<std::int64_t>(out[i].cells.connectivity.size()));
+      for (std::int64_t id : c)
+        out[i].numPoints = std::max<std::size_t>(out[i].numPoints, static_cast<std::size_t>(id) + 1);
+    }
+    out[i].points.assign(3 * out[i].numPoints, 0.0);
+  }
+  return out;
+}
+
 std::vector<TestMesh> surfaces()
 {
   return { icosphere(3), torus(12, 8), doubleTorus(8), sheet(9, 7), merged(merged(icosphere(2), torus(9, 6)), sheet(4, 4)),
@@ -153,6 +175,11 @@ TEST(ValenceCoder, ExactRoundTripOnSurfaces)
   for (const TestMesh& m : surfaces())
   {
     checkValence(m);
+  }
+  for (const TestMesh& m : tinySurfaces())
+  {
+    checkValence(m);
+    checkGeneral(m);
   }
 }
 

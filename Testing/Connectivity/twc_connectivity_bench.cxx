@@ -55,6 +55,12 @@ int main(int argc, char** argv)
     std::fprintf(stderr, "No shared data in %s: nothing to measure.\n", dir.c_str());
     return 77;
   }
+  std::printf("Connectivity in bits per vertex (8 bytes / V).\n"
+              "Touma-Gotsman, exact: TG = the valence stream, perm = point ids, order = cell order and\n"
+              "  rotation, exact = the whole stream (header included); TGtrav = the whole stream when\n"
+              "  point ids need not be kept, TGcan = when neither ids nor the cell order need be kept.\n"
+              "general = the general cell coder; zstd19 = zstd -19 of the int32 point ids as stored\n"
+              "  (with int32 offsets and uint8 types after them where the cells are mixed).\n\n");
   std::printf("%-24s %6s %6s | %6s %6s %6s %6s | %6s %6s | %7s %7s | %s\n", "mesh", "V", "cells", "TG", "perm",
     "order", "exact", "TGtrav", "TGcan", "general", "zstd19", "TG traversal");
   for (const auto& m : meshes)
