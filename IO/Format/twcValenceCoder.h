@@ -7,8 +7,10 @@
 // the conquered region as cyclic "active lists"; around one focus vertex at a
 // time it meets each new vertex and writes its valence (ADD), or meets a
 // vertex already on the current list (SPLIT, with its offset) or on a list
-// put aside (MERGE, for genus > 0). Boundaries are closed by one dummy vertex
-// per boundary loop; components are coded one after the other. The symbols
+// put aside (MERGE, for genus > 0). The next focus is the vertex with the
+// fewest free edges near the last one (after Alliez and Desbrun), which keeps
+// SPLITs rare. Boundaries are closed by one dummy vertex per boundary loop;
+// components are coded one after the other. The symbols
 // are coded with adaptive binary arithmetic coding (twcRangeCoder.h), the
 // valences with contexts from the previous valence. The order in which
 // vertices are met is the traversal order: it is spatially coherent and is

@@ -1,20 +1,23 @@
-# Connectivity coders (Touma-Gotsman valence coder, general cell coder), the
-# CGAL mesh check, their tests and benchmark. Self-contained until the
-# sources move into the IO/Format and Filters/Core targets.
-find_package(CGAL 5.5 REQUIRED)
+# Tests and benchmark of the connectivity coders (Touma-Gotsman valence coder,
+# general cell coder) and of the CGAL mesh check.
+#
+# The coders belong in twc_format (IO/Format) and the mesh check in its own
+# target twc_meshcheck (Filters/Core), the only one that compiles CGAL. Until
+# those targets have them, this folder builds them itself.
+if(NOT TARGET twc_meshcheck)
+  find_package(CGAL 5.5 REQUIRED)
+  add_library(twc_connectivity STATIC
+    "${PROJECT_SOURCE_DIR}/IO/Format/twcCellCoder.cxx"
+    "${PROJECT_SOURCE_DIR}/IO/Format/twcValenceCoder.cxx")
+  target_include_directories(twc_connectivity PUBLIC "${PROJECT_SOURCE_DIR}/IO/Format")
+  target_link_libraries(twc_connectivity PUBLIC twc_format twc_core)
+  target_compile_options(twc_connectivity PRIVATE $<$<CXX_COMPILER_ID:GNU,Clang>:-Wall -Wextra -O3>)
 
-add_library(twc_connectivity STATIC
-  "${PROJECT_SOURCE_DIR}/IO/Format/twcCellCoder.cxx"
-  "${PROJECT_SOURCE_DIR}/IO/Format/twcValenceCoder.cxx")
-target_include_directories(twc_connectivity PUBLIC "${PROJECT_SOURCE_DIR}/IO/Format")
-target_link_libraries(twc_connectivity PUBLIC twc_format twc_core)
-target_compile_options(twc_connectivity PRIVATE $<$<CXX_COMPILER_ID:GNU,Clang>:-Wall -Wextra -O3>)
-
-# The CGAL mesh check: its own target, the only one that compiles CGAL.
-add_library(twc_meshcheck STATIC "${PROJECT_SOURCE_DIR}/Filters/Core/twcMeshCheck.cxx")
-target_include_directories(twc_meshcheck PUBLIC "${PROJECT_SOURCE_DIR}/Filters/Core")
-target_link_libraries(twc_meshcheck PUBLIC twc_connectivity PRIVATE CGAL::CGAL)
-target_compile_options(twc_meshcheck PRIVATE $<$<CXX_COMPILER_ID:GNU,Clang>:-Wall -Wextra>)
+  add_library(twc_meshcheck STATIC "${PROJECT_SOURCE_DIR}/Filters/Core/twcMeshCheck.cxx")
+  target_include_directories(twc_meshcheck PUBLIC "${PROJECT_SOURCE_DIR}/Filters/Core")
+  target_link_libraries(twc_meshcheck PUBLIC twc_connectivity PRIVATE CGAL::CGAL)
+  target_compile_options(twc_meshcheck PRIVATE $<$<CXX_COMPILER_ID:GNU,Clang>:-Wall -Wextra>)
+endif()
 
 # Cells of the shared data (read in place) and synthetic meshes, for the
 # tests and the benchmark.
@@ -24,12 +27,13 @@ target_include_directories(twc_connectivity_data PUBLIC "${CMAKE_CURRENT_SOURCE_
 # PUBLIC: the link options VTK gives executables (Python symbols) must reach them.
 target_link_libraries(twc_connectivity_data PUBLIC twc_core twc_vtkio VTK::IOHDF PRIVATE ZLIB::ZLIB)
 
+# twc_connectivity_bench [DATA_DIR]: the figures of docs/CONNECTIVITY.md.
 add_executable(twc_connectivity_bench twc_connectivity_bench.cxx)
-target_link_libraries(twc_connectivity_bench PRIVATE twc_connectivity twc_meshcheck twc_connectivity_data zstd::libzstd_shared)
+target_link_libraries(twc_connectivity_bench PRIVATE twc_meshcheck twc_connectivity_data zstd::libzstd_shared)
 target_compile_definitions(twc_connectivity_bench PRIVATE "TWC_SHARED_DATA_DIR=\"${TWC_SHARED_DATA_DIR}\"")
 
 add_executable(twc_connectivity_tests TestConnectivity.cxx TestMeshCheck.cxx)
-target_link_libraries(twc_connectivity_tests PRIVATE twc_connectivity twc_meshcheck twc_connectivity_data GTest::gtest_main)
+target_link_libraries(twc_connectivity_tests PRIVATE twc_meshcheck twc_connectivity_data GTest::gtest_main)
 target_compile_definitions(twc_connectivity_tests PRIVATE "TWC_SHARED_DATA_DIR=\"${TWC_SHARED_DATA_DIR}\"")
 target_compile_options(twc_connectivity_tests PRIVATE $<$<CXX_COMPILER_ID:GNU,Clang>:-Wall -Wextra>)
 gtest_discover_tests(twc_connectivity_tests TEST_PREFIX "twc_connectivity." DISCOVERY_TIMEOUT 60)
