@@ -6,6 +6,7 @@ add_subdirectory(Core)
 add_subdirectory(Format)
 add_subdirectory(CLI)
 add_subdirectory(Benchmarks)
+add_subdirectory(Connectivity)
 # The VTK modules and the ParaView plugin.
 add_subdirectory(Cxx)
 add_subdirectory(Python)

@@ -14,3 +14,12 @@ target_compile_options(twc_core PRIVATE $<$<CXX_COMPILER_ID:GNU,Clang>:-Wall -We
 # Boost.Math (headers only) for the incomplete gamma function of the GGD model.
 find_package(Boost 1.74 REQUIRED)
 target_link_libraries(twc_core PRIVATE Boost::headers)
+
+# The mesh check: the one target that compiles CGAL (heavy: about 12 s and
+# 1 GB a translation unit), apart from the core so that nothing else waits
+# for it. It names the connectivity coder that applies, hence twc_format.
+find_package(CGAL 5.5 REQUIRED)
+add_library(twc_meshcheck STATIC twcMeshCheck.cxx)
+target_include_directories(twc_meshcheck PUBLIC "${CMAKE_CURRENT_SOURCE_DIR}")
+target_link_libraries(twc_meshcheck PUBLIC twc_core twc_format PRIVATE CGAL::CGAL)
+target_compile_options(twc_meshcheck PRIVATE $<$<CXX_COMPILER_ID:GNU,Clang>:-Wall -Wextra>)

@@ -2,12 +2,14 @@
 add_library(twc_format STATIC
   twcArrayCoder.cxx
   twcBandCoder.cxx
+  twcCellCoder.cxx
   twcCodec.cxx
   twcCodingOrder.cxx
   twcConnectivityCoder.cxx
   twcContainer.cxx
   twcHeader.cxx
-  twcRateControl.cxx)
+  twcRateControl.cxx
+  twcValenceCoder.cxx)
 target_include_directories(twc_format PUBLIC "${CMAKE_CURRENT_SOURCE_DIR}")
 target_link_libraries(twc_format PUBLIC twc_core PRIVATE zstd::libzstd_shared ZLIB::ZLIB)
 target_compile_options(twc_format PRIVATE $<$<CXX_COMPILER_ID:GNU,Clang>:-Wall -Wextra -O3>)

@@ -50,7 +50,7 @@ EncodeResult encodeWithLevels(const Sequence& seq, const EncoderOptions& opt, in
   std::vector<std::uint8_t> head, times, conn;
   writeHeader(h, head); // its size does not depend on the steps
   writeTimes(seq.times, times);
-  encodeConnectivity(seq.cells, conn);
+  encodeConnectivity(seq.cells, seq.numPoints, conn);
   std::vector<std::vector<std::uint8_t>> arrays(seq.arrays.size());
   std::size_t fixed = containerOverhead(3 + h.numBands() + arrays.size()) + head.size() +
     times.size() + conn.size();

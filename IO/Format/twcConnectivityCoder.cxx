@@ -2,7 +2,9 @@
 #include "twcConnectivityCoder.h"
 
 #include "twcByteIO.h"
+#include "twcCellCoder.h"
 #include "twcFormat.h"
+#include "twcValenceCoder.h"
 
 #include <zstd.h>
 
@@ -25,7 +27,10 @@ std::int64_t unzigzag(std::uint64_t v)
 }
 } // namespace
 
-void encodeConnectivity(const CellArray& cells, std::vector<std::uint8_t>& out)
+namespace
+{
+/// The zstd streams, without the coder byte.
+void encodeZstd(const CellArray& cells, std::vector<std::uint8_t>& out)
 {
   // Raw streams: types, sizes, then each id as the difference to the one
   // before (meshes number neighbouring points closely, so deltas are small).
@@ -48,20 +53,15 @@ void encodeConnectivity(const CellArray& cells, std::vector<std::uint8_t>& out)
     throw Error(std::string("Compressing the connectivity failed: ") + ZSTD_getErrorName(n));
   }
   ByteWriter o(out);
-  o.u8(static_cast<std::uint8_t>(format::ConnectivityCoder::Zstd));
   o.varint(cells.numCells());
   o.varint(cells.connectivity.size());
   o.varint(raw.size());
   o.bytes(packed.data(), n);
 }
 
-CellArray decodeConnectivity(const std::uint8_t* data, std::size_t size, std::size_t numPoints)
+CellArray decodeZstd(const std::uint8_t* data, std::size_t size, std::size_t numPoints)
 {
   ByteReader r(data, size, "connectivity section");
-  if (r.u8() != static_cast<std::uint8_t>(format::ConnectivityCoder::Zstd))
-  {
-    throw Error("The connectivity is coded with a coder this version does not know.");
-  }
   const std::uint64_t numCells = r.varint();
   const std::uint64_t numIds = r.varint();
   const std::uint64_t rawSize = r.varint();
@@ -111,6 +111,98 @@ CellArray decodeConnectivity(const std::uint8_t* data, std::size_t size, std::si
   if (s.remaining() != 0)
   {
     throw Error("The connectivity data has trailing bytes: the file is corrupt.");
+  }
+  cells.validate(numPoints);
+  return cells;
+}
+} // namespace
+
+const char* connectivityCoderName(format::ConnectivityCoder coder)
+{
+  switch (coder)
+  {
+    case format::ConnectivityCoder::Valence:
+      return "valence (Touma-Gotsman)";
+    case format::ConnectivityCoder::Cells:
+      return "general cell coder";
+    case format::ConnectivityCoder::Zstd:
+      break;
+  }
+  return "zstd";
+}
+
+ConnectivityChoice encodeConnectivity(const CellArray& cells, std::size_t numPoints,
+  std::vector<std::uint8_t>& out, const format::ConnectivityCoder* onlyCoder)
+{
+  using Coder = format::ConnectivityCoder;
+  ConnectivityChoice choice;
+  std::vector<std::uint8_t> valence, general, zstd;
+  auto wanted = [&](Coder c) { return !onlyCoder || *onlyCoder == c; };
+  if (wanted(Coder::Valence))
+  {
+    const ValenceAnalysis a = analyzeForValence(cells, numPoints);
+    if (a.applicable)
+    {
+      valence = encodeValence(cells, numPoints).bytes;
+      choice.valenceBytes = valence.size() + 1;
+    }
+    else if (onlyCoder)
+    {
+      throw Error("The valence coder does not apply to these cells: " + a.reason);
+    }
+  }
+  if (wanted(Coder::Cells))
+  {
+    encodeCells(cells, numPoints, general);
+    choice.cellBytes = general.size() + 1;
+  }
+  if (wanted(Coder::Zstd))
+  {
+    encodeZstd(cells, zstd);
+    choice.zstdBytes = zstd.size() + 1;
+  }
+  // The smallest stream that applies.
+  const std::vector<std::uint8_t>* best = nullptr;
+  for (auto [coder, bytes] : { std::pair<Coder, const std::vector<std::uint8_t>*>{ Coder::Valence, &valence },
+         { Coder::Cells, &general }, { Coder::Zstd, &zstd } })
+  {
+    const bool applies = coder == Coder::Valence ? choice.valenceBytes > 0
+      : coder == Coder::Cells                    ? choice.cellBytes > 0
+                                                 : choice.zstdBytes > 0;
+    if (applies && (!best || bytes->size() < best->size()))
+    {
+      best = bytes;
+      choice.coder = coder;
+    }
+  }
+  out.push_back(static_cast<std::uint8_t>(choice.coder));
+  out.insert(out.end(), best->begin(), best->end());
+  choice.bytes = best->size() + 1;
+  return choice;
+}
+
+format::ConnectivityCoder connectivityCoderOf(const std::uint8_t* data, std::size_t size)
+{
+  if (size < 1 || data[0] > static_cast<std::uint8_t>(format::ConnectivityCoder::Cells))
+  {
+    throw Error("The connectivity is coded with a coder this version does not know.");
+  }
+  return static_cast<format::ConnectivityCoder>(data[0]);
+}
+
+CellArray decodeConnectivity(const std::uint8_t* data, std::size_t size, std::size_t numPoints)
+{
+  CellArray cells;
+  switch (connectivityCoderOf(data, size))
+  {
+    case format::ConnectivityCoder::Valence:
+      cells = decodeValence(data + 1, size - 1, numPoints).cells;
+      break;
+    case format::ConnectivityCoder::Cells:
+      cells = decodeCells(data + 1, size - 1, numPoints);
+      break;
+    case format::ConnectivityCoder::Zstd:
+      return decodeZstd(data + 1, size - 1, numPoints);
   }
   cells.validate(numPoints);
   return cells;

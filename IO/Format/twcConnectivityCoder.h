@@ -1,11 +1,16 @@
 // SPDX-License-Identifier: BSD-3-Clause
-// Lossless coding of the shared cells. This general coder takes any VTK cell
-// types: cell types, cell sizes and point ids as delta-coded varint streams,
-// compressed with zstd. (The Touma-Gotsman valence coder for triangle meshes
-// will take the place of this coder where it applies.)
+// Lossless coding of the shared cells (the CONN section): its first byte
+// names the coder. The encoder tries those that apply and keeps the
+// smallest stream: the Touma-Gotsman valence coder for surfaces (with its
+// repairs for non-manifold or inconsistently oriented ones,
+// twcValenceCoder), the general cell coder for any cell types
+// (twcCellCoder), and the plain delta + varint + zstd streams kept here.
+// Every coder returns exactly the original cells, in order, with the
+// original point ids.
 #ifndef twcConnectivityCoder_h
 #define twcConnectivityCoder_h
 
+#include "twcFormat.h"
 #include "twcSequence.h"
 
 #include <cstdint>
@@ -14,12 +19,28 @@
 namespace twc
 {
 
-/// Appends the CONN payload for `cells` to `out`.
-void encodeConnectivity(const CellArray& cells, std::vector<std::uint8_t>& out);
+/// What the encoder chose.
+struct ConnectivityChoice
+{
+  format::ConnectivityCoder coder = format::ConnectivityCoder::Zstd;
+  std::size_t bytes = 0; ///< of the CONN payload
+  /// The sizes the candidate coders gave (0: did not apply), for reports.
+  std::size_t valenceBytes = 0, cellBytes = 0, zstdBytes = 0;
+};
+
+/// Appends the smallest CONN payload for `cells` to `out`. With
+/// `onlyCoder` set, uses that coder (throws twc::Error if it does not apply).
+ConnectivityChoice encodeConnectivity(const CellArray& cells, std::size_t numPoints,
+  std::vector<std::uint8_t>& out, const format::ConnectivityCoder* onlyCoder = nullptr);
 
 /// The inverse; checks every size against the data and every point id
 /// against numPoints, throwing twc::Error in words if the data is corrupt.
 CellArray decodeConnectivity(const std::uint8_t* data, std::size_t size, std::size_t numPoints);
+
+/// The coder a CONN payload names (throws on an unknown one).
+format::ConnectivityCoder connectivityCoderOf(const std::uint8_t* data, std::size_t size);
+/// "valence (Touma-Gotsman)", "general cell coder", "zstd".
+const char* connectivityCoderName(format::ConnectivityCoder coder);
 
 } // namespace twc
 

@@ -50,7 +50,9 @@ constexpr int MaxLevels = 24;
 /// CONN payload: coder id (u8), then that coder's data.
 enum class ConnectivityCoder : std::uint8_t
 {
-  Zstd = 0, ///< general lossless coder: delta + varint streams, zstd
+  Zstd = 0,    ///< delta + varint streams, zstd (docs/FORMAT.md)
+  Valence = 1, ///< Touma-Gotsman valence coder with repairs (docs/CONNECTIVITY.md)
+  Cells = 2,   ///< general cell coder, any cell types (docs/CONNECTIVITY.md)
 };
 
 /// BAND payload: band index (u8), coding (u8), a u8 per coordinate (1 = coded,

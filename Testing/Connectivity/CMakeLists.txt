@@ -1,23 +1,8 @@
 # Tests and benchmark of the connectivity coders (Touma-Gotsman valence coder,
 # general cell coder) and of the CGAL mesh check.
 #
-# The coders belong in twc_format (IO/Format) and the mesh check in its own
-# target twc_meshcheck (Filters/Core), the only one that compiles CGAL. Until
-# those targets have them, this folder builds them itself.
-if(NOT TARGET twc_meshcheck)
-  find_package(CGAL 5.5 REQUIRED)
-  add_library(twc_connectivity STATIC
-    "${PROJECT_SOURCE_DIR}/IO/Format/twcCellCoder.cxx"
-    "${PROJECT_SOURCE_DIR}/IO/Format/twcValenceCoder.cxx")
-  target_include_directories(twc_connectivity PUBLIC "${PROJECT_SOURCE_DIR}/IO/Format")
-  target_link_libraries(twc_connectivity PUBLIC twc_format twc_core)
-  target_compile_options(twc_connectivity PRIVATE $<$<CXX_COMPILER_ID:GNU,Clang>:-Wall -Wextra -O3>)
-
-  add_library(twc_meshcheck STATIC "${PROJECT_SOURCE_DIR}/Filters/Core/twcMeshCheck.cxx")
-  target_include_directories(twc_meshcheck PUBLIC "${PROJECT_SOURCE_DIR}/Filters/Core")
-  target_link_libraries(twc_meshcheck PUBLIC twc_connectivity PRIVATE CGAL::CGAL)
-  target_compile_options(twc_meshcheck PRIVATE $<$<CXX_COMPILER_ID:GNU,Clang>:-Wall -Wextra>)
-endif()
+# The coders are in twc_format (IO/Format), the mesh check in twc_meshcheck
+# (Filters/Core).
 
 # Cells of the shared data (read in place) and synthetic meshes, for the
 # tests and the benchmark.

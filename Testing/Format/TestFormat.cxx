@@ -304,14 +304,28 @@ TEST(Connectivity, RoundTripsMixedCellsExactly)
       cells.connectivity.push_back(static_cast<std::int64_t>(rng() % 1000));
     cells.offsets.push_back(static_cast<std::int64_t>(cells.connectivity.size()));
   }
-  std::vector<std::uint8_t> out;
-  twc::encodeConnectivity(cells, out);
-  EXPECT_EQ(twc::decodeConnectivity(out.data(), out.size(), 1000), cells);
-  EXPECT_THROW(twc::decodeConnectivity(out.data(), out.size(), 999), twc::Error);
-  for (std::size_t n = 0; n < out.size(); ++n)
+  for (auto coder : { twc::format::ConnectivityCoder::Zstd, twc::format::ConnectivityCoder::Cells })
   {
-    EXPECT_THROW(twc::decodeConnectivity(out.data(), n, 1000), twc::Error) << n;
+    std::vector<std::uint8_t> out;
+    twc::encodeConnectivity(cells, 1000, out, &coder);
+    EXPECT_EQ(out[0], static_cast<std::uint8_t>(coder));
+    EXPECT_EQ(twc::decodeConnectivity(out.data(), out.size(), 1000), cells);
+    EXPECT_THROW(twc::decodeConnectivity(out.data(), out.size(), 999), twc::Error);
+    for (std::size_t n = 0; n < out.size(); ++n)
+    {
+      EXPECT_THROW(twc::decodeConnectivity(out.data(), n, 1000), twc::Error) << n;
+    }
   }
+  // Volume cells: the valence coder does not apply, and asking for it says so.
+  std::vector<std::uint8_t> out;
+  const auto valence = twc::format::ConnectivityCoder::Valence;
+  EXPECT_THROW(twc::encodeConnectivity(cells, 1000, out, &valence), twc::Error);
+  // Left to choose, the encoder keeps the smallest stream that applies.
+  out.clear();
+  const twc::ConnectivityChoice c = twc::encodeConnectivity(cells, 1000, out);
+  EXPECT_EQ(c.valenceBytes, 0u);
+  EXPECT_EQ(c.bytes, std::min(c.cellBytes, c.zstdBytes));
+  EXPECT_EQ(twc::decodeConnectivity(out.data(), out.size(), 1000), cells);
 }
 
 TEST(Codec, DecodesExactlyTheQuantizedCoefficients)
