@@ -1,6 +1,8 @@
 // SPDX-License-Identifier: BSD-3-Clause
 // twc: the command-line tool for batch work. encode, decode, info, compare.
 #include "twcCodec.h"
+#include "twcConnectivityCoder.h"
+#include "twcMeshCheck.h"
 #include "twcMetrics.h"
 #include "twcVTKSequence.h"
 
@@ -30,6 +32,7 @@ usage:
   twc decode IN.twc -o OUT.pvd [--level K]
   twc info IN.twc [--json]
   twc compare ORIGINAL OTHER [--json]
+  twc check INPUT [--self-intersections]
 
 INPUT and ORIGINAL: a .pvd; a .series file; a quoted glob of .vtu/.vtp/.vtk/.obj/.ply
 files (one per time step, natural order); an Exodus II file; or one dataset file.
@@ -56,6 +59,10 @@ decode   --level K     decode the approximation and K detail levels only: the se
 info     header, sections, and bits per vertex per frame by section
 compare  KG error (%), RMSE, max coordinate error (absolute and relative to the
          bounding-box diagonal); for a .twc also its rate
+check    the mesh as the connectivity coders see it (CGAL): manifoldness, orientation,
+         boundaries, components, genus, degenerate and duplicate faces, unused points,
+         with --self-intersections also intersecting faces in the first frame (slower);
+         and which connectivity coder applies, with its repairs
 )";
 
 struct Args
@@ -67,7 +74,8 @@ struct Args
 };
 
 /// Options that take no value.
-const std::set<std::string> Flags = { "--json", "--paper-weights", "--paper" };
+const std::set<std::string> Flags = { "--json", "--paper-weights", "--paper",
+  "--self-intersections" };
 
 Args parseArgs(int argc, char** argv, const std::vector<std::string>& valued)
 {
@@ -390,6 +398,11 @@ int infoCommand(int argc, char** argv)
     {
       name = "ARRY " + describe(info.arrays[array++]);
     }
+    if (name == "CONN")
+    {
+      name = std::string("CONN (") +
+        twc::connectivityCoderName(twc::connectivityCoderOf(s.data, s.size)) + ")";
+    }
     if (name == "BAND")
     {
       name = band == 0 ? "BAND 0 (approximation, level " + std::to_string(h.levels) + ")"
@@ -512,6 +525,33 @@ int compareCommand(int argc, char** argv)
   return 0;
 }
 
+int checkCommand(int argc, char** argv)
+{
+  const Args a = parseArgs(argc, argv, {});
+  if (a.positional.size() != 1)
+  {
+    throw twc::Error("usage: twc check INPUT [--self-intersections]");
+  }
+  const twc::Sequence seq = twc::readSequence(a.positional[0]);
+  std::vector<double> first(seq.valuesPerFrame());
+  for (std::size_t v = 0; v < seq.numPoints; ++v)
+    for (int c = 0; c < 3; ++c)
+      first[3 * v + c] = seq.coordinate(0, v, c);
+  const twc::MeshReport r = twc::checkMesh(
+    seq.cells, seq.numPoints, first.data(), a.flags.count("--self-intersections") > 0);
+  std::printf("input     %s: %zu points, %zu time steps, %zu cells (%s)\n", a.positional[0].c_str(),
+    seq.numPoints, seq.numFrames, seq.cells.numCells(), kindName(seq.kind));
+  std::fputs(r.describe().c_str(), stdout);
+  std::vector<std::uint8_t> conn;
+  const twc::ConnectivityChoice c = twc::encodeConnectivity(seq.cells, seq.numPoints, conn);
+  const double perVertex = 8.0 / static_cast<double>(seq.numPoints);
+  std::printf("Connectivity size: %s, %.3f bits per vertex (valence %s, general %.3f, zstd %.3f).\n",
+    twc::connectivityCoderName(c.coder), c.bytes * perVertex,
+    c.valenceBytes ? twc::formatNumber(c.valenceBytes * perVertex).c_str() : "does not apply",
+    c.cellBytes * perVertex, c.zstdBytes * perVertex);
+  return 0;
+}
+
 } // namespace
 
 int main(int argc, char** argv)
@@ -533,6 +573,8 @@ int main(int argc, char** argv)
       return infoCommand(argc, argv);
     if (command == "compare")
       return compareCommand(argc, argv);
+    if (command == "check")
+      return checkCommand(argc, argv);
     std::fprintf(stderr, "twc: unknown command '%s' (see 'twc --help').\n", command.c_str());
     return 2;
   }
