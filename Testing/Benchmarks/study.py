@@ -6,7 +6,7 @@
         --shared ../shared/data --out /tmp/study \\
         [--sequences cow,horse-gallop,dance,vlasic-crane] [--rates 0.5,1,2,4,8] \\
         [--studies schemes,levels,allocation] [--jobs 2] [--quick] \\
-        [--csv-dir DIR] [--image-dir DIR] [--no-plots] [--from-csv]
+        [--paper-coding] [--csv-dir DIR] [--image-dir DIR] [--no-plots] [--from-csv]
 
 Three studies, each one CSV (study-<name>.csv) and two PNG plots
 (study-<name>.png: KG error against the actual rate, log scale; and
@@ -30,10 +30,13 @@ SHARED/<name>/*.npz into OUT/data/<name>/<name>.pvd with Testing/tools/npz_to_se
   --quick      a tiny subset: horse-gallop only (unless --sequences), rates 1,4
                (unless --rates), schemes [2,0] and [4,2], levels 1, 4 and auto
   --jobs N     parallel encodes (default 2)
+  --paper-coding  pass --paper to every encode (the subbands coded as the paper does,
+               not from mesh neighbours); the outputs are then named study-<name>-paper.*
   --from-csv   encode nothing: read the CSVs in --csv-dir and redo the summary and plots
   --no-plots   CSVs and summary only (no matplotlib needed)
 
-A summary with the equal-rate tables is printed and written to OUT/summary.md.
+A summary with the equal-rate tables is printed and written to OUT/summary.md
+(OUT/summary-paper.md with --paper-coding).
 Needs Debian's /usr/bin/python3 with python3-paraview and python3-numpy (for the
 conversion) and python3-matplotlib (for the plots only).
 """
@@ -58,9 +61,10 @@ DEFAULT_SEQUENCES = ["cow", "horse-gallop", "dance", "vlasic-crane"]
 DEFAULT_RATES = [0.5, 1, 2, 4, 8]
 STUDIES = ["schemes", "levels", "allocation"]
 COLUMNS = ["sequence", "scheme", "levels", "allocation", "target_bpvf", "actual_bpvf",
-           "kg_error_percent", "encode_seconds", "levels_used", "rmse",
+           "kg_error_percent", "encode_seconds", "levels_used", "coding", "rmse",
            "max_error_relative_to_diagonal", "status"]
 RATE_TOLERANCE = 0.02  # issue 3: the target rate met within 2%
+RATIO_CLIP = 1.8  # the top of the y axis of the ratio plots
 
 
 def fail(message):
@@ -115,15 +119,37 @@ def allocations_of(twc):
     return unique or ["model", "uniform"]
 
 
+def describe(twc):
+    """Which codec was measured: the binary's checksum and the checkout's commit."""
+    import hashlib
+    with open(twc, "rb") as f:
+        digest = hashlib.sha256(f.read()).hexdigest()[:16]
+    text = "twc binary sha256 %s" % digest
+    try:
+        head = subprocess.run(["git", "-C", HERE, "rev-parse", "--short", "HEAD"],
+                              capture_output=True, text=True, timeout=30).stdout.strip()
+        dirty = subprocess.run(["git", "-C", HERE, "status", "--porcelain", "--untracked-files=no",
+                                "--", os.path.join(HERE, "..", "..")],
+                               capture_output=True, text=True, timeout=30).stdout.split("\n")
+        dirty = [line[3:] for line in dirty if line.strip()]
+        if head:
+            text += "; checkout at %s" % head + (
+                " with local changes to %s" % ", ".join(dirty) if dirty else "")
+    except (OSError, subprocess.SubprocessError):
+        pass
+    return text
+
+
 def run(command, timeout):
     return subprocess.run(command, capture_output=True, text=True, timeout=timeout)
 
 
-def encode_one(twc, pvd, work, job):
+def encode_one(twc, pvd, work, job, paper_coding):
     """Encode one configuration and measure it; returns a CSV row (a dict)."""
     seq, scheme, levels, allocation, rate = job
     row = {"sequence": seq, "scheme": "[%s]" % scheme, "levels": str(levels),
-           "allocation": allocation, "target_bpvf": fmt(rate)}
+           "allocation": allocation, "target_bpvf": fmt(rate),
+           "coding": "paper" if paper_coding else "default"}
     name = "%s_%s_%s_%s_%s.twc" % (seq, scheme.replace(",", ""), levels, allocation, fmt(rate))
     out = os.path.join(work, name)
     command = [twc, "encode", pvd, "-o", out, "--rate", fmt(rate), "--wavelet", scheme,
@@ -132,6 +158,8 @@ def encode_one(twc, pvd, work, job):
     command += ["--allocation", base]
     if option == "paper-weights":
         command.append("--paper-weights")
+    if paper_coding:
+        command.append("--paper")
     start = time.monotonic()
     try:
         done = run(command, 1800)
@@ -250,7 +278,7 @@ def measure(args, twc, sequences, rates, studies, schemes, levels_list, allocati
     start = time.monotonic()
 
     def task(key):
-        row = encode_one(twc, inputs[key[0]], work, key)
+        row = encode_one(twc, inputs[key[0]], work, key, args.paper_coding)
         with lock:
             results[key] = row
             log("[%3d/%d %5.0f s] %-13s [%s] levels %-4s %-20s %4s bpvf -> %s"
@@ -285,11 +313,12 @@ def read_csv(path):
 # ---------------------------------------------------------------- analysis
 
 def curve(rows, **match):
-    """(actual_bpvf, kg, levels_used) of the measured rows that match, by rate."""
+    """(actual_bpvf, kg, levels_used, target_bpvf) of the measured rows that match, by rate."""
     points = []
     for r in rows:
         if all(r[k] == v for k, v in match.items()) and r.get("kg_error_percent"):
-            points.append((float(r["actual_bpvf"]), float(r["kg_error_percent"]), r.get("levels_used", "")))
+            points.append((float(r["actual_bpvf"]), float(r["kg_error_percent"]), r.get("levels_used", ""),
+                           float(r["target_bpvf"])))
     return sorted(points)
 
 
@@ -304,7 +333,7 @@ def kg_at(points, rate):
         return None
     for i in range(len(points) - 1):
         if points[i + 1][0] >= rate or i == len(points) - 2:
-            (r0, k0, _), (r1, k1, _) = points[i], points[i + 1]
+            (r0, k0), (r1, k1) = points[i][:2], points[i + 1][:2]
             if r1 == r0:
                 return k0
             t = (math.log(rate) - math.log(r0)) / (math.log(r1) - math.log(r0))
@@ -318,7 +347,7 @@ def non_monotone(points):
 
 
 def num(x, digits=3):
-    return "—" if x is None else ("%.*g" % (digits, x))
+    return "—" if x is None else ("%#.*g" % (digits, x)).rstrip(".")
 
 
 def series_of(study, rows):
@@ -340,9 +369,11 @@ def reference_of(study):
     return {"schemes": "[4,2]", "levels": "N=4", "allocation": "model"}[study]
 
 
-def summarize(tables, rates, elapsed=None):
+def summarize(tables, rates, elapsed=None, version=None):
     lines = []
     out = lines.append
+    if version:
+        out(version + "\n")
     anomalies = []
     for study, rows in tables.items():
         sequences = []
@@ -365,7 +396,9 @@ def summarize(tables, rates, elapsed=None):
                     anomalies.append("%s %s %s: KG %.4g%% at %.3f bpvf but %.4g%% at %.3f bpvf"
                                      % (study, seq, label, a[1], a[0], b[1], b[0]))
             for rate in rates:
-                values = {l: kg_at(p, rate) for l, p in curves.items()}
+                # Only where that target was met: no interpolation across a failed encode.
+                values = {l: kg_at(p, rate) if any(pt[3] == rate for pt in p) else None
+                          for l, p in curves.items()}
                 fixed = {l: v for l, v in values.items() if v is not None and l != "auto"}
                 if not fixed:
                     continue
@@ -420,7 +453,7 @@ def summarize(tables, rates, elapsed=None):
 
 # ---------------------------------------------------------------- plots
 
-def plot(tables, image_dir, rates):
+def plot(tables, image_dir, rates, suffix_name=""):
     import matplotlib
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
@@ -430,6 +463,8 @@ def plot(tables, image_dir, rates):
     titles = {"schemes": "lifting schemes, 3 levels (cf. paper Figs. 10-12)",
               "levels": "[4,2], number of levels N (cf. paper Figs. 13-15)",
               "allocation": "[4,2], 4 levels: bit allocation"}
+    if suffix_name:
+        titles = {k: v + ", paper's coding" for k, v in titles.items()}
     written = []
     for study, rows in tables.items():
         sequences = []
@@ -487,6 +522,11 @@ def plot(tables, image_dir, rates):
                 else:
                     ax.axhline(1.0, color="grey", linewidth=0.8)
                     ax.set_ylabel("KG error / KG of %s" % ref)
+                    low, high = ax.get_ylim()
+                    if high > RATIO_CLIP:  # keep the close curves readable
+                        ax.set_ylim(low, RATIO_CLIP)
+                        ax.text(0.01, 0.99, "clipped at %g" % RATIO_CLIP, transform=ax.transAxes,
+                                fontsize=7, va="top", color="grey")
                 ax.set_xlabel("bits per vertex per frame (actual)")
                 ax.set_title(seq, fontsize=10)
                 ax.grid(True, which="both", alpha=0.3)
@@ -496,7 +536,8 @@ def plot(tables, image_dir, rates):
             suffix = "" if kind == "kg" else " — relative to %s at equal rate" % ref
             fig.suptitle("KG error vs rate: " + titles[study] + suffix, fontsize=10)
             fig.tight_layout()
-            name = os.path.join(image_dir, "study-%s%s.png" % (study, "" if kind == "kg" else "-ratio"))
+            name = os.path.join(image_dir, "study-%s%s%s.png"
+                                % (study, suffix_name, "" if kind == "kg" else "-ratio"))
             fig.savefig(name, dpi=80)
             plt.close(fig)
             written.append(name)
@@ -529,6 +570,7 @@ def main():
     parser.add_argument("--image-dir", help="where the PNGs go (default OUT)")
     parser.add_argument("--no-plots", action="store_true")
     parser.add_argument("--from-csv", action="store_true")
+    parser.add_argument("--paper-coding", action="store_true")
     args = parser.parse_args()
 
     args.out = os.path.abspath(args.out)
@@ -551,11 +593,13 @@ def main():
         fail("--jobs must be at least 1")
     os.makedirs(args.out, exist_ok=True)
 
+    tag = "-paper" if args.paper_coding else ""
     elapsed = None
+    version = None
     if args.from_csv:
         tables = {}
         for study in studies:
-            path = os.path.join(csv_dir, "study-%s.csv" % study)
+            path = os.path.join(csv_dir, "study-%s%s.csv" % (study, tag))
             if os.path.exists(path):
                 tables[study] = read_csv(path)
         if not tables:
@@ -569,6 +613,11 @@ def main():
             fail("%s is not an executable" % args.twc)
         twc = os.path.join(args.out, "twc")
         shutil.copy2(args.twc, twc)  # a snapshot: a concurrent rebuild cannot change it mid-run
+        version = describe(twc)
+        log(version)
+        if args.paper_coding and not re.search(r"--paper(?![-\w])", subprocess.run(
+                [twc, "--help"], capture_output=True, text=True).stdout):
+            fail("%s --help lists no --paper option: --paper-coding needs it" % args.twc)
         allocations = ["model", "uniform", "model+paper-weights"]
         for name in allocations_of(twc):
             if name not in ("model", "uniform"):
@@ -576,19 +625,20 @@ def main():
         log("twc %s; allocations: %s" % (args.twc, ", ".join(allocations)))
         tables, elapsed = measure(args, twc, sequences, rates, studies, schemes, levels_list, allocations)
         for study, rows in tables.items():
-            path = os.path.join(csv_dir, "study-%s.csv" % study)
+            path = os.path.join(csv_dir, "study-%s%s.csv" % (study, tag))
             write_csv(path, rows)
             log("wrote " + path)
 
-    summary = summarize(tables, rates, elapsed)
-    with open(os.path.join(args.out, "summary.md"), "w") as f:
+    summary = summarize(tables, rates, elapsed, version)
+    summary_path = os.path.join(args.out, "summary%s.md" % tag)
+    with open(summary_path, "w") as f:
         f.write(summary)
     log("\n" + summary)
-    log("wrote " + os.path.join(args.out, "summary.md"))
+    log("wrote " + summary_path)
     if plots:
         if not have_matplotlib():
             fail(MATPLOTLIB_MISSING + " (the CSVs are written in %s)" % csv_dir)
-        for name in plot(tables, image_dir, rates):
+        for name in plot(tables, image_dir, rates, tag):
             log("wrote %s (%d KB)" % (name, os.path.getsize(name) // 1024))
 
 
