@@ -35,7 +35,17 @@ double EncodeResult::bitsPerVertexPerFrame() const
 namespace
 {
 
-EncodeResult encodeWithLevels(const Sequence& seq, const EncoderOptions& opt, int levels)
+/// The coding order of the mesh coding: the valence coder's traversal when
+/// it codes the cells, else breadth first over the mesh edges.
+CodingOrder meshOrder(const CellArray& cells, std::size_t numPoints,
+  const std::vector<std::int64_t>& traversal)
+{
+  return traversal.empty() ? makeCodingOrder(cells, numPoints)
+                           : makeCodingOrder(cells, numPoints, traversal);
+}
+
+EncodeResult encodeWithLevels(const Sequence& seq, const EncoderOptions& opt, int levels,
+  const std::vector<std::uint8_t>& conn, const CodingOrder* mesh)
 {
   EncodeResult result;
   Header& h = result.header;
@@ -47,10 +57,9 @@ EncodeResult encodeWithLevels(const Sequence& seq, const EncoderOptions& opt, in
   h.numFrames = seq.numFrames;
   h.quantizers.resize(levels + 1);
 
-  std::vector<std::uint8_t> head, times, conn;
+  std::vector<std::uint8_t> head, times;
   writeHeader(h, head); // its size does not depend on the steps
   writeTimes(seq.times, times);
-  encodeConnectivity(seq.cells, seq.numPoints, conn);
   std::vector<std::vector<std::uint8_t>> arrays(seq.arrays.size());
   std::size_t fixed = containerOverhead(3 + h.numBands() + arrays.size()) + head.size() +
     times.size() + conn.size();
@@ -63,7 +72,7 @@ EncodeResult encodeWithLevels(const Sequence& seq, const EncoderOptions& opt, in
     fixed += arrays[i].size();
   }
 
-  CodedBands bands = codeBands(seq, opt, levels, fixed);
+  CodedBands bands = codeBands(seq, opt, levels, fixed, mesh);
   result.step = bands.parameter;
   result.iterations = bands.passes;
   result.transformSeconds = bands.transformSeconds;
@@ -156,8 +165,8 @@ FileSections classify(const std::vector<Section>& sections)
 }
 
 template <class Real>
-void decodeBands(const Header& h, const FileSections& f, const CellArray& cells, int keptBands,
-  std::vector<Real>& out)
+void decodeBands(const Header& h, const FileSections& f, const CellArray& cells,
+  const std::vector<std::int64_t>& traversal, int keptBands, std::vector<Real>& out)
 {
   const SubbandLayout layout(h.numFrames, h.levels);
   const std::size_t fs = 3 * h.numPoints;
@@ -174,7 +183,7 @@ void decodeBands(const Header& h, const FileSections& f, const CellArray& cells,
     }
     if (s.data[1] == static_cast<std::uint8_t>(format::BandCoding::Mesh) && mesh.size() == 0)
     {
-      mesh = makeCodingOrder(cells, h.numPoints);
+      mesh = meshOrder(cells, h.numPoints, traversal);
     }
   }
   std::vector<std::int32_t> q(layout.framesUpToBand(keptBands - 1) * fs);
@@ -217,7 +226,16 @@ EncodeResult encode(const Sequence& seq, const EncoderOptions& opt)
   {
     throw Error("The quantizer rounding must lie in (0, 1/2].");
   }
-  return encodeWithLevels(seq, opt, opt.autoLevels ? chooseLevels(seq, opt) : levels);
+  std::vector<std::uint8_t> conn;
+  const ConnectivityChoice choice = encodeConnectivity(seq.cells, seq.numPoints, conn);
+  CodingOrder order;
+  if (!opt.paperCoding)
+  {
+    order = meshOrder(seq.cells, seq.numPoints, choice.traversal);
+  }
+  const CodingOrder* mesh = opt.paperCoding ? nullptr : &order;
+  return encodeWithLevels(
+    seq, opt, opt.autoLevels ? chooseLevels(seq, opt, mesh) : levels, conn, mesh);
 }
 
 DecodeResult decode(const std::uint8_t* data, std::size_t size, const DecoderOptions& opt)
@@ -246,18 +264,19 @@ DecodeResult decode(const std::uint8_t* data, std::size_t size, const DecoderOpt
   DecodeResult result;
   Sequence& seq = result.sequence;
   const std::vector<double> times = readTimes(f.times->data, f.times->size, h.numFrames);
-  seq.cells = decodeConnectivity(f.conn->data, f.conn->size, h.numPoints);
+  std::vector<std::int64_t> traversal;
+  seq.cells = decodeConnectivity(f.conn->data, f.conn->size, h.numPoints, &traversal);
   seq.kind = h.kind;
   seq.scalar = h.scalar;
   seq.numPoints = h.numPoints;
   seq.numFrames = outFrames;
   if (h.scalar == ScalarKind::Float32)
   {
-    decodeBands(h, f, seq.cells, keptBands, seq.points32);
+    decodeBands(h, f, seq.cells, traversal, keptBands, seq.points32);
   }
   else
   {
-    decodeBands(h, f, seq.cells, keptBands, seq.points64);
+    decodeBands(h, f, seq.cells, traversal, keptBands, seq.points64);
   }
   const int skipped = h.levels - (keptBands - 1); // frame m stands for frame m * 2^skipped
   for (std::size_t m = 0; m < outFrames; ++m)

@@ -74,7 +74,9 @@ void cellEdges(std::uint8_t type, const std::int64_t* p, std::size_t n,
 }
 } // namespace
 
-CodingOrder makeCodingOrder(const CellArray& cells, std::size_t numPoints)
+namespace
+{
+CodingOrder build(const CellArray& cells, std::size_t numPoints, const std::vector<std::int64_t>* given)
 {
   // The adjacency in compressed rows, neighbours sorted and unique.
   std::vector<std::pair<std::uint32_t, std::uint32_t>> edges;
@@ -114,8 +116,20 @@ CodingOrder makeCodingOrder(const CellArray& cells, std::size_t numPoints)
   o.order.reserve(numPoints);
   constexpr std::uint32_t Unvisited = UINT32_MAX;
   std::vector<std::uint32_t> position(numPoints, Unvisited);
-  std::size_t head = 0;
-  for (std::size_t root = 0; root < numPoints; ++root)
+  if (given)
+  {
+    for (std::int64_t v : *given)
+    {
+      if (v < 0 || static_cast<std::size_t>(v) >= numPoints || position[v] != Unvisited)
+        throw Error("The coding order is not a permutation of the points.");
+      position[v] = static_cast<std::uint32_t>(o.order.size());
+      o.order.push_back(static_cast<std::uint32_t>(v));
+    }
+    if (o.order.size() != numPoints)
+      throw Error("The coding order is not a permutation of the points.");
+  }
+  std::size_t head = given ? numPoints : 0;
+  for (std::size_t root = 0; root < numPoints && !given; ++root)
   {
     if (position[root] != Unvisited)
     {
@@ -152,6 +166,18 @@ CodingOrder makeCodingOrder(const CellArray& cells, std::size_t numPoints)
     o.priorBegin[i + 1] = static_cast<std::uint32_t>(o.prior.size());
   }
   return o;
+}
+} // namespace
+
+CodingOrder makeCodingOrder(const CellArray& cells, std::size_t numPoints)
+{
+  return build(cells, numPoints, nullptr);
+}
+
+CodingOrder makeCodingOrder(
+  const CellArray& cells, std::size_t numPoints, const std::vector<std::int64_t>& order)
+{
+  return build(cells, numPoints, &order);
 }
 
 } // namespace twc

@@ -34,6 +34,10 @@ struct CodingOrder
 /// in no cell come where the breadth-first search reaches them: each new
 /// search starts at the lowest-numbered point not yet ordered.
 CodingOrder makeCodingOrder(const CellArray& cells, std::size_t numPoints);
+/// The same with the order given (a permutation of the points), for example
+/// the traversal of the valence coder.
+CodingOrder makeCodingOrder(
+  const CellArray& cells, std::size_t numPoints, const std::vector<std::int64_t>& order);
 
 } // namespace twc
 

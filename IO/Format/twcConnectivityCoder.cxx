@@ -137,13 +137,16 @@ ConnectivityChoice encodeConnectivity(const CellArray& cells, std::size_t numPoi
   using Coder = format::ConnectivityCoder;
   ConnectivityChoice choice;
   std::vector<std::uint8_t> valence, general, zstd;
+  std::vector<std::int64_t> traversal;
   auto wanted = [&](Coder c) { return !onlyCoder || *onlyCoder == c; };
   if (wanted(Coder::Valence))
   {
     const ValenceAnalysis a = analyzeForValence(cells, numPoints);
     if (a.applicable)
     {
-      valence = encodeValence(cells, numPoints).bytes;
+      ValenceEncoding v = encodeValence(cells, numPoints);
+      valence = std::move(v.bytes);
+      traversal = std::move(v.order);
       choice.valenceBytes = valence.size() + 1;
     }
     else if (onlyCoder)
@@ -177,6 +180,10 @@ ConnectivityChoice encodeConnectivity(const CellArray& cells, std::size_t numPoi
   }
   out.push_back(static_cast<std::uint8_t>(choice.coder));
   out.insert(out.end(), best->begin(), best->end());
+  if (choice.coder == Coder::Valence)
+  {
+    choice.traversal = std::move(traversal);
+  }
   choice.bytes = best->size() + 1;
   return choice;
 }
@@ -190,14 +197,24 @@ format::ConnectivityCoder connectivityCoderOf(const std::uint8_t* data, std::siz
   return static_cast<format::ConnectivityCoder>(data[0]);
 }
 
-CellArray decodeConnectivity(const std::uint8_t* data, std::size_t size, std::size_t numPoints)
+CellArray decodeConnectivity(const std::uint8_t* data, std::size_t size, std::size_t numPoints,
+  std::vector<std::int64_t>* traversal)
 {
   CellArray cells;
+  if (traversal)
+  {
+    traversal->clear();
+  }
   switch (connectivityCoderOf(data, size))
   {
     case format::ConnectivityCoder::Valence:
-      cells = decodeValence(data + 1, size - 1, numPoints).cells;
+    {
+      ValenceDecoding d = decodeValence(data + 1, size - 1, numPoints);
+      cells = std::move(d.cells);
+      if (traversal)
+        *traversal = std::move(d.order);
       break;
+    }
     case format::ConnectivityCoder::Cells:
       cells = decodeCells(data + 1, size - 1, numPoints);
       break;

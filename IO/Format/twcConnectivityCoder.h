@@ -26,6 +26,9 @@ struct ConnectivityChoice
   std::size_t bytes = 0; ///< of the CONN payload
   /// The sizes the candidate coders gave (0: did not apply), for reports.
   std::size_t valenceBytes = 0, cellBytes = 0, zstdBytes = 0;
+  /// With the valence coder: its traversal order of the points, which the
+  /// decoder gets back too (the geometry is coded in it).
+  std::vector<std::int64_t> traversal;
 };
 
 /// Appends the smallest CONN payload for `cells` to `out`. With
@@ -35,7 +38,10 @@ ConnectivityChoice encodeConnectivity(const CellArray& cells, std::size_t numPoi
 
 /// The inverse; checks every size against the data and every point id
 /// against numPoints, throwing twc::Error in words if the data is corrupt.
-CellArray decodeConnectivity(const std::uint8_t* data, std::size_t size, std::size_t numPoints);
+/// `traversal`, if given, receives the valence coder's traversal order (left
+/// empty for the other coders).
+CellArray decodeConnectivity(const std::uint8_t* data, std::size_t size, std::size_t numPoints,
+  std::vector<std::int64_t>* traversal = nullptr);
 
 /// The coder a CONN payload names (throws on an unknown one).
 format::ConnectivityCoder connectivityCoderOf(const std::uint8_t* data, std::size_t size);

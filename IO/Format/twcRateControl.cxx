@@ -42,11 +42,12 @@ template <class Real>
 class Bands
 {
 public:
-  Bands(const Sequence& seq, const EncoderOptions& opt, int levels)
+  Bands(const Sequence& seq, const EncoderOptions& opt, int levels, const CodingOrder* mesh)
     : Seq(seq)
     , Opt(opt)
     , Layout(seq.numFrames, levels)
     , FrameSize(seq.valuesPerFrame())
+    , Mesh(mesh)
   {
     Coefficients = pointsOf<Real>(seq);
     forwardTransform(Coefficients.data(), seq.numFrames, FrameSize, opt.scheme, levels);
@@ -54,10 +55,6 @@ public:
     Indices.resize(Coefficients.size());
     Payloads.resize(Layout.numBands());
     Quantizers.resize(Layout.numBands());
-    if (!opt.paperCoding)
-    {
-      Mesh = makeCodingOrder(seq.cells, seq.numPoints);
-    }
   }
 
   int numSubbands() const { return 3 * Layout.numBands(); }
@@ -83,7 +80,7 @@ public:
           // the paper's coding, from the mean of the neighbours coded before
           // in the mesh coding.
           const std::vector<double> d =
-            Opt.paperCoding ? vertexDifferences(first, n, c) : neighbourResiduals(first, n, c);
+            Mesh ? neighbourResiduals(first, n, c) : vertexDifferences(first, n, c);
           s.model = GGDModel::fit(d.data(), d.size());
           s.fineDistortion = true;
         }
@@ -115,14 +112,15 @@ public:
     for (std::size_t f = 0; f < n / FrameSize; ++f)
     {
       const Real* x = first + f * FrameSize;
-      for (std::size_t i = 1; i < Mesh.size(); ++i)
+      const CodingOrder& m = *Mesh;
+      for (std::size_t i = 1; i < m.size(); ++i)
       {
         double sum = 0;
         std::size_t k = 0;
-        for (std::uint32_t j = Mesh.priorBegin[i]; j < Mesh.priorBegin[i + 1]; ++j, ++k)
-          sum += x[3 * std::size_t(Mesh.prior[j]) + c];
-        const double pred = k ? sum / double(k) : x[3 * std::size_t(Mesh.order[i - 1]) + c];
-        d.push_back(double(x[3 * std::size_t(Mesh.order[i]) + c]) - pred);
+        for (std::uint32_t j = m.priorBegin[i]; j < m.priorBegin[i + 1]; ++j, ++k)
+          sum += x[3 * std::size_t(m.prior[j]) + c];
+        const double pred = k ? sum / double(k) : x[3 * std::size_t(m.order[i - 1]) + c];
+        d.push_back(double(x[3 * std::size_t(m.order[i]) + c]) - pred);
       }
     }
     return d;
@@ -168,10 +166,10 @@ public:
         out.clear();
         out.push_back(static_cast<std::uint8_t>(b));
         out.push_back(static_cast<std::uint8_t>(
-          Opt.paperCoding ? format::BandCoding::Contextual : format::BandCoding::Mesh));
+          Mesh ? format::BandCoding::Mesh : format::BandCoding::Contextual));
         const std::size_t first = Layout.begin[b] * FrameSize;
         encodeBand(Indices.data() + first, BandView{ Layout.count[b], FrameSize / 3 }, b == 0, out,
-          Opt.paperCoding ? nullptr : &Mesh);
+          Mesh);
       }
     });
     std::size_t bytes = 0;
@@ -270,7 +268,7 @@ public:
   std::vector<std::int32_t> Indices;
   std::vector<std::vector<std::uint8_t>> Payloads;
   std::vector<std::array<QuantizerParams, 3>> Quantizers;
-  CodingOrder Mesh; ///< empty with the paper's coding
+  const CodingOrder* Mesh; ///< null: the paper's coding
 };
 
 /// One measurement of the search: at log-parameter u, the measured value
@@ -605,12 +603,12 @@ std::vector<double> operationalSteps(Bands<Real>& bands, const std::vector<doubl
 }
 
 template <class Real>
-CodedBands codeBandsTyped(
-  const Sequence& seq, const EncoderOptions& opt, int levels, std::size_t fixedBytes)
+CodedBands codeBandsTyped(const Sequence& seq, const EncoderOptions& opt, int levels,
+  std::size_t fixedBytes, const CodingOrder* mesh)
 {
   CodedBands out;
   auto t0 = std::chrono::steady_clock::now();
-  Bands<Real> bands(seq, opt, levels);
+  Bands<Real> bands(seq, opt, levels, mesh);
   out.transformSeconds = since(t0);
   opt.reportProgress(0.05);
   std::vector<double> steps;
@@ -690,9 +688,10 @@ CodedBands codeBandsTyped(
 /// the reconstruction MSE at the target rate, or the rate at the target
 /// distortion (lower is better).
 template <class Real>
-double predictedCost(const Sequence& seq, const EncoderOptions& opt, int levels)
+double predictedCost(
+  const Sequence& seq, const EncoderOptions& opt, int levels, const CodingOrder* mesh)
 {
-  Bands<Real> bands(seq, opt, levels);
+  Bands<Real> bands(seq, opt, levels, mesh);
   Allocator allocator(bands.models());
   const double numCoefficients = 3.0 * seq.numPoints * seq.numFrames;
   int passes = 0;
@@ -714,13 +713,15 @@ double predictedCost(const Sequence& seq, const EncoderOptions& opt, int levels)
 
 } // namespace
 
-CodedBands codeBands(const Sequence& seq, const EncoderOptions& opt, int levels, std::size_t fixedBytes)
+CodedBands codeBands(const Sequence& seq, const EncoderOptions& opt, int levels,
+  std::size_t fixedBytes, const CodingOrder* mesh)
 {
-  return seq.scalar == ScalarKind::Float32 ? codeBandsTyped<float>(seq, opt, levels, fixedBytes)
-                                           : codeBandsTyped<double>(seq, opt, levels, fixedBytes);
+  return seq.scalar == ScalarKind::Float32
+    ? codeBandsTyped<float>(seq, opt, levels, fixedBytes, mesh)
+    : codeBandsTyped<double>(seq, opt, levels, fixedBytes, mesh);
 }
 
-int chooseLevels(const Sequence& seq, const EncoderOptions& opt)
+int chooseLevels(const Sequence& seq, const EncoderOptions& opt, const CodingOrder* mesh)
 {
   // The paper found 4 levels best for short sequences and 7 for a long one;
   // the models decide between 1 and min(8, floor(log2 T)).
@@ -729,8 +730,9 @@ int chooseLevels(const Sequence& seq, const EncoderOptions& opt)
   double bestCost = std::numeric_limits<double>::infinity();
   for (int n = 1; n <= top; ++n)
   {
-    const double cost = seq.scalar == ScalarKind::Float32 ? predictedCost<float>(seq, opt, n)
-                                                          : predictedCost<double>(seq, opt, n);
+    const double cost = seq.scalar == ScalarKind::Float32
+      ? predictedCost<float>(seq, opt, n, mesh)
+      : predictedCost<double>(seq, opt, n, mesh);
     if (cost < bestCost)
     {
       bestCost = cost;

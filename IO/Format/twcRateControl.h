@@ -9,6 +9,7 @@
 #define twcRateControl_h
 
 #include "twcCodec.h"
+#include "twcCodingOrder.h"
 
 #include <cstdint>
 #include <vector>
@@ -30,11 +31,13 @@ struct CodedBands
 
 /// Transforms, allocates, quantizes and codes the bands of `seq` for the
 /// target in `opt`; `fixedBytes` is what the rest of the file takes (the
-/// rate target counts every byte).
-CodedBands codeBands(const Sequence& seq, const EncoderOptions& opt, int levels, std::size_t fixedBytes);
+/// rate target counts every byte). With `mesh` the bands get the mesh
+/// coding in that order, else the paper's.
+CodedBands codeBands(const Sequence& seq, const EncoderOptions& opt, int levels,
+  std::size_t fixedBytes, const CodingOrder* mesh);
 
 /// The number of levels the model predicts to be best for this target.
-int chooseLevels(const Sequence& seq, const EncoderOptions& opt);
+int chooseLevels(const Sequence& seq, const EncoderOptions& opt, const CodingOrder* mesh);
 
 } // namespace twc
 
