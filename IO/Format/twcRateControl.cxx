@@ -285,9 +285,16 @@ struct Probe
 /// (regula falsi, Illinois variant) until within `tolerance`. With
 /// `atMost`, the answer must not exceed the target (a guarantee); otherwise
 /// it is the closest measured. Throws if no probe is acceptable.
+struct SearchResult
+{
+  double best = 0;          ///< the parameter of the answer
+  bool met = false;         ///< within the tolerance
+  double below = 0, above = 0; ///< the last bracket (0 where the target was not bracketed)
+};
+
 template <class Measure>
-double searchParameter(double x0, double target, bool increasing, double tolerance, bool atMost,
-  int maxPasses, int& passes, Measure&& measure, const EncoderOptions& opt)
+SearchResult searchParameter(double x0, double target, bool increasing, double tolerance,
+  bool atMost, int maxPasses, int& passes, Measure&& measure, const EncoderOptions& opt)
 {
   std::vector<Probe> probes;
   // g < 0: x too small for the target; g > 0: too large.
@@ -334,8 +341,8 @@ double searchParameter(double x0, double target, bool increasing, double toleran
       u = lo.u + factor;
     else
     {
-      if (hi.u - lo.u < 1e-9)
-        break;
+      if (hi.u - lo.u < 1e-3)
+        break; // bracketed to 0.1 % of the parameter and still off: the family jumps here
       const double glo = g(lo), ghi = g(hi);
       u = (glo <= -1e299 || ghi >= 1e299) ? 0.5 * (lo.u + hi.u)
                                           : lo.u - glo * (hi.u - lo.u) / (ghi - glo);
@@ -362,7 +369,15 @@ double searchParameter(double x0, double target, bool increasing, double toleran
   {
     throw Error("No quantization could be found that meets the target.");
   }
-  return std::exp(best->u);
+  SearchResult r;
+  r.best = std::exp(best->u);
+  r.met = good(*best);
+  if (haveLo && haveHi)
+  {
+    r.below = std::exp(lo.u);
+    r.above = std::exp(hi.u);
+  }
+  return r;
 }
 
 /// A one-parameter family of step sets: steps(x) for the parameter x that
@@ -437,16 +452,40 @@ public:
     return Opt.control == RateControl::KGError ? 100 * std::sqrt(sse / Deviation) : mx;
   }
 
-  /// The parameter of `family`, from x0, at which the target is met.
-  double solve(const StepFamily& family, double x0)
+  /// The steps of `family`, searched from x0, that meet the target.
+  /// A family can jump: the model's best step for a subband may leap
+  /// between two distant minima of a non-convex curve as lambda crosses a
+  /// value, and a target inside the jump is then met by no lambda. The
+  /// search then bridges the two step sets on either side of the jump
+  /// (geometric interpolation), which moves continuously.
+  std::vector<double> solve(const StepFamily& family, double x0)
   {
     const bool rate = Opt.control == RateControl::Rate;
     const bool atMost = Opt.control == RateControl::MaxError; // a guarantee
     const double tolerance =
       rate ? Opt.rateTolerance : (Opt.control == RateControl::KGError ? 0.01 : 0.03);
-    return searchParameter(x0, Target, !rate, tolerance, atMost, 40, Passes,
+    const SearchResult r = searchParameter(x0, Target, !rate, tolerance, atMost, 40, Passes,
       [&](double x) { return measure(family(x)); }, Opt);
+    Parameter = r.best;
+    if (r.met || r.below <= 0 || r.above / r.below > 1.01)
+    {
+      return family(r.best);
+    }
+    const std::vector<double> a = family(r.below), b = family(r.above);
+    const StepFamily bridge = [&](double x) {
+      const double t = std::clamp(x - 1, 0.0, 1.0); // x in [1, 2]: the search works in log x
+      std::vector<double> s(a.size());
+      for (std::size_t i = 0; i < s.size(); ++i)
+        s[i] = std::exp((1 - t) * std::log(a[i]) + t * std::log(b[i]));
+      return s;
+    };
+    const SearchResult rb = searchParameter(1.5, Target, !rate, tolerance, atMost, 20, Passes,
+      [&](double x) { return measure(bridge(x)); }, Opt);
+    return bridge(rb.best);
   }
+
+  /// The parameter of the last solve (before any bridge), for reports.
+  double Parameter = 0;
 
 private:
   Bands<Real>& B;
@@ -625,8 +664,7 @@ CodedBands codeBandsTyped(const Sequence& seq, const EncoderOptions& opt, int le
     switch (opt.allocation)
     {
       case Allocation::Uniform:
-        out.parameter = solver.solve(uniform, q0);
-        steps = uniform(out.parameter);
+        steps = solver.solve(uniform, q0);
         break;
       case Allocation::Model:
       {
@@ -645,16 +683,14 @@ CodedBands codeBandsTyped(const Sequence& seq, const EncoderOptions& opt, int le
           out.allocationSeconds += since(t1);
           return s;
         };
-        out.parameter = solver.solve(model, lambda);
-        steps = model(out.parameter);
+        steps = solver.solve(model, lambda);
         break;
       }
       case Allocation::Operational:
       {
         // Around the uniform solution, measured band by band; then the
         // steps scaled together to meet the target exactly.
-        const double q = solver.solve(uniform, q0);
-        std::vector<double> base = uniform(q);
+        std::vector<double> base = solver.solve(uniform, q0);
         if (opt.control != RateControl::MaxError) // the max error does not add up over bands
         {
           base = operationalSteps(bands, base, rate ? solver.bandBits() : 0,
@@ -666,11 +702,11 @@ CodedBands codeBandsTyped(const Sequence& seq, const EncoderOptions& opt, int le
             x *= m;
           return s;
         };
-        out.parameter = solver.solve(scaled, 1.0);
-        steps = scaled(out.parameter);
+        steps = solver.solve(scaled, 1.0);
         break;
       }
     }
+    out.parameter = solver.Parameter;
   }
   if (!bands.quantizeAll(steps))
   {
