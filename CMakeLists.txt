@@ -61,6 +61,9 @@ vtk_module_build(
 set(TWC_PYTHON_DESTINATION "${CMAKE_INSTALL_LIBDIR}/python3/dist-packages" CACHE STRING
   "Where the Python package twc goes, relative to the build and install prefixes")
 mark_as_advanced(TWC_PYTHON_DESTINATION)
+# Installed, the Python modules find the module libraries three folders up.
+set(_twc_install_rpath "${CMAKE_INSTALL_RPATH}")
+list(APPEND CMAKE_INSTALL_RPATH "$ORIGIN/../../..")
 vtk_module_wrap_python(
   MODULES ${TWC_MODULES}
   TARGET TWC::Python
@@ -68,6 +71,7 @@ vtk_module_wrap_python(
   MODULE_DESTINATION "${TWC_PYTHON_DESTINATION}"
   BUILD_STATIC OFF
   INSTALL_HEADERS OFF)
+set(CMAKE_INSTALL_RPATH "${_twc_install_rpath}")
 configure_file("${CMAKE_CURRENT_SOURCE_DIR}/Plugin/twc/__init__.py"
   "${CMAKE_BINARY_DIR}/${TWC_PYTHON_DESTINATION}/twc/__init__.py" COPYONLY)
 install(FILES "${CMAKE_CURRENT_SOURCE_DIR}/Plugin/twc/__init__.py"

@@ -287,6 +287,10 @@ Sequence sequenceOf(const std::vector<vtkPointSet*>& frames, const std::vector<d
     plain.push_back(copies.back());
   }
   Sequence seq = fromVTKDatasets(plain, times);
+  if (points32.empty() && points64.empty())
+  {
+    return seq;
+  }
   seq.scalar = points64.empty() ? ScalarKind::Float32 : ScalarKind::Float64;
   seq.points32 = std::move(points32);
   seq.points64 = std::move(points64);

@@ -100,7 +100,8 @@ TWCFILTERS_EXPORT void keepArrays(Sequence& seq, int which);
 /// The coefficient frames as the sequence they stand for: their cells and
 /// data arrays (the transform's own removed) as the writer would read them
 /// from the original, with the given coordinates (T frames of 3V values,
-/// float or double) in place of the frames' points.
+/// float or double) in place of the frames' points, or the frames' own
+/// points when both vectors are empty.
 TWCFILTERS_EXPORT Sequence sequenceOf(const std::vector<vtkPointSet*>& frames,
   const std::vector<double>& times, std::vector<float>&& points32,
   std::vector<double>&& points64);

@@ -21,8 +21,10 @@
 #include "vtkObjectFactory.h"
 #include "vtkPointData.h"
 #include "vtkPointSet.h"
+#include "vtkNew.h"
 #include "vtkSmartPointer.h"
 #include "vtkStreamingDemandDrivenPipeline.h"
+#include "vtkStringArray.h"
 #include "vtkTimeStamp.h"
 
 #include <cmath>
@@ -114,12 +116,29 @@ Quantized quantizeTyped(const std::vector<vtkPointSet*>& frames, const std::vect
 
   // The sequence these coefficients stand for: the codec chooses its steps
   // on it, with its own allocation and rate control, in the same precision.
-  std::vector<Real> positions = coefficients;
-  twc::inverseTransform(positions.data(), T, fs, scheme, info.levels);
-  std::vector<float> p32;
-  std::vector<double> p64;
-  pick<Real>(p32, p64) = std::move(positions);
-  twc::Sequence reference = twc::vtk::sequenceOf(frames, times, std::move(p32), std::move(p64));
+  // The forward transform's output carries its input's points: when they
+  // transform into exactly these coefficients (nothing changed them on the
+  // way), they are that sequence, bit for bit, and the steps are the ones a
+  // writer given the original would choose. The reconstruction differs from
+  // them by rounding, which can tip the rate control into another step set.
+  twc::Sequence reference = twc::vtk::sequenceOf(frames, times, {}, {});
+  bool exact = reference.scalar == (std::is_same<Real, float>::value ? twc::ScalarKind::Float32
+                                                                     : twc::ScalarKind::Float64);
+  if (exact)
+  {
+    std::vector<Real> check = twc::pointsOf<Real>(reference);
+    twc::forwardTransform(check.data(), T, fs, scheme, info.levels);
+    exact = check == coefficients;
+  }
+  if (!exact)
+  {
+    std::vector<Real> positions = coefficients;
+    twc::inverseTransform(positions.data(), T, fs, scheme, info.levels);
+    std::vector<float> p32;
+    std::vector<double> p64;
+    pick<Real>(p32, p64) = std::move(positions);
+    reference = twc::vtk::sequenceOf(frames, times, std::move(p32), std::move(p64));
+  }
   twc::vtk::keepArrays(reference, arrays);
   options.scheme = scheme;
   options.levels = info.levels;
@@ -200,6 +219,10 @@ Quantized quantizeTyped(const std::vector<vtkPointSet*>& frames, const std::vect
   summary->AddArray(doubles("TWCPredictedKGError", 1, { out.predictedKG }));
   summary->AddArray(doubles("TWCKGError", 1, { out.kg }));
   summary->AddArray(doubles("TWCMaxError", 1, { stats.maxError }));
+  vtkNew<vtkStringArray> source;
+  source->SetName("TWCQuantizedFrom");
+  source->InsertNextValue(exact ? "input points" : "reconstruction");
+  summary->AddArray(source);
 
   const std::vector<std::size_t> order = twc::vtk::coefficientOrder(T, info.levels);
   out.frames.resize(T);

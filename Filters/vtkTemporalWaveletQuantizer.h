@@ -20,7 +20,11 @@
  *   "TWCPredictedKGError" (KG error predicted from the coefficient errors and the
  *                          bands' synthesis gains, without inverting)
  *   "TWCKGError", "TWCMaxError" (the exact KG error and largest coordinate error
- *                          of the reconstruction against the input's reconstruction)
+ *                          of the reconstruction against the sequence below)
+ *   "TWCQuantizedFrom"    ("input points" when the points the forward transform
+ *                          passed on still transform into these coefficients, so
+ *                          that the steps are exactly a writer's on the original;
+ *                          else "reconstruction", the inverse of the coefficients)
  */
 #ifndef vtkTemporalWaveletQuantizer_h
 #define vtkTemporalWaveletQuantizer_h

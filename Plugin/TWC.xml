@@ -345,23 +345,7 @@
                             default_values="2">
         <DoubleRangeDomain name="range" min="0" />
         <Documentation>Target rate in bits per vertex per frame.</Documentation>
-        <IntVectorProperty name="Arrays"
-                         label="Data Arrays"
-                         command="SetArrays"
-                         number_of_elements="1"
-                         default_values="2">
-        <EnumerationDomain name="enum">
-          <Entry value="2" text="All" />
-          <Entry value="1" text="Static only" />
-          <Entry value="0" text="None" />
-        </EnumerationDomain>
-        <Documentation>
-          The point and cell data arrays stored with the geometry, exactly: all
-          of them, only those that do not change over time, or none. Their
-          bytes count in the rate the steps are chosen for.
-        </Documentation>
-      </IntVectorProperty>
-      <Hints>
+        <Hints>
           <PropertyWidgetDecorator type="GenericDecorator" mode="visibility"
                                    property="TargetMode" value="1" />
         </Hints>
@@ -405,6 +389,22 @@
                                    property="TargetMode" value="0" />
         </Hints>
       </DoubleVectorProperty>
+      <IntVectorProperty name="Arrays"
+                         label="Data Arrays"
+                         command="SetArrays"
+                         number_of_elements="1"
+                         default_values="2">
+        <EnumerationDomain name="enum">
+          <Entry value="2" text="All" />
+          <Entry value="1" text="Static only" />
+          <Entry value="0" text="None" />
+        </EnumerationDomain>
+        <Documentation>
+          The point and cell data arrays stored with the geometry, exactly: all
+          of them, only those that do not change over time, or none. Their
+          bytes count in the rate the steps are chosen for.
+        </Documentation>
+      </IntVectorProperty>
       <Hints>
         <ShowInMenu category="Temporal Wavelet" />
         <WarnOnCreate title="Potentially slow operation">

@@ -349,6 +349,24 @@ int TestQuantize()
   CHECK(Field(out, "KGError") == error->GetKGErrorValue());
   CHECK(Field(Output(quantizer), "TWCRate") == quantizer->GetAchievedRate());
   CHECK(Output(quantizer)->GetFieldData()->GetArray("TWCSteps")->GetNumberOfTuples() == 5);
+  auto* from = vtkStringArray::SafeDownCast(
+    Output(quantizer)->GetFieldData()->GetAbstractArray("TWCQuantizedFrom"));
+  CHECK(from && from->GetValue(0) == "input points");
+  {
+    // Quantized coefficients are no longer the transform of the points they
+    // travel with: a second quantizer works from their reconstruction.
+    vtkNew<vtkTemporalWaveletQuantizer> again;
+    again->SetInputConnection(quantizer->GetOutputPort());
+    again->SetArrays(vtkTemporalWaveletQuantizer::ARRAYS_NONE);
+    again->SetRate(6);
+    again->UpdateTimeStep(source->Time(10));
+    auto* from2 = vtkStringArray::SafeDownCast(
+      Output(again)->GetFieldData()->GetAbstractArray("TWCQuantizedFrom"));
+    CHECK(from2 && from2->GetValue(0) == "reconstruction");
+    std::printf("quantize: requantized from the reconstruction: %.4f bpvf, KG %.5f %%\n",
+      again->GetAchievedRate(), again->GetAchievedKGError());
+    CHECK(std::abs(again->GetAchievedRate() - 6) < 0.3);
+  }
   // A finer target: less error. Only the quantizer runs again.
   const double coarser = error->GetKGErrorValue();
   quantizer->SetRate(12);

@@ -55,3 +55,7 @@ if(TWC_EXAMPLES_AVAILABLE)
   set_tests_properties(twc_python_package PROPERTIES TIMEOUT 300
     ENVIRONMENT "PYTHONPATH=${_python_dir}")
 endif()
+
+# The server-manager XML: no nested properties, documented, menus, warnings, factories.
+add_test(NAME twc_plugin_xml
+  COMMAND "${TWC_PYTHON3}" "${_here}/test_plugin_xml.py" "${CMAKE_SOURCE_DIR}/Plugin/TWC.xml")

@@ -4,7 +4,8 @@ The plugin is auto-loaded through PV_PLUGIN_PATH, as a user sets it up. Opens
 the .twc file in $TWC_GUI_TWC with the reader factory (as File > Open does), colours
 it by the Temporal Error against $TWC_GUI_PVD, renders one time step, saves the
 view to $TWC_GUI_OUT.png and what the checker needs to $TWC_GUI_OUT.json, and exits
-(os._exit: the GUI would otherwise stay open).
+(os._exit: the GUI would otherwise stay open). With $TWC_GUI_GRAB it first lets the
+GUI paint and grabs the whole screen into that XWD file (xwd, for the docs).
 """
 import json
 import os
@@ -24,7 +25,6 @@ try:
     error = simple.TemporalError(Input=reader, Reference=original)
     view = simple.GetActiveViewOrCreate("RenderView")
     view.OrientationAxesVisibility = 0
-    view.ViewSize = [800, 600]
     display = simple.Show(error, view)
     simple.ColorBy(display, ("POINTS", "ErrorMagnitude"))
     lut = simple.GetColorTransferFunction("ErrorMagnitude")
@@ -35,12 +35,11 @@ try:
     step = int(os.environ.get("TWC_GUI_STEP", len(reader.TimestepValues) // 2))
     simple.GetAnimationScene().AnimationTime = reader.TimestepValues[step]
     display.RescaleTransferFunctionToDataRange(False, True)
+    simple.Render(view)  # the step's data first, then the camera fits it
     if os.environ.get("TWC_GUI_CAMERA"):
         position, focal, up = json.loads(os.environ["TWC_GUI_CAMERA"])
         view.CameraPosition, view.CameraFocalPoint, view.CameraViewUp = position, focal, up
-        view.ResetCamera(False)
-    else:
-        simple.ResetCamera(view)
+    simple.ResetCamera(view)
     if os.environ.get("TWC_GUI_SCALAR_BAR"):
         display.SetScalarBarVisibility(view, True)
     simple.Render(view)
@@ -56,14 +55,20 @@ try:
     result["ramp"] = ramp
     result["kg_error"] = simple.servermanager.Fetch(error).GetFieldData().GetArray(
         "KGError").GetValue(0)
-    if os.environ.get("TWC_GUI_GRAB"):
-        # The whole screen, ParaView's window included (for the documentation).
-        simple.Render(view)
-        subprocess.run(["xwd", "-root", "-silent", "-out", os.environ["TWC_GUI_GRAB"]],
-                       check=True)
+    simple.Render(view)
     result["status"] = "ok"
 except Exception:
     result["traceback"] = traceback.format_exc()
+
+
 with open(out + ".json", "w") as f:
     json.dump(result, f)
-os._exit(0 if result["status"] == "ok" else 1)
+if os.environ.get("TWC_GUI_GRAB") and result["status"] == "ok":
+    # The whole screen, ParaView's window included (for the documentation),
+    # once the GUI's event loop has painted the view: the GUI keeps Python's
+    # lock while it runs, so a separate process waits, grabs, and then ends
+    # this ParaView (by its process id).
+    subprocess.Popen(["sh", "-c", 'sleep 5; xwd -root -silent -out "$0"; kill %d' % os.getpid(),
+                      os.environ["TWC_GUI_GRAB"]], start_new_session=True)
+else:
+    os._exit(0 if result["status"] == "ok" else 1)

@@ -82,6 +82,8 @@ def main():
     error = TemporalError(Input=inverse, Reference=original)
     error.UpdatePipeline(original.TimestepValues[0])
     chain_seconds = time.time() - start
+    check("DataArrays" in quantized.ListProperties() and "Target" in quantized.ListProperties(),
+          "the quantizer shows its Target and Data Arrays properties")
     chain_kg = field(error, "KGError")
     print("chain: forward -> quantize (%.3g bpvf) -> inverse -> error in %.2f s" %
           (args.rate, chain_seconds))
@@ -91,6 +93,13 @@ def main():
     check(same_to_3_digits(chain_kg, cli_stats["kg_error_percent"]),
           "KG error of forward/quantize/inverse %.5f %% = twc compare %.5f %% to 3 digits" %
           (chain_kg, cli_stats["kg_error_percent"]))
+    # Stronger: the quantizer took its steps on the original points (the forward
+    # transform passes them on), so the lossy sequence is the file's, exactly.
+    check(abs(chain_kg / cli_stats["kg_error_percent"] - 1) < 1e-6,
+          "... and to 1e-6: forward/quantize/inverse is what the file decodes to")
+    frm = servermanager.Fetch(quantized).GetFieldData().GetAbstractArray("TWCQuantizedFrom")
+    check(frm is not None and frm.GetValue(0) == "input points",
+          "the quantizer chose its steps on the input points")
     check(abs(field(quantized, "TWCKGError") - chain_kg) <= 1e-3 * chain_kg,
           "the quantizer's KG %.5f %% is the error filter's" % field(quantized, "TWCKGError"))
     check(abs(field(quantized, "TWCRate") / args.rate - 1) < 0.02,
