@@ -28,7 +28,7 @@ const char* Usage = R"(twc: temporal wavelet compression of animated meshes and 
 usage:
   twc encode INPUT -o OUT.twc [--rate BPVF | --kg-error PCT | --max-error ABS | --step Q]
              [--wavelet 4,2] [--levels N|auto] [--allocation model|uniform|operational]
-             [--arrays all|static|none] [--paper-weights] [--paper]
+             [--arrays all|static|none] [--renumber] [--paper-weights] [--paper]
   twc decode IN.twc -o OUT.pvd [--level K]
   twc info IN.twc [--json]
   twc compare ORIGINAL OTHER [--json]
@@ -50,6 +50,9 @@ encode   --rate BPVF     target bits per vertex per frame, every byte counted (d
                          'operational': every band coded at many steps, best mix (slower)
          --arrays A      the point and cell data arrays kept, exactly: 'all' (default),
                          'static' (those that do not change over time) or 'none'
+         --renumber      keep the mesh and its motion but not the point ids (nor the cell
+                         order, without cell arrays): saves the permutation's bits; the
+                         decoded points come in the connectivity coder's traversal order
          --paper-weights weigh subbands by the paper's Table 1 instead of exact gains
          --paper         code the subbands as the paper does (points in file order, the
                          approximation as differences along it) instead of predicting each
@@ -75,7 +78,7 @@ struct Args
 
 /// Options that take no value.
 const std::set<std::string> Flags = { "--json", "--paper-weights", "--paper",
-  "--self-intersections" };
+  "--self-intersections", "--renumber" };
 
 Args parseArgs(int argc, char** argv, const std::vector<std::string>& valued)
 {
@@ -293,6 +296,7 @@ int encodeCommand(int argc, char** argv)
   }
   opt.paperWeights = a.flags.count("--paper-weights") > 0;
   opt.paperCoding = a.flags.count("--paper") > 0;
+  opt.renumberPoints = a.flags.count("--renumber") > 0;
   if (a.options.count("--wavelet"))
   {
     opt.scheme = twc::parseWaveletScheme(a.options.at("--wavelet"));
@@ -330,6 +334,24 @@ int encodeCommand(int argc, char** argv)
     r.iterations);
   std::printf("output    %s: %zu bytes, %.4f bits per vertex per frame\n",
     a.options.at("-o").c_str(), r.bytes.size(), r.bitsPerVertexPerFrame());
+  if (!r.pointOrder.empty())
+  {
+    // `twc compare` cannot match renumbered points to the original: say here
+    // how far the decoded sequence is from it.
+    const twc::DecodeResult d = twc::decode(r.bytes.data(), r.bytes.size());
+    twc::Sequence original = seq;
+    visitPoints(original, [&](auto& p) {
+      const auto old = p;
+      for (std::size_t t = 0; t < seq.numFrames; ++t)
+        for (std::size_t i = 0; i < seq.numPoints; ++i)
+          for (int c = 0; c < 3; ++c)
+            p[(t * seq.numPoints + i) * 3 + c] =
+              old[(t * seq.numPoints + r.pointOrder[i]) * 3 + c];
+    });
+    const twc::ErrorStats e = twc::compareSequences(original, d.sequence);
+    std::printf("renumber  points renumbered in traversal order: KG error %.4f %%, max error %.6g\n",
+      e.kgError, e.maxError);
+  }
   std::printf("time      read %.3f s, encode %.3f s (transform %.3f s, allocation %.3f s, the rest "
               "quantization and coding)\n",
     readTime, encodeTime, r.transformSeconds, r.allocationSeconds);
@@ -425,6 +447,7 @@ int infoCommand(int argc, char** argv)
       << ",\n  \"precision\": " << jsonString(h.scalar == twc::ScalarKind::Float32 ? "float32" : "float64")
       << ",\n  \"points\": " << h.numPoints << ",\n  \"time_steps\": " << h.numFrames
       << ",\n  \"cells\": " << info.numCells
+      << ",\n  \"renumbered\": " << (info.renumbered ? "true" : "false")
       << ",\n  \"wavelet\": " << jsonString(twc::schemeInfo(h.scheme).name)
       << ",\n  \"levels\": " << h.levels << ",\n  \"time_range\": [" << number(info.times.front())
       << ", " << number(info.times.back()) << "],\n  \"steps\": [";
@@ -452,6 +475,10 @@ int infoCommand(int argc, char** argv)
     static_cast<unsigned long long>(h.numPoints), static_cast<unsigned long long>(h.numFrames),
     info.times.front(), info.times.back(), info.numCells);
   std::printf("wavelet     %s, %d levels\n", twc::schemeInfo(h.scheme).name, h.levels);
+  if (info.renumbered)
+  {
+    std::printf("points      renumbered in traversal order (encoded with --renumber)\n");
+  }
   for (int b = 0; b < h.numBands(); ++b)
   {
     std::printf("  band %-2d   %4zu frames, steps x %.4g  y %.4g  z %.4g\n", b, layout.count[b],
@@ -482,6 +509,12 @@ int compareCommand(int argc, char** argv)
   {
     const std::vector<std::uint8_t> bytes = twc::readFileBytes(a.positional[1]);
     twc::DecodeResult d = twc::decode(bytes.data(), bytes.size());
+    if (d.renumbered)
+    {
+      throw twc::Error(a.positional[1] + " was encoded with --renumber: its points are numbered in "
+                                         "traversal order and cannot be matched to the original's "
+                                         "(twc encode reported its error).");
+    }
     other = std::move(d.sequence);
     frames = std::move(d.originalFrames);
     bpvf = twc::bitsPerVertexPerFrame(bytes.size(), other.numPoints, other.numFrames);

@@ -13,6 +13,7 @@
 #include "twcRateControl.h"
 
 #include <algorithm>
+#include <numeric>
 #include <cerrno>
 #include <cmath>
 #include <cstdio>
@@ -202,6 +203,47 @@ void decodeBands(const Header& h, const FileSections& f, const CellArray& cells,
   inverseTransform(out.data(), h.numFrames, fs, h.scheme, h.levels, keptBands);
 }
 
+/// The coding order, the levels, and the file, with the cells coded.
+EncodeResult encodeCoded(const Sequence& seq, const EncoderOptions& opt, int levels,
+  const std::vector<std::uint8_t>& conn, const std::vector<std::int64_t>& traversal)
+{
+  CodingOrder order;
+  if (!opt.paperCoding)
+  {
+    order = meshOrder(seq.cells, seq.numPoints, traversal);
+  }
+  const CodingOrder* mesh = opt.paperCoding ? nullptr : &order;
+  return encodeWithLevels(
+    seq, opt, opt.autoLevels ? chooseLevels(seq, opt, mesh) : levels, conn, mesh);
+}
+
+/// `seq` with its points renumbered: new point i is old point order[i];
+/// `cells` are the cells in the new numbering.
+Sequence renumberedSequence(const Sequence& seq, const std::vector<std::int64_t>& order, CellArray cells)
+{
+  Sequence r = seq;
+  r.cells = std::move(cells);
+  visitPoints(r, [&](auto& points) {
+    const auto& old = pointsOf<typename std::decay_t<decltype(points)>::value_type>(seq);
+    for (std::size_t t = 0; t < seq.numFrames; ++t)
+      for (std::size_t i = 0; i < seq.numPoints; ++i)
+        for (int c = 0; c < 3; ++c)
+          points[(t * seq.numPoints + i) * 3 + c] = old[(t * seq.numPoints + order[i]) * 3 + c];
+  });
+  for (DataArray& a : r.arrays)
+  {
+    if (a.association != DataArray::Association::Point)
+      continue;
+    const std::size_t w = a.frameBytes(1), frames = a.timeVarying ? seq.numFrames : 1;
+    const std::vector<std::uint8_t> old = a.values;
+    for (std::size_t t = 0; t < frames; ++t)
+      for (std::size_t i = 0; i < seq.numPoints; ++i)
+        std::copy_n(old.begin() + (t * seq.numPoints + order[i]) * w, w,
+          a.values.begin() + (t * seq.numPoints + i) * w);
+  }
+  return r;
+}
+
 } // namespace
 
 EncodeResult encode(const Sequence& seq, const EncoderOptions& opt)
@@ -226,16 +268,24 @@ EncodeResult encode(const Sequence& seq, const EncoderOptions& opt)
   {
     throw Error("The quantizer rounding must lie in (0, 1/2].");
   }
+  const bool cellArrays = std::any_of(seq.arrays.begin(), seq.arrays.end(),
+    [](const DataArray& a) { return a.association == DataArray::Association::Cell; });
   std::vector<std::uint8_t> conn;
-  const ConnectivityChoice choice = encodeConnectivity(seq.cells, seq.numPoints, conn);
-  CodingOrder order;
-  if (!opt.paperCoding)
+  const ConnectivityChoice choice = encodeConnectivity(
+    seq.cells, seq.numPoints, conn, nullptr, opt.renumberPoints, opt.renumberPoints && !cellArrays);
+  if (choice.renumbered)
   {
-    order = meshOrder(seq.cells, seq.numPoints, choice.traversal);
+    // The points, their arrays and the cells as the decoder will have them.
+    Sequence renumbered = renumberedSequence(seq, choice.traversal,
+      decodeConnectivity(conn.data(), conn.size(), seq.numPoints));
+    // The decoder's traversal of the renumbered points is 0, 1, 2...
+    std::vector<std::int64_t> identity(seq.numPoints);
+    std::iota(identity.begin(), identity.end(), 0);
+    EncodeResult r = encodeCoded(renumbered, opt, levels, conn, identity);
+    r.pointOrder = choice.traversal;
+    return r;
   }
-  const CodingOrder* mesh = opt.paperCoding ? nullptr : &order;
-  return encodeWithLevels(
-    seq, opt, opt.autoLevels ? chooseLevels(seq, opt, mesh) : levels, conn, mesh);
+  return encodeCoded(seq, opt, levels, conn, choice.traversal);
 }
 
 DecodeResult decode(const std::uint8_t* data, std::size_t size, const DecoderOptions& opt)
@@ -265,7 +315,7 @@ DecodeResult decode(const std::uint8_t* data, std::size_t size, const DecoderOpt
   Sequence& seq = result.sequence;
   const std::vector<double> times = readTimes(f.times->data, f.times->size, h.numFrames);
   std::vector<std::int64_t> traversal;
-  seq.cells = decodeConnectivity(f.conn->data, f.conn->size, h.numPoints, &traversal);
+  seq.cells = decodeConnectivity(f.conn->data, f.conn->size, h.numPoints, &traversal, &result.renumbered);
   seq.kind = h.kind;
   seq.scalar = h.scalar;
   seq.numPoints = h.numPoints;
@@ -310,7 +360,9 @@ FileInfo inspect(const std::uint8_t* data, std::size_t size)
   const FileSections f = classify(info.sections);
   info.header = readHeader(f.head->data, f.head->size);
   info.times = readTimes(f.times->data, f.times->size, info.header.numFrames);
-  info.numCells = decodeConnectivity(f.conn->data, f.conn->size, info.header.numPoints).numCells();
+  info.numCells =
+    decodeConnectivity(f.conn->data, f.conn->size, info.header.numPoints, nullptr, &info.renumbered)
+      .numCells();
   for (const Section* s : f.arrays)
   {
     info.arrays.push_back(describeArray(s->data, s->size));

@@ -49,6 +49,11 @@ struct EncoderOptions
   /// approximation as differences along it) instead of with the mesh:
   /// predictions and contexts from each point's mesh neighbours.
   bool paperCoding = false;
+  /// Keep the mesh and its motion but not the point ids (nor, when there
+  /// are no cell arrays, the cell order): the decoder numbers the points in
+  /// the valence coder's traversal order. Saves the permutation's bits
+  /// (EncodeResult::pointOrder says how the points were renumbered).
+  bool renumberPoints = false;
   RateControl control = RateControl::Rate;
   double step = 0;  ///< for RateControl::Step, in coordinate units
   double rate = 2;  ///< for RateControl::Rate, bits per vertex per frame, all bytes counted
@@ -72,6 +77,9 @@ struct EncodeResult
   Header header;
   double step = 0;    ///< the search parameter finally used: global step, or lambda
   int iterations = 0; ///< coding (or reconstruction) passes the rate control made
+  /// With renumberPoints: decoded point i is original point pointOrder[i]
+  /// (empty when the points kept their ids).
+  std::vector<std::int64_t> pointOrder;
   double transformSeconds = 0;  ///< of the encoding time: the forward transform
   double allocationSeconds = 0; ///< the model-based allocation (without coding passes)
   double bitsPerVertexPerFrame() const;
@@ -91,6 +99,9 @@ struct DecodeResult
   Sequence sequence;
   /// For each decoded frame, the original frame it stands for.
   std::vector<std::size_t> originalFrames;
+  /// The file was encoded with renumberPoints: the points are numbered in
+  /// traversal order, not as in the original.
+  bool renumbered = false;
 };
 
 DecodeResult decode(const std::uint8_t* data, std::size_t size, const DecoderOptions& options = {});
@@ -104,6 +115,7 @@ struct FileInfo
   std::size_t numCells = 0;
   std::vector<Section> sections;
   std::vector<DataArray> arrays; ///< described, without their values
+  bool renumbered = false;       ///< the points were renumbered (renumberPoints)
   std::vector<double> times;
 };
 FileInfo inspect(const std::uint8_t* data, std::size_t size);

@@ -132,7 +132,8 @@ const char* connectivityCoderName(format::ConnectivityCoder coder)
 }
 
 ConnectivityChoice encodeConnectivity(const CellArray& cells, std::size_t numPoints,
-  std::vector<std::uint8_t>& out, const format::ConnectivityCoder* onlyCoder)
+  std::vector<std::uint8_t>& out, const format::ConnectivityCoder* onlyCoder, bool renumber,
+  bool reorderCells)
 {
   using Coder = format::ConnectivityCoder;
   ConnectivityChoice choice;
@@ -144,7 +145,10 @@ ConnectivityChoice encodeConnectivity(const CellArray& cells, std::size_t numPoi
     const ValenceAnalysis a = analyzeForValence(cells, numPoints);
     if (a.applicable)
     {
-      ValenceEncoding v = encodeValence(cells, numPoints);
+      ValenceOptions options;
+      options.keepPointIds = !renumber;
+      options.keepCellOrder = !reorderCells;
+      ValenceEncoding v = encodeValence(cells, numPoints, options);
       valence = std::move(v.bytes);
       traversal = std::move(v.order);
       choice.valenceBytes = valence.size() + 1;
@@ -180,11 +184,17 @@ ConnectivityChoice encodeConnectivity(const CellArray& cells, std::size_t numPoi
   }
   out.push_back(static_cast<std::uint8_t>(choice.coder));
   out.insert(out.end(), best->begin(), best->end());
+  choice.bytes = best->size() + 1;
   if (choice.coder == Coder::Valence)
   {
     choice.traversal = std::move(traversal);
+    // The encoder keeps the ids where that is smaller; the decoder says.
+    if (renumber)
+    {
+      decodeConnectivity(out.data() + out.size() - choice.bytes, choice.bytes, numPoints, nullptr,
+        &choice.renumbered);
+    }
   }
-  choice.bytes = best->size() + 1;
   return choice;
 }
 
@@ -198,12 +208,16 @@ format::ConnectivityCoder connectivityCoderOf(const std::uint8_t* data, std::siz
 }
 
 CellArray decodeConnectivity(const std::uint8_t* data, std::size_t size, std::size_t numPoints,
-  std::vector<std::int64_t>* traversal)
+  std::vector<std::int64_t>* traversal, bool* renumbered)
 {
   CellArray cells;
   if (traversal)
   {
     traversal->clear();
+  }
+  if (renumbered)
+  {
+    *renumbered = false;
   }
   switch (connectivityCoderOf(data, size))
   {
@@ -213,6 +227,8 @@ CellArray decodeConnectivity(const std::uint8_t* data, std::size_t size, std::si
       cells = std::move(d.cells);
       if (traversal)
         *traversal = std::move(d.order);
+      if (renumbered)
+        *renumbered = !d.keptPointIds;
       break;
     }
     case format::ConnectivityCoder::Cells:

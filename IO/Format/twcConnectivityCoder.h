@@ -26,22 +26,30 @@ struct ConnectivityChoice
   std::size_t bytes = 0; ///< of the CONN payload
   /// The sizes the candidate coders gave (0: did not apply), for reports.
   std::size_t valenceBytes = 0, cellBytes = 0, zstdBytes = 0;
-  /// With the valence coder: its traversal order of the points, which the
-  /// decoder gets back too (the geometry is coded in it).
+  /// With the valence coder: its traversal order of the points (original
+  /// ids), in which the geometry is coded; the decoder gets it back too.
   std::vector<std::int64_t> traversal;
+  /// The decoder numbers the points in traversal order (the point ids were
+  /// dropped); decoded point i is original point traversal[i].
+  bool renumbered = false;
 };
 
 /// Appends the smallest CONN payload for `cells` to `out`. With
 /// `onlyCoder` set, uses that coder (throws twc::Error if it does not apply).
+/// With `renumber`, the valence coder may drop the point ids (the decoder
+/// then numbers the points in traversal order, which `traversal` gives in
+/// original ids) and, with `reorderCells` too, the cell order.
 ConnectivityChoice encodeConnectivity(const CellArray& cells, std::size_t numPoints,
-  std::vector<std::uint8_t>& out, const format::ConnectivityCoder* onlyCoder = nullptr);
+  std::vector<std::uint8_t>& out, const format::ConnectivityCoder* onlyCoder = nullptr,
+  bool renumber = false, bool reorderCells = false);
 
 /// The inverse; checks every size against the data and every point id
 /// against numPoints, throwing twc::Error in words if the data is corrupt.
 /// `traversal`, if given, receives the valence coder's traversal order (left
-/// empty for the other coders).
+/// empty for the other coders); `renumbered`, whether the point ids were
+/// dropped (the cells then number the points in traversal order).
 CellArray decodeConnectivity(const std::uint8_t* data, std::size_t size, std::size_t numPoints,
-  std::vector<std::int64_t>* traversal = nullptr);
+  std::vector<std::int64_t>* traversal = nullptr, bool* renumbered = nullptr);
 
 /// The coder a CONN payload names (throws on an unknown one).
 format::ConnectivityCoder connectivityCoderOf(const std::uint8_t* data, std::size_t size);

@@ -2260,6 +2260,7 @@ ValenceDecoding decodeValence(const std::uint8_t* data, std::size_t size, std::s
   const SurfaceView view(q, std::move(twin), labels.label, numPoints);
   CellCoding cc(q, labels.label, view, numPoints, (flags & FlagFlips) != 0);
   ValenceDecoding out;
+  out.keptPointIds = keepIds;
   out.cells = decodeCellStream(cc, stream, static_cast<std::size_t>(cellBytes), static_cast<std::size_t>(numCells),
     (flags & FlagKeepCellOrder) != 0);
   out.order = std::move(labels.order);

@@ -136,6 +136,8 @@ struct ValenceDecoding
   /// this is ValenceEncoding::order and the cells use the original ids; else
   /// it is the identity and the cells use traversal ids.
   std::vector<std::int64_t> order;
+  /// The stream kept the original point ids (else `cells` use traversal ids).
+  bool keptPointIds = true;
 };
 
 /// The inverse. Checks every size against the bytes there before allocating;

@@ -16,7 +16,9 @@
 
 #include <cmath>
 #include <cstring>
+#include <numeric>
 #include <random>
+#include <set>
 
 namespace
 {
@@ -384,6 +386,60 @@ TEST(Codec, MeshCodingBeatsThePapersCodingAndBothRoundTrip)
     kg[paper] = twc::compareSequences(s, d.sequence).kgError;
   }
   EXPECT_LT(kg[0], 0.8 * kg[1]);
+}
+
+TEST(Codec, RenumberingKeepsTheMeshAndItsMotion)
+{
+  // A sheet whose points are numbered at random: keeping those ids is
+  // costly, so the valence coder drops them when allowed.
+  twc::Sequence s = makeSheet(30, 20, 16);
+  {
+    std::vector<std::int64_t> newId(s.numPoints);
+    std::iota(newId.begin(), newId.end(), 0);
+    std::shuffle(newId.begin(), newId.end(), std::mt19937(4));
+    const std::vector<float> old = s.points32;
+    for (std::size_t t = 0; t < s.numFrames; ++t)
+      for (std::size_t v = 0; v < s.numPoints; ++v)
+        for (int c = 0; c < 3; ++c)
+          s.points32[(t * s.numPoints + newId[v]) * 3 + c] = old[(t * s.numPoints + v) * 3 + c];
+    for (auto& id : s.cells.connectivity)
+      id = newId[id];
+  }
+  twc::EncoderOptions opt;
+  opt.control = twc::RateControl::Step;
+  opt.step = 1e-4;
+  const twc::EncodeResult kept = twc::encode(s, opt);
+  opt.renumberPoints = true;
+  const twc::EncodeResult r = twc::encode(s, opt);
+  ASSERT_EQ(r.pointOrder.size(), s.numPoints);
+  EXPECT_LT(r.bytes.size(), kept.bytes.size()); // the permutation is not paid for
+  const twc::DecodeResult d = twc::decode(r.bytes.data(), r.bytes.size());
+  EXPECT_TRUE(d.renumbered);
+  EXPECT_FALSE(twc::decode(kept.bytes.data(), kept.bytes.size()).renumbered);
+  // Decoded point i is original point pointOrder[i], within the step.
+  double worst = 0;
+  for (std::size_t t = 0; t < s.numFrames; ++t)
+    for (std::size_t i = 0; i < s.numPoints; ++i)
+      for (int c = 0; c < 3; ++c)
+        worst = std::max(worst, std::abs(d.sequence.coordinate(t, i, c) -
+                                  s.coordinate(t, static_cast<std::size_t>(r.pointOrder[i]), c)));
+  EXPECT_LT(worst, 5e-4);
+  // The same cells, in original ids, each with its orientation.
+  auto canonical = [](std::vector<std::int64_t> c) {
+    std::rotate(c.begin(), std::min_element(c.begin(), c.end()), c.end());
+    return c;
+  };
+  std::multiset<std::vector<std::int64_t>> original, decoded;
+  for (std::size_t c = 0; c < s.cells.numCells(); ++c)
+  {
+    original.insert(canonical({ s.cells.connectivity.begin() + s.cells.offsets[c],
+      s.cells.connectivity.begin() + s.cells.offsets[c + 1] }));
+    std::vector<std::int64_t> cell;
+    for (auto k = d.sequence.cells.offsets[c]; k < d.sequence.cells.offsets[c + 1]; ++k)
+      cell.push_back(r.pointOrder[static_cast<std::size_t>(d.sequence.cells.connectivity[k])]);
+    decoded.insert(canonical(cell));
+  }
+  EXPECT_EQ(original, decoded);
 }
 
 TEST(Codec, MeetsTheRateTarget)
