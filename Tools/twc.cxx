@@ -448,6 +448,7 @@ int infoCommand(int argc, char** argv)
       << ",\n  \"points\": " << h.numPoints << ",\n  \"time_steps\": " << h.numFrames
       << ",\n  \"cells\": " << info.numCells
       << ",\n  \"renumbered\": " << (info.renumbered ? "true" : "false")
+      << ",\n  \"mesh\": " << jsonString(info.mesh)
       << ",\n  \"wavelet\": " << jsonString(twc::schemeInfo(h.scheme).name)
       << ",\n  \"levels\": " << h.levels << ",\n  \"time_range\": [" << number(info.times.front())
       << ", " << number(info.times.back()) << "],\n  \"steps\": [";
@@ -479,6 +480,7 @@ int infoCommand(int argc, char** argv)
   {
     std::printf("points      renumbered in traversal order (encoded with --renumber)\n");
   }
+  std::printf("mesh        %s\n", info.mesh.c_str());
   for (int b = 0; b < h.numBands(); ++b)
   {
     std::printf("  band %-2d   %4zu frames, steps x %.4g  y %.4g  z %.4g\n", b, layout.count[b],

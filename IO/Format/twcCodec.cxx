@@ -5,6 +5,7 @@
 #include "twcBandCoder.h"
 #include "twcByteIO.h"
 #include "twcCodingOrder.h"
+#include "twcValenceCoder.h"
 #include "twcConnectivityCoder.h"
 #include "twcFormat.h"
 #include "twcMetrics.h"
@@ -360,9 +361,10 @@ FileInfo inspect(const std::uint8_t* data, std::size_t size)
   const FileSections f = classify(info.sections);
   info.header = readHeader(f.head->data, f.head->size);
   info.times = readTimes(f.times->data, f.times->size, info.header.numFrames);
-  info.numCells =
-    decodeConnectivity(f.conn->data, f.conn->size, info.header.numPoints, nullptr, &info.renumbered)
-      .numCells();
+  const CellArray cells =
+    decodeConnectivity(f.conn->data, f.conn->size, info.header.numPoints, nullptr, &info.renumbered);
+  info.numCells = cells.numCells();
+  info.mesh = analyzeForValence(cells, info.header.numPoints).describe();
   for (const Section* s : f.arrays)
   {
     info.arrays.push_back(describeArray(s->data, s->size));

@@ -116,6 +116,7 @@ struct FileInfo
   std::vector<Section> sections;
   std::vector<DataArray> arrays; ///< described, without their values
   bool renumbered = false;       ///< the points were renumbered (renumberPoints)
+  std::string mesh;              ///< the cells as the valence coder sees them, in words
   std::vector<double> times;
 };
 FileInfo inspect(const std::uint8_t* data, std::size_t size);
