@@ -131,6 +131,12 @@ int vtkTemporalErrorFilter::RequestData(
         internals.ResultTime.Modified();
         return this->OutputStep(outputVector);
       }
+      vtkDataArray* renumbered = frames[0]->GetFieldData()->GetArray("TWCRenumbered");
+      if (renumbered && renumbered->GetTuple1(0) != 0)
+      {
+        throw twc::Error("the input was read from a .twc file written with its points "
+                         "renumbered, so its point ids do not match the reference's.");
+      }
       const twc::Sequence judged = twc::fromVTKDatasets(frames, times);
       const twc::Sequence reference =
         twc::fromVTKDatasets(twc::vtk::pointSets(objects[1]), times);
@@ -182,7 +188,7 @@ int vtkTemporalErrorFilter::RequestData(
         this->UpdateProgress(0.9 + 0.1 * (k + 1) / T);
       }
     }
-    catch (const twc::Error& e)
+    catch (const std::exception& e) // twc::Error in words; also std::bad_alloc on huge inputs
     {
       vtkErrorMacro(<< "Cannot compare the sequences: " << e.what());
       internals.Results.clear();

@@ -218,7 +218,7 @@ int vtkTemporalWaveletFilter::RequestData(
           : inverse(pointSets);
       }
     }
-    catch (const twc::Error& e)
+    catch (const std::exception& e) // twc::Error in words; also std::bad_alloc on huge inputs
     {
       vtkErrorMacro(<< (this->Direction == FORWARD ? "Forward" : "Inverse")
                     << " wavelet transform failed: " << e.what());

@@ -296,7 +296,7 @@ int vtkTemporalWaveletQuantizer::RequestData(
       this->PredictedKGError = q.predictedKG;
       this->AchievedKGError = q.kg;
     }
-    catch (const twc::Error& e)
+    catch (const std::exception& e) // twc::Error in words; also std::bad_alloc on huge inputs
     {
       vtkErrorMacro(<< "Quantization failed: " << e.what());
       internals.Results.clear();

@@ -116,7 +116,7 @@ bool vtkTWCReader::LoadFile()
     internals.Bytes = twc::readFileBytes(this->FileName);
     internals.Info = twc::inspect(internals.Bytes.data(), internals.Bytes.size());
   }
-  catch (const twc::Error& e)
+  catch (const std::exception& e) // twc::Error in words; also std::bad_alloc on huge inputs
   {
     vtkErrorMacro(<< "Cannot read " << this->FileName << ": " << e.what());
     internals.Bytes.clear();
@@ -220,19 +220,30 @@ int vtkTWCReader::RequestData(
       vtkNew<vtkDoubleArray> rate;
       rate->SetName("TWCRate");
       rate->InsertNextValue(this->FileRate);
+      // Files written with renumbered points (twc encode --renumber) do not
+      // keep the original point ids: say so where filters can see it.
+      vtkNew<vtkIntArray> renumbered;
+      renumbered->SetName("TWCRenumbered");
+      renumbered->InsertNextValue(decoded.renumbered ? 1 : 0);
+      if (decoded.renumbered)
+      {
+        vtkWarningMacro(<< this->FileName << " was written with its points renumbered (twc "
+                        << "encode --renumber): point ids differ from the original's.");
+      }
       for (std::size_t m = 0; m < frames.size(); ++m)
       {
         vtkNew<vtkIntArray> original;
         original->SetName("TWCOriginalFrame");
         original->InsertNextValue(static_cast<int>(decoded.originalFrames[m]));
         frames[m]->GetFieldData()->AddArray(rate);
+        frames[m]->GetFieldData()->AddArray(renumbered);
         frames[m]->GetFieldData()->AddArray(original);
       }
       internals.Frames = std::move(frames);
       internals.Times = std::move(decoded.sequence.times);
       internals.DecodedLevels = levels;
     }
-    catch (const twc::Error& e)
+    catch (const std::exception& e) // twc::Error in words; also std::bad_alloc on huge inputs
     {
       vtkErrorMacro(<< "Cannot decode " << this->FileName << ": " << e.what());
       internals.DropDecoded();

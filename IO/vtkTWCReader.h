@@ -14,7 +14,9 @@
  * decode and lighter to hold, at the time values of the frames it keeps.
  *
  * The output also carries field data "TWCRate" (the file's bits per vertex
- * per frame) and "TWCOriginalFrame" (the index of the stored frame shown).
+ * per frame), "TWCOriginalFrame" (the index of the stored frame shown) and
+ * "TWCRenumbered" (1 if the file was written with its points renumbered, so
+ * that point ids differ from the original's).
  */
 #ifndef vtkTWCReader_h
 #define vtkTWCReader_h

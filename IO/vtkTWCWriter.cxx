@@ -116,7 +116,8 @@ int vtkTWCWriter::RequestData(
     twc::vtk::keepArrays(seq, this->Arrays);
     twc::EncoderOptions options;
     options.scheme = static_cast<twc::WaveletScheme>(this->Wavelet);
-    options.levels = this->Levels;
+    options.levels = this->Levels < 0 ? -1 : this->Levels;
+    options.autoLevels = this->Levels == -2;
     twc::vtk::setTarget(
       options, this->TargetMode, this->Rate, this->KGError, this->MaxError, this->Step);
     options.progress = [this](double f) { this->UpdateProgress(0.5 + 0.5 * f); };
@@ -125,7 +126,7 @@ int vtkTWCWriter::RequestData(
     this->WrittenRate = result.bitsPerVertexPerFrame();
     this->WrittenBytes = static_cast<vtkIdType>(result.bytes.size());
   }
-  catch (const twc::Error& e)
+  catch (const std::exception& e) // twc::Error in words; also std::bad_alloc on huge inputs
   {
     vtkErrorMacro(<< "Cannot write " << this->FileName << ": " << e.what());
     this->SetErrorCode(vtkErrorCode::UnknownError);

@@ -96,8 +96,11 @@ public:
   ///@}
 
   ///@{
-  /** Temporal decomposition levels; -1 (default): 4, or 7 from 1024 steps. */
-  vtkSetClampMacro(Levels, int, -1, 24);
+  /**
+   * Temporal decomposition levels; -1 (default): 4, or 7 from 1024 steps;
+   * -2: the codec's rate-distortion models choose (as `twc encode --levels auto`).
+   */
+  vtkSetClampMacro(Levels, int, -2, 24);
   vtkGetMacro(Levels, int);
   ///@}
 

@@ -193,10 +193,11 @@
                          command="SetLevels"
                          number_of_elements="1"
                          default_values="-1">
-        <IntRangeDomain name="range" min="-1" max="24" />
+        <IntRangeDomain name="range" min="-2" max="24" />
         <Documentation>
           Temporal decomposition levels; -1 chooses 4 (7 from 1024 time steps),
-          never more than log2 of the number of time steps.
+          never more than log2 of the number of time steps; -2 lets the codec's
+          rate-distortion models choose them for the target.
         </Documentation>
       </IntVectorProperty>
       <Hints>

@@ -70,6 +70,31 @@ def main():
             same = a is not None and a.GetNumberOfTuples() == b.GetNumberOfTuples() and all(
                 a.GetTuple(t) == b.GetTuple(t) for t in range(b.GetNumberOfTuples()))
             check(same, "%s array %s kept exactly at step 40" % (label, name))
+    # A file written with renumbered points: flagged, and not compared point by point.
+    renumbered = os.path.join(args.work, "wave_renumbered.twc")
+    wave = os.path.join(args.examples, "wave.pvd")
+    subprocess.run([args.twc, "encode", wave, "-o", renumbered, "--rate", "2", "--renumber"],
+                   check=True, stdout=subprocess.DEVNULL)
+    from vtkmodules.vtkCommonCore import vtkCommand
+    messages = []
+    reader = twc.vtkTWCReader()
+    reader.SetFileName(renumbered)
+    reader.AddObserver(vtkCommand.WarningEvent, lambda o, e: messages.append("warning"))
+    reader.Update()
+    flag = reader.GetOutputDataObject(0).GetFieldData().GetArray("TWCRenumbered")
+    check(flag is not None and flag.GetValue(0) == 1 and messages == ["warning"],
+          "a renumbered file is flagged (TWCRenumbered) and the reader warns")
+    wave_reader = vtkPVDReader()
+    wave_reader.SetFileName(wave)
+    error = twc.vtkTemporalErrorFilter()
+    error.SetInputConnection(reader.GetOutputPort())
+    error.SetReferenceConnection(wave_reader.GetOutputPort())
+    errors = []
+    error.AddObserver(vtkCommand.ErrorEvent, lambda o, e: errors.append(e))
+    error.GetExecutive().AddObserver(vtkCommand.ErrorEvent, lambda o, e: None)
+    error.Update()
+    check(len(errors) == 1, "the error filter refuses to compare it point by point")
+
     if failures:
         print("%d check(s) failed" % len(failures))
         return 1
