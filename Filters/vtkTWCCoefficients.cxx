@@ -259,20 +259,6 @@ void setTarget(EncoderOptions& options, int mode, double rate, double kgError, d
   }
 }
 
-void keepArrays(Sequence& seq, int which)
-{
-  if (which <= 0)
-  {
-    seq.arrays.clear();
-  }
-  else if (which == 1)
-  {
-    seq.arrays.erase(std::remove_if(seq.arrays.begin(), seq.arrays.end(),
-                       [](const DataArray& d) { return d.timeVarying; }),
-      seq.arrays.end());
-  }
-}
-
 Sequence sequenceOf(const std::vector<vtkPointSet*>& frames, const std::vector<double>& times,
   std::vector<float>&& points32, std::vector<double>&& points64)
 {

@@ -93,10 +93,6 @@ TWCFILTERS_EXPORT vtkSmartPointer<vtkPointSet> copyOf(vtkPointSet* frame);
 TWCFILTERS_EXPORT void setTarget(EncoderOptions& options, int mode, double rate, double kgError,
   double maxError, double step);
 
-/// Which data arrays travel with the geometry (as `twc encode --arrays`):
-/// 0 none, 1 the static ones, 2 all (time-varying ones included).
-TWCFILTERS_EXPORT void keepArrays(Sequence& seq, int which);
-
 /// The coefficient frames as the sequence they stand for: their cells and
 /// data arrays (the transform's own removed) as the writer would read them
 /// from the original, with the given coordinates (T frames of 3V values,

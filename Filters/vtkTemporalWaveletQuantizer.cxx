@@ -27,6 +27,7 @@
 #include "vtkStringArray.h"
 #include "vtkTimeStamp.h"
 
+#include <algorithm>
 #include <cmath>
 #include <type_traits>
 #include <vector>
@@ -139,7 +140,7 @@ Quantized quantizeTyped(const std::vector<vtkPointSet*>& frames, const std::vect
     pick<Real>(p32, p64) = std::move(positions);
     reference = twc::vtk::sequenceOf(frames, times, std::move(p32), std::move(p64));
   }
-  twc::vtk::keepArrays(reference, arrays);
+  reference.keepArrays(static_cast<twc::ArraySelection>(std::clamp(arrays, 0, 2)));
   options.scheme = scheme;
   options.levels = info.levels;
   options.autoLevels = false;

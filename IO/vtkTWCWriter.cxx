@@ -113,7 +113,7 @@ int vtkTWCWriter::RequestData(
       frames.push_back(gather.GetFrame(0, k));
     }
     twc::Sequence seq = twc::fromVTKDatasets(twc::vtk::pointSets(frames), gather.GetTimeSteps());
-    twc::vtk::keepArrays(seq, this->Arrays);
+    seq.keepArrays(static_cast<twc::ArraySelection>(std::clamp(this->Arrays, 0, 2)));
     twc::EncoderOptions options;
     options.scheme = static_cast<twc::WaveletScheme>(this->Wavelet);
     options.levels = this->Levels < 0 ? -1 : this->Levels;

@@ -201,22 +201,15 @@ std::function<void(double)> progressLine(const char* what)
 }
 
 /// --arrays all | static | none: which data arrays travel with the geometry.
-void keepArrays(twc::Sequence& seq, const std::string& which)
+twc::ArraySelection arraySelection(const std::string& which)
 {
   if (which == "none")
-  {
-    seq.arrays.clear();
-  }
-  else if (which == "static")
-  {
-    seq.arrays.erase(std::remove_if(seq.arrays.begin(), seq.arrays.end(),
-                       [](const twc::DataArray& d) { return d.timeVarying; }),
-      seq.arrays.end());
-  }
-  else if (which != "all")
-  {
+    return twc::ArraySelection::None;
+  if (which == "static")
+    return twc::ArraySelection::Static;
+  if (which != "all")
     throw twc::Error("Unknown --arrays '" + which + "': choose all, static or none.");
-  }
+  return twc::ArraySelection::All;
 }
 
 const char* typeName(int vtkType)
@@ -312,7 +305,7 @@ int encodeCommand(int argc, char** argv)
 
   const auto t0 = std::chrono::steady_clock::now();
   twc::Sequence seq = twc::readSequence(a.positional[0]);
-  keepArrays(seq, a.options.count("--arrays") ? a.options.at("--arrays") : "all");
+  seq.keepArrays(arraySelection(a.options.count("--arrays") ? a.options.at("--arrays") : "all"));
   const double readTime = seconds(t0);
   const auto t1 = std::chrono::steady_clock::now();
   const twc::EncodeResult r = twc::encode(seq, opt);

@@ -1,6 +1,7 @@
 // SPDX-License-Identifier: BSD-3-Clause
 #include "twcSequence.h"
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 
@@ -65,6 +66,20 @@ std::size_t DataArray::valueSize(int vtkType)
       return 8;
     default:
       return 0;
+  }
+}
+
+void Sequence::keepArrays(ArraySelection which)
+{
+  if (which == ArraySelection::None)
+  {
+    arrays.clear();
+  }
+  else if (which == ArraySelection::Static)
+  {
+    arrays.erase(std::remove_if(arrays.begin(), arrays.end(),
+                   [](const DataArray& d) { return d.timeVarying; }),
+      arrays.end());
   }
 }
 

@@ -83,6 +83,15 @@ struct DataArray
   }
 };
 
+/// Which data arrays travel with the geometry (`twc encode --arrays`, the
+/// writer's Data Arrays property).
+enum class ArraySelection
+{
+  None = 0,   ///< none
+  Static = 1, ///< those that do not change over time
+  All = 2,    ///< every one
+};
+
 /// T frames of V points in 3D sharing one set of cells. Coordinates are stored
 /// frame-major with xyz interleaved (as vtkPoints does), so that one frame is
 /// a contiguous run of 3V values: the lifting steps are axpys over frames.
@@ -102,6 +111,8 @@ struct Sequence
   std::size_t valuesPerFrame() const { return 3 * numPoints; }
   std::size_t numValues() const { return 3 * numPoints * numFrames; }
 
+  /// Drops the data arrays `which` does not select.
+  void keepArrays(ArraySelection which);
   /// Allocates the coordinate storage of the current scalar kind (zeros).
   void allocatePoints();
   /// Coordinate (frame t, point v, axis c) as double, whatever the storage.
