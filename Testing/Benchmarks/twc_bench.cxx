@@ -5,6 +5,7 @@
 // the zeroth-order entropy of the same quantization indices, per subband class.
 #include "twcBandCoder.h"
 #include "twcCodec.h"
+#include "twcConnectivityCoder.h"
 #include "twcFormat.h"
 #include "twcLifting.h"
 #include "twcMetrics.h"
@@ -92,7 +93,15 @@ int main(int argc, char** argv)
     // Coder bits against the zeroth-order entropy of the same indices.
     const std::vector<twc::Section> sections = twc::parseContainer(enc.bytes.data(), enc.bytes.size());
     const twc::SubbandLayout layout(seq.numFrames, enc.header.levels);
-    const twc::CodingOrder order = twc::makeCodingOrder(seq.cells, seq.numPoints);
+    // The coding order the decoder uses: the valence coder's traversal when
+    // it coded the cells, else breadth first.
+    std::vector<std::int64_t> traversal;
+    for (const twc::Section& s : sections)
+      if (s.tag == twc::format::TagConnectivity)
+        twc::decodeConnectivity(s.data, s.size, seq.numPoints, &traversal);
+    const twc::CodingOrder order = traversal.empty()
+      ? twc::makeCodingOrder(seq.cells, seq.numPoints)
+      : twc::makeCodingOrder(seq.cells, seq.numPoints, traversal);
     double coded[2] = { 0, 0 }, entropy[2] = { 0, 0 };
     int band = 0;
     for (const twc::Section& s : sections)
