@@ -5,16 +5,15 @@
 #include "twcBandCoder.h"
 #include "twcByteIO.h"
 #include "twcCodingOrder.h"
-#include "twcValenceCoder.h"
 #include "twcConnectivityCoder.h"
 #include "twcFormat.h"
 #include "twcMetrics.h"
 #include "twcParallel.h"
 #include "twcQuantizer.h"
 #include "twcRateControl.h"
+#include "twcValenceCoder.h"
 
 #include <algorithm>
-#include <numeric>
 #include <cerrno>
 #include <cmath>
 #include <cstdio>
@@ -22,6 +21,7 @@
 #include <filesystem>
 #include <fstream>
 #include <limits>
+#include <numeric>
 
 #include <sys/stat.h>
 #include <unistd.h>
