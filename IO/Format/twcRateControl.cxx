@@ -140,6 +140,7 @@ public:
   /// Quantizes every band with `steps`; false if a step is too fine.
   bool quantizeAll(const std::vector<double>& steps)
   {
+    CodedSteps.clear(); // the payloads no longer match the indices
     const int nb = Layout.numBands();
     std::vector<char> ok(nb, 1);
     parallelFor(nb, 1, [&](std::size_t b0, std::size_t b1) {
@@ -172,6 +173,14 @@ public:
           Mesh);
       }
     });
+    for (int b = 0; b < Layout.numBands(); ++b)
+      for (int c = 0; c < 3; ++c)
+        CodedSteps.push_back(Quantizers[b][c].step);
+    return payloadBytes();
+  }
+
+  std::size_t payloadBytes() const
+  {
     std::size_t bytes = 0;
     for (const auto& p : Payloads)
     {
@@ -179,6 +188,10 @@ public:
     }
     return bytes;
   }
+
+  /// The steps the payloads were coded with (empty if they are stale): the
+  /// search's last probe is often its answer, which then need not be coded again.
+  std::vector<double> CodedSteps;
 
   /// The reconstruction of the quantized bands, exactly as the decoder
   /// computes it, compared with the original: squared error and maximum error.
@@ -708,13 +721,20 @@ CodedBands codeBandsTyped(const Sequence& seq, const EncoderOptions& opt, int le
     }
     out.parameter = solver.Parameter;
   }
-  if (!bands.quantizeAll(steps))
+  if (bands.CodedSteps == steps)
   {
-    throw Error("The quantization steps are too small for these coordinates: choose a larger "
-                "step or a lower rate.");
+    out.bytes = bands.payloadBytes();
   }
-  out.bytes = bands.codeAll();
-  ++out.passes;
+  else
+  {
+    if (!bands.quantizeAll(steps))
+    {
+      throw Error("The quantization steps are too small for these coordinates: choose a larger "
+                  "step or a lower rate.");
+    }
+    out.bytes = bands.codeAll();
+    ++out.passes;
+  }
   out.quantizers = bands.Quantizers;
   out.payloads = std::move(bands.Payloads);
   return out;
