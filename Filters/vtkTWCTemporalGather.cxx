@@ -9,6 +9,7 @@
 #include "vtkInformationExecutivePortVectorKey.h"
 #include "vtkInformation.h"
 #include "vtkInformationVector.h"
+#include "vtkPointSet.h"
 #include "vtkStreamingDemandDrivenPipeline.h"
 
 #include <algorithm>
@@ -263,6 +264,41 @@ std::size_t vtkTWCTemporalGather::RequestedStep(vtkInformation* outInfo) const
     return this->NearestStep(outInfo->Get(vtkStreamingDemandDrivenPipeline::UPDATE_TIME_STEP()));
   }
   return 0;
+}
+
+bool vtkTWCTemporalGather::Gathered(
+  vtkInformation* request, vtkInformationVector** inputVector, double share, int& result)
+{
+  switch (this->RequestData(request, inputVector))
+  {
+    case Failed:
+      vtkErrorWithObjectMacro(this->Owner, << this->Error);
+      result = 0;
+      return false;
+    case Continue:
+      this->Owner->UpdateProgress(share * this->GetProgress());
+      result = 1;
+      return false;
+    case Ready:
+      break;
+  }
+  return true;
+}
+
+bool vtkTWCTemporalGather::Stale(vtkMTimeType resultTime) const
+{
+  return resultTime < this->Owner->GetMTime() || resultTime < this->GetGatherTime();
+}
+
+int vtkTWCTemporalGather::OutputStep(vtkInformationVector* outputVector,
+  const std::vector<vtkSmartPointer<vtkPointSet>>& results) const
+{
+  vtkInformation* outInfo = outputVector->GetInformationObject(0);
+  const std::size_t k = this->RequestedStep(outInfo);
+  vtkPointSet* output = vtkPointSet::GetData(outInfo);
+  output->ShallowCopy(results[k]);
+  output->GetInformation()->Set(vtkDataObject::DATA_TIME_STEP(), this->TimeSteps[k]);
+  return 1;
 }
 
 void vtkTWCTemporalGather::Release()

@@ -40,6 +40,7 @@ class vtkAlgorithm;
 class vtkDataObject;
 class vtkInformation;
 class vtkInformationVector;
+class vtkPointSet;
 
 class TWCFILTERS_EXPORT vtkTWCTemporalGather
 {
@@ -76,6 +77,21 @@ public:
   std::size_t NearestStep(double t) const;
   /// The step an output is asked for (UPDATE_TIME_STEP, or the first).
   std::size_t RequestedStep(vtkInformation* outInfo) const;
+  /// The start of every gathering filter's RequestData: calls RequestData,
+  /// reports a failure as the owner's error and the gathering as its
+  /// progress (`share`: the part of the filter's work the reading is).
+  /// Returns true once every step is in; else `result` is what the
+  /// filter's RequestData returns.
+  bool Gathered(vtkInformation* request, vtkInformationVector** inputVector, double share,
+    int& result);
+  /// Whether results computed at `resultTime` predate the owner's last
+  /// change or the last complete set of steps.
+  bool Stale(vtkMTimeType resultTime) const;
+  /// Fills output 0 with results[k] (shallow) for the step k it asks for,
+  /// stamped with that step's time: the last part of every gathering
+  /// filter's RequestData. Returns 1, as RequestData does.
+  int OutputStep(vtkInformationVector* outputVector,
+    const std::vector<vtkSmartPointer<vtkPointSet>>& results) const;
   /// Drops the frames: the next update gathers again.
   void Release();
   const std::string& GetError() const { return this->Error; }

@@ -98,20 +98,13 @@ int vtkTemporalErrorFilter::RequestData(
   vtkInformation* request, vtkInformationVector** inputVector, vtkInformationVector* outputVector)
 {
   vtkInternals& internals = *this->Internals;
-  switch (internals.Gather.RequestData(request, inputVector))
+  int result;
+  if (!internals.Gather.Gathered(request, inputVector, 0.9, result))
   {
-    case vtkTWCTemporalGather::Failed:
-      vtkErrorMacro(<< internals.Gather.GetError());
-      return 0;
-    case vtkTWCTemporalGather::Continue:
-      this->UpdateProgress(0.9 * internals.Gather.GetProgress());
-      return 1;
-    case vtkTWCTemporalGather::Ready:
-      break;
+    return result;
   }
 
-  if (internals.Results.empty() || internals.ResultTime < this->GetMTime() ||
-    internals.ResultTime < internals.Gather.GetGatherTime())
+  if (internals.Results.empty() || internals.Gather.Stale(internals.ResultTime))
   {
     internals.Results.clear();
     try
@@ -129,7 +122,7 @@ int vtkTemporalErrorFilter::RequestData(
       {
         internals.Results = twc::vtk::copiesOf(frames);
         internals.ResultTime.Modified();
-        return this->OutputStep(outputVector);
+        return internals.Gather.OutputStep(outputVector, internals.Results);
       }
       vtkDataArray* renumbered = frames[0]->GetFieldData()->GetArray("TWCRenumbered");
       if (renumbered && renumbered->GetTuple1(0) != 0)
@@ -197,19 +190,7 @@ int vtkTemporalErrorFilter::RequestData(
     internals.ResultTime.Modified();
   }
 
-  return this->OutputStep(outputVector);
-}
-
-int vtkTemporalErrorFilter::OutputStep(vtkInformationVector* outputVector)
-{
-  vtkInternals& internals = *this->Internals;
-  vtkInformation* outInfo = outputVector->GetInformationObject(0);
-  const std::size_t k = internals.Gather.RequestedStep(outInfo);
-  vtkPointSet* output = vtkPointSet::GetData(outInfo);
-  output->ShallowCopy(internals.Results[k]);
-  output->GetInformation()->Set(
-    vtkDataObject::DATA_TIME_STEP(), internals.Gather.GetTimeSteps()[k]);
-  return 1;
+  return internals.Gather.OutputStep(outputVector, internals.Results);
 }
 
 void vtkTemporalErrorFilter::PrintSelf(ostream& os, vtkIndent indent)

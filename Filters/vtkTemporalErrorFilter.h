@@ -61,8 +61,6 @@ private:
   vtkTemporalErrorFilter(const vtkTemporalErrorFilter&) = delete;
   void operator=(const vtkTemporalErrorFilter&) = delete;
 
-  /// Shallow-copies the cached result for the requested time to the output.
-  int OutputStep(vtkInformationVector* outputVector);
 
   class vtkInternals;
   vtkInternals* Internals;

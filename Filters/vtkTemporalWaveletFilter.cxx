@@ -181,21 +181,14 @@ int vtkTemporalWaveletFilter::RequestData(
   vtkInformation* request, vtkInformationVector** inputVector, vtkInformationVector* outputVector)
 {
   vtkInternals& internals = *this->Internals;
-  switch (internals.Gather.RequestData(request, inputVector))
+  // Reading the steps is most of the work when the input is a reader.
+  int result;
+  if (!internals.Gather.Gathered(request, inputVector, 0.8, result))
   {
-    case vtkTWCTemporalGather::Failed:
-      vtkErrorMacro(<< internals.Gather.GetError());
-      return 0;
-    case vtkTWCTemporalGather::Continue:
-      // Reading the steps is most of the work when the input is a reader.
-      this->UpdateProgress(0.8 * internals.Gather.GetProgress());
-      return 1;
-    case vtkTWCTemporalGather::Ready:
-      break;
+    return result;
   }
 
-  if (internals.Results.empty() || internals.ResultTime < this->GetMTime() ||
-    internals.ResultTime < internals.Gather.GetGatherTime())
+  if (internals.Results.empty() || internals.Gather.Stale(internals.ResultTime))
   {
     internals.Results.clear();
     std::vector<vtkDataObject*> frames;
@@ -228,13 +221,7 @@ int vtkTemporalWaveletFilter::RequestData(
     internals.ResultTime.Modified();
   }
 
-  vtkInformation* outInfo = outputVector->GetInformationObject(0);
-  const std::size_t k = internals.Gather.RequestedStep(outInfo);
-  vtkPointSet* output = vtkPointSet::GetData(outInfo);
-  output->ShallowCopy(internals.Results[k]);
-  output->GetInformation()->Set(
-    vtkDataObject::DATA_TIME_STEP(), internals.Gather.GetTimeSteps()[k]);
-  return 1;
+  return internals.Gather.OutputStep(outputVector, internals.Results);
 }
 
 void vtkTemporalWaveletFilter::PrintSelf(ostream& os, vtkIndent indent)

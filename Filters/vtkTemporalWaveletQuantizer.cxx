@@ -251,20 +251,13 @@ int vtkTemporalWaveletQuantizer::RequestData(
   vtkInformation* request, vtkInformationVector** inputVector, vtkInformationVector* outputVector)
 {
   vtkInternals& internals = *this->Internals;
-  switch (internals.Gather.RequestData(request, inputVector))
+  int result;
+  if (!internals.Gather.Gathered(request, inputVector, 0.3, result))
   {
-    case vtkTWCTemporalGather::Failed:
-      vtkErrorMacro(<< internals.Gather.GetError());
-      return 0;
-    case vtkTWCTemporalGather::Continue:
-      this->UpdateProgress(0.3 * internals.Gather.GetProgress());
-      return 1;
-    case vtkTWCTemporalGather::Ready:
-      break;
+    return result;
   }
 
-  if (internals.Results.empty() || internals.ResultTime < this->GetMTime() ||
-    internals.ResultTime < internals.Gather.GetGatherTime())
+  if (internals.Results.empty() || internals.Gather.Stale(internals.ResultTime))
   {
     internals.Results.clear();
     try
@@ -279,7 +272,7 @@ int vtkTemporalWaveletQuantizer::RequestData(
       {
         internals.Results = twc::vtk::copiesOf(frames);
         internals.ResultTime.Modified();
-        return this->OutputStep(outputVector);
+        return internals.Gather.OutputStep(outputVector, internals.Results);
       }
       const twc::vtk::CoefficientInfo info = twc::vtk::readCoefficientInfo(frames);
       twc::EncoderOptions options;
@@ -306,19 +299,7 @@ int vtkTemporalWaveletQuantizer::RequestData(
     internals.ResultTime.Modified();
   }
 
-  return this->OutputStep(outputVector);
-}
-
-int vtkTemporalWaveletQuantizer::OutputStep(vtkInformationVector* outputVector)
-{
-  vtkInternals& internals = *this->Internals;
-  vtkInformation* outInfo = outputVector->GetInformationObject(0);
-  const std::size_t k = internals.Gather.RequestedStep(outInfo);
-  vtkPointSet* output = vtkPointSet::GetData(outInfo);
-  output->ShallowCopy(internals.Results[k]);
-  output->GetInformation()->Set(
-    vtkDataObject::DATA_TIME_STEP(), internals.Gather.GetTimeSteps()[k]);
-  return 1;
+  return internals.Gather.OutputStep(outputVector, internals.Results);
 }
 
 void vtkTemporalWaveletQuantizer::PrintSelf(ostream& os, vtkIndent indent)

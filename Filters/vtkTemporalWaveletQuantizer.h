@@ -121,8 +121,6 @@ private:
   vtkTemporalWaveletQuantizer(const vtkTemporalWaveletQuantizer&) = delete;
   void operator=(const vtkTemporalWaveletQuantizer&) = delete;
 
-  /// Shallow-copies the cached result for the requested time to the output.
-  int OutputStep(vtkInformationVector* outputVector);
 
   class vtkInternals;
   vtkInternals* Internals;
