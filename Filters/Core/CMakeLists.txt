@@ -2,6 +2,7 @@
 add_library(twc_core STATIC
   twcAllocator.cxx
   twcGGDModel.cxx
+  twcInputCheck.cxx
   twcLifting.cxx
   twcMetrics.cxx
   twcParallel.cxx

@@ -5,6 +5,7 @@
 #include "twcSequence.h" // twc::Error
 
 #include <algorithm>
+#include <cmath>
 #include <cstring>
 
 namespace twc
@@ -222,6 +223,18 @@ WaveletScheme parseWaveletScheme(const std::string& text)
   if (digits == "62")
     return WaveletScheme::W62;
   throw Error("Unknown wavelet '" + text + "': choose one of 2,0  2,2  4,2  6,2.");
+}
+
+double transformGrowth(WaveletScheme scheme, int levels)
+{
+  const SchemeInfo& s = schemeInfo(scheme);
+  double p = 0, u = 0;
+  for (int k = 0; k < s.predictTaps; ++k)
+    p += std::abs(s.predict[k]);
+  for (int k = 0; k < s.updateTaps; ++k)
+    u += std::abs(s.update[k]);
+  const double detail = 1 + p, approximation = 1 + u * detail;
+  return std::pow(std::max(detail, approximation), levels);
 }
 
 int maxLevels(std::size_t numFrames)

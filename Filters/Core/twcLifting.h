@@ -47,6 +47,13 @@ int maxLevels(std::size_t numFrames);
 /// ones (T >= 1024, as the paper's FACE), never more than maxLevels.
 int defaultLevels(std::size_t numFrames);
 
+/// The largest factor by which a coefficient of `levels` levels of `scheme`
+/// can exceed the largest input magnitude: per level the predict step adds
+/// at most sum|P| times the evens, the update sum|U| times the details. The
+/// encoder refuses coordinates that this factor would take past what the
+/// transform's precision carries, rather than let them overflow to infinity.
+double transformGrowth(WaveletScheme scheme, int levels);
+
 /// Where each subband lies in the transformed buffer (frames). Band 0 is the
 /// approximation l^(N); band b = 1..N is the detail subband h^(N-b+1), so the
 /// bands run coarse to fine and the first framesUpToBand(k) frames hold

@@ -37,8 +37,10 @@ bool quantize(const Real* values, std::size_t n, const QuantizerParams params[3]
     {
       const double v = static_cast<double>(values[i + c]);
       const double m = std::floor(std::abs(v) * inv[c] + rnd[c]);
-      ok &= m <= limit;
-      const std::int32_t qm = static_cast<std::int32_t>(std::min(m, limit));
+      // NaN fails the comparison too: it is clamped, never cast.
+      const bool fits = m <= limit;
+      ok &= fits;
+      const std::int32_t qm = static_cast<std::int32_t>(fits ? m : limit);
       q[i + c] = v < 0 ? -qm : qm;
     }
   }

@@ -6,7 +6,8 @@ add_executable(twc_core_tests
   TestLifting.cxx
   TestQuantizer.cxx
   TestMetrics.cxx
-  TestSequence.cxx)
+  TestSequence.cxx
+  TestInputCheck.cxx)
 target_link_libraries(twc_core_tests PRIVATE twc_core GTest::gtest_main)
 target_compile_options(twc_core_tests PRIVATE $<$<CXX_COMPILER_ID:GNU,Clang>:-Wall -Wextra>)
 # The prefix lets `ctest -R twc_core` pick these tests out of the whole suite.
