@@ -22,7 +22,9 @@ target_link_libraries(twc_vtkio
     ParaView::VTKExtensionsMisc
     # Its interface names NetCDF::NetCDF and hdf5::hdf5: dev.sh installs
     # libnetcdf-dev and libhdf5-dev so that these targets exist.
-    VTK::IOExodus)
+    VTK::IOExodus
+  PRIVATE
+    twc_format) # twcOutput: outputs that are complete or absent
 target_compile_options(twc_vtkio PRIVATE $<$<CXX_COMPILER_ID:GNU,Clang>:-Wall -Wextra>)
 
 # The VTK module TWC::IO: vtkTWCReader and vtkTWCWriter.

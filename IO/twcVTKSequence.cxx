@@ -1,6 +1,8 @@
 // SPDX-License-Identifier: BSD-3-Clause
 #include "twcVTKSequence.h"
 
+#include "twcOutput.h"
+
 #include <vtkAOSDataArrayTemplate.h>
 #include <vtkCellArray.h>
 #include <vtkCellType.h>
@@ -10,6 +12,7 @@
 #include <vtkCompositeDataSet.h>
 #include <vtkDataArray.h>
 #include <vtkDoubleArray.h>
+#include <vtkErrorCode.h>
 #include <vtkExecutive.h>
 #include <vtkExodusIIReader.h>
 #include <vtkFileSeriesReader.h>
@@ -33,6 +36,8 @@
 #include <vtkStringArray.h>
 #include <vtkUnsignedCharArray.h>
 #include <vtkUnstructuredGrid.h>
+#include <vtkXMLDataElement.h>
+#include <vtkXMLDataParser.h>
 #include <vtkXMLGenericDataObjectReader.h>
 #include <vtkXMLPolyDataWriter.h>
 #include <vtkXMLUnstructuredGridWriter.h>
@@ -48,6 +53,7 @@
 #include <filesystem>
 #include <fstream>
 #include <limits>
+#include <map>
 #include <sstream>
 #include <type_traits>
 #include <utility>
@@ -852,8 +858,49 @@ Sequence readSeries(const std::string& file)
   return readFileList(names, times, file);
 }
 
+/// vtkPVDReader keeps one dataset per time value and part: a collection that
+/// lists two datasets for the same time (and part) would lose one silently.
+/// Reads the collection's DataSet entries and refuses such a repeat in words.
+void rejectRepeatedTimes(const std::string& file)
+{
+  vtkNew<vtkXMLDataParser> parser;
+  parser->SetFileName(file.c_str());
+  if (!parser->Parse() || !parser->GetRootElement())
+  {
+    return; // vtkPVDReader reports it
+  }
+  vtkXMLDataElement* collection = parser->GetRootElement()->FindNestedElementWithName("Collection");
+  if (!collection)
+  {
+    return;
+  }
+  std::map<std::pair<std::string, std::string>, std::string> seen; // (time, part) -> file
+  for (int i = 0; i < collection->GetNumberOfNestedElements(); ++i)
+  {
+    vtkXMLDataElement* e = collection->GetNestedElement(i);
+    const char* time = e->GetAttribute("timestep");
+    if (std::strcmp(e->GetName(), "DataSet") != 0 || !time)
+    {
+      continue;
+    }
+    const char* part = e->GetAttribute("part");
+    const char* name = e->GetAttribute("file");
+    // Times compare as numbers ("0.5" and "5e-1" are one time).
+    const std::string key = formatDouble(std::strtod(time, nullptr));
+    const auto inserted =
+      seen.emplace(std::make_pair(key, part ? part : ""), name ? name : "(no file)");
+    if (!inserted.second)
+    {
+      throw Error(file + " lists two datasets for time " + key + (part ? std::string(", part ") + part : "") +
+        " (" + inserted.first->second + " and " + (name ? name : "(no file)") +
+        "): ParaView would read only one of them. Give every time step its own time value.");
+    }
+  }
+}
+
 Sequence readPVD(const std::string& file)
 {
+  rejectRepeatedTimes(file);
   vtkNew<vtkPVDReader> reader;
   reader->SetFileName(file.c_str());
   updateInformation(reader, file);
@@ -1225,42 +1272,28 @@ private:
 
 // --- Writing -----------------------------------------------------------------
 
-/// Removes what a failed write left under its temporary name (a file only: a
-/// folder of that name is not ours).
-void removeTemporary(const fs::path& temporary)
-{
-  std::error_code ignored;
-  if (fs::is_regular_file(temporary, ignored))
-  {
-    fs::remove(temporary, ignored);
-  }
-}
-
-/// Writes `text` to `file` through a temporary name, so that `file` is either
-/// the old one or complete.
+/// Writes `text` to `file` (a new file in a staging folder), checked: a full
+/// disk is an error, not a short file.
 void writeTextFile(const fs::path& file, const std::string& text)
 {
-  const fs::path temporary = file.string() + ".tmp";
+  std::FILE* out = std::fopen(file.c_str(), "wb");
+  if (!out)
   {
-    std::ofstream out(temporary, std::ios::binary | std::ios::trunc);
-    out << text;
-    out.close();
-    if (!out)
-    {
-      removeTemporary(temporary);
-      throw Error("Cannot write " + file.string() + ".");
-    }
+    throw Error("Cannot write " + file.filename().string() + ": " + std::strerror(errno) + ".");
   }
-  std::error_code ec;
-  fs::rename(temporary, file, ec);
-  if (ec)
+  const bool written = std::fwrite(text.data(), 1, text.size(), out) == text.size();
+  const int error = errno;
+  if (std::fclose(out) != 0 || !written)
   {
-    removeTemporary(temporary);
-    throw Error("Cannot write " + file.string() + ": " + ec.message() + ".");
+    throw Error("Cannot write " + file.filename().string() + ": " +
+      std::strerror(written ? errno : error) + ".");
   }
 }
 
-void writeDataset(vtkPointSet* dataset, const fs::path& file)
+/// Writes one frame to `file` (in a staging folder) with VTK's XML writer,
+/// checking its error code as well as its error events: on a full disk the
+/// writer reports vtkErrorCode::OutOfDiskSpaceError and returns as if done.
+void writeDataset(vtkPointSet* dataset, const fs::path& file, const std::string& shownName)
 {
   vtkSmartPointer<vtkXMLWriter> writer;
   if (vtkPolyData::SafeDownCast(dataset))
@@ -1271,9 +1304,8 @@ void writeDataset(vtkPointSet* dataset, const fs::path& file)
   {
     writer = vtkSmartPointer<vtkXMLUnstructuredGridWriter>::New();
   }
-  const fs::path temporary = file.string() + ".tmp";
   writer->SetInputDataObject(dataset);
-  writer->SetFileName(temporary.string().c_str());
+  writer->SetFileName(file.string().c_str());
   // Raw appended binary: exact, the fastest to write and read back, and the
   // coordinates are about to be compressed far better than zlib would.
   writer->SetDataModeToAppended();
@@ -1281,18 +1313,38 @@ void writeDataset(vtkPointSet* dataset, const fs::path& file)
   writer->SetCompressorTypeToNone();
   writer->SetHeaderTypeToUInt64();
   ErrorCapture errors(writer);
-  const bool ok = writer->Write() != 0 && !errors.HasErrors();
-  std::error_code ec;
-  if (ok)
+  const int ok = writer->Write();
+  const int error = errno;
+  const unsigned long code = writer->GetErrorCode();
+  if (!ok || code != vtkErrorCode::NoError || errors.HasErrors())
   {
-    fs::rename(temporary, file, ec);
+    // The XML writers store errno (vtkErrorCode::GetLastSystemError) where
+    // the system failed, and their own codes above FirstVTKErrorCode.
+    const std::string reason =
+      code == vtkErrorCode::OutOfDiskSpaceError || code == ENOSPC ? ": the disk is full"
+      : code > 0 && code < vtkErrorCode::FirstVTKErrorCode
+      ? std::string(": ") + std::strerror(static_cast<int>(code))
+      : code == vtkErrorCode::CannotOpenFileError
+      ? std::string(": cannot create the file (") + std::strerror(error) + ")"
+      : code != vtkErrorCode::NoError ? ": VTK's writer failed with error code " + std::to_string(code)
+                                      : errors.Details();
+    throw Error("Cannot write " + shownName + reason + ".");
   }
-  if (!ok || ec)
-  {
-    removeTemporary(temporary);
-    throw Error(
-      "Cannot write " + file.string() + (ec ? ": " + ec.message() : errors.Details()) + ".");
-  }
+}
+
+/// The names writePVD gives the frames of collection `stem`: stem_NNNNNN.vtp
+/// or .vtu (six digits or more), and the .tmp files earlier versions wrote
+/// beside them; anything else in the frames folder is somebody else's.
+bool isFrameFileName(const std::string& name, const std::string& stem)
+{
+  if (name.compare(0, stem.size() + 1, stem + "_") != 0)
+    return false;
+  std::size_t i = stem.size() + 1, digits = 0;
+  for (; i < name.size() && std::isdigit(static_cast<unsigned char>(name[i])); ++i)
+    ++digits;
+  const std::string rest = name.substr(i);
+  return digits >= 6 &&
+    (rest == ".vtp" || rest == ".vtu" || rest == ".vtp.tmp" || rest == ".vtu.tmp");
 }
 
 std::string xmlEscape(const std::string& text)
@@ -1403,14 +1455,17 @@ void writePVD(const Sequence& seq, const std::string& path)
     throw Error("The sequence has " + std::to_string(seq.numFrames) + " frames but " +
       std::to_string(seq.times.size()) + " time values.");
   }
-  const DatasetFactory factory(seq);
-  const fs::path folder = collection.parent_path() / stem;
   std::error_code ec;
-  fs::create_directories(folder, ec);
-  if (ec)
+  if (fs::is_directory(collection, ec))
   {
-    throw Error("Cannot create the folder " + folder.string() + ": " + ec.message() + ".");
+    throw Error("Cannot write " + path + ": it is a folder.");
   }
+  // Everything is written beside the target and swapped in at the end, so
+  // that an earlier decode stays whole through any failure or interruption
+  // and no frame of an earlier, longer decode is left beside the new ones.
+  StagingFolder staging(collection.parent_path() / stem,
+    [&stem](const std::string& name) { return isFrameFileName(name, stem); });
+  const DatasetFactory factory(seq);
   const char* ext = seq.kind == DatasetKind::PolyData ? ".vtp" : ".vtu";
   std::ostringstream xml;
   xml << "<?xml version=\"1.0\"?>\n"
@@ -1418,16 +1473,18 @@ void writePVD(const Sequence& seq, const std::string& path)
       << "  <Collection>\n";
   for (std::size_t t = 0; t < seq.numFrames; ++t)
   {
+    throwIfInterrupted();
     char number[32];
     std::snprintf(number, sizeof(number), "_%06zu", t);
     const std::string name = stem + number + ext;
-    writeDataset(factory.Frame(t), folder / name);
+    writeDataset(factory.Frame(t), staging.folder() / name, (fs::path(stem) / name).string());
     xml << "    <DataSet timestep=\"" << formatDouble(seq.times[t]) << "\" part=\"0\" file=\""
         << xmlEscape((fs::path(stem) / name).generic_string()) << "\"/>\n";
   }
   xml << "  </Collection>\n"
       << "</VTKFile>\n";
-  writeTextFile(collection, xml.str());
+  writeTextFile(staging.stageFile(collection), xml.str());
+  staging.commit();
 }
 
 } // namespace twc

@@ -2,13 +2,17 @@
 // twc: the command-line tool for batch work. encode, decode, info, compare.
 #include "twcCodec.h"
 #include "twcConnectivityCoder.h"
+#include "twcInputCheck.h"
 #include "twcMeshCheck.h"
+#include "twcMemory.h"
 #include "twcMetrics.h"
+#include "twcOutput.h"
 #include "twcVTKSequence.h"
 
 #include <algorithm>
 #include <chrono>
 #include <functional>
+#include <csignal>
 #include <cstdio>
 #include <cstdlib>
 #include <iostream>
@@ -29,8 +33,8 @@ usage:
   twc encode INPUT -o OUT.twc [--rate BPVF | --kg-error PCT | --max-error ABS | --step Q]
              [--wavelet 4,2] [--levels N|auto] [--allocation model|uniform|operational]
              [--arrays all|static|none] [--renumber] [--paper-weights] [--paper]
-  twc decode IN.twc -o OUT.pvd [--level K]
-  twc info IN.twc [--json]
+  twc decode IN.twc -o OUT.pvd [--level K] [--max-memory SIZE]
+  twc info IN.twc [--json] [--max-memory SIZE]
   twc compare ORIGINAL OTHER [--json]
   twc check INPUT [--self-intersections]
 
@@ -59,6 +63,10 @@ encode   --rate BPVF     target bits per vertex per frame, every byte counted (d
                          point from its mesh neighbours; reproduces the paper's results
 decode   --level K     decode the approximation and K detail levels only: the sequence
                        at 1/2^(N-K) of its frame rate (default: all N levels)
+         --max-memory SIZE  refuse a file whose decoding needs more (e.g. 4G; default:
+                       TWC_MAX_MEMORY, else half of the memory available now)
+         The frames and the .pvd are written beside OUT.pvd and swapped in when all are
+         written: on any failure or interruption an earlier decode stays as it was.
 info     header, sections, and bits per vertex per frame by section
 compare  KG error (%), RMSE, max coordinate error (absolute and relative to the
          bounding-box diagonal); for a .twc also its rate
@@ -200,6 +208,35 @@ std::function<void(double)> progressLine(const char* what)
   };
 }
 
+/// --max-memory SIZE, or 0 for the decoders' default.
+std::uint64_t maxMemory(const Args& a)
+{
+  return a.options.count("--max-memory") ? twc::parseByteSize(a.options.at("--max-memory")) : 0;
+}
+
+/// SIGINT, SIGTERM, SIGHUP: a write in progress is asked to stop, remove what
+/// it wrote and leave the earlier output as it was (main re-raises the
+/// signal then); with nothing being written, the program ends at once.
+extern "C" void onSignal(int signal)
+{
+  if (!twc::requestInterrupt(signal))
+  {
+    std::signal(signal, SIG_DFL);
+    std::raise(signal);
+  }
+}
+
+void installSignalHandlers()
+{
+  for (int s : { SIGINT, SIGTERM, SIGHUP })
+  {
+    struct sigaction action = {};
+    action.sa_handler = onSignal;
+    sigemptyset(&action.sa_mask);
+    sigaction(s, &action, nullptr);
+  }
+}
+
 /// --arrays all | static | none: which data arrays travel with the geometry.
 twc::ArraySelection arraySelection(const std::string& which)
 {
@@ -302,11 +339,17 @@ int encodeCommand(int argc, char** argv)
       opt.levels = toInteger(a.options.at("--levels"), "number of levels");
   }
   opt.progress = progressLine("encoding");
+  twc::outputFolderOf(a.options.at("-o")); // before the work, not after
 
   const auto t0 = std::chrono::steady_clock::now();
   twc::Sequence seq = twc::readSequence(a.positional[0]);
   seq.keepArrays(arraySelection(a.options.count("--arrays") ? a.options.at("--arrays") : "all"));
   const double readTime = seconds(t0);
+  const twc::OutlierReport outliers = twc::findOutliers(seq);
+  if (!outliers.empty())
+  {
+    std::fprintf(stderr, "twc encode: warning: %s\n", outliers.describe().c_str());
+  }
   const auto t1 = std::chrono::steady_clock::now();
   const twc::EncodeResult r = twc::encode(seq, opt);
   const double encodeTime = seconds(t1);
@@ -353,10 +396,10 @@ int encodeCommand(int argc, char** argv)
 
 int decodeCommand(int argc, char** argv)
 {
-  const Args a = parseArgs(argc, argv, { "-o", "--level" });
+  const Args a = parseArgs(argc, argv, { "-o", "--level", "--max-memory" });
   if (a.positional.size() != 1 || !a.options.count("-o"))
   {
-    throw twc::Error("usage: twc decode IN.twc -o OUT.pvd [--level K]");
+    throw twc::Error("usage: twc decode IN.twc -o OUT.pvd [--level K] [--max-memory SIZE]");
   }
   if (!endsWith(a.options.at("-o"), ".pvd"))
   {
@@ -371,8 +414,10 @@ int decodeCommand(int argc, char** argv)
       throw twc::Error("The level must be 0 or more.");
     }
   }
+  opt.maxMemory = maxMemory(a);
+  twc::outputFolderOf(a.options.at("-o")); // before the work, not after
   const auto t0 = std::chrono::steady_clock::now();
-  const std::vector<std::uint8_t> bytes = twc::readFileBytes(a.positional[0]);
+  const std::vector<std::uint8_t> bytes = twc::readFileBytes(a.positional[0], opt.maxMemory);
   const twc::DecodeResult d = twc::decode(bytes.data(), bytes.size(), opt);
   const double decodeTime = seconds(t0);
   twc::writePVD(d.sequence, a.options.at("-o"));
@@ -384,13 +429,14 @@ int decodeCommand(int argc, char** argv)
 
 int infoCommand(int argc, char** argv)
 {
-  const Args a = parseArgs(argc, argv, {});
+  const Args a = parseArgs(argc, argv, { "--max-memory" });
   if (a.positional.size() != 1)
   {
-    throw twc::Error("usage: twc info IN.twc [--json]");
+    throw twc::Error("usage: twc info IN.twc [--json] [--max-memory SIZE]");
   }
-  const std::vector<std::uint8_t> bytes = twc::readFileBytes(a.positional[0]);
-  const twc::FileInfo info = twc::inspect(bytes.data(), bytes.size());
+  const std::uint64_t limit = maxMemory(a);
+  const std::vector<std::uint8_t> bytes = twc::readFileBytes(a.positional[0], limit);
+  const twc::FileInfo info = twc::inspect(bytes.data(), bytes.size(), limit);
   const twc::Header& h = info.header;
   const double vt = static_cast<double>(h.numPoints) * static_cast<double>(h.numFrames);
   const twc::SubbandLayout layout(h.numFrames, h.levels);
@@ -591,6 +637,7 @@ int main(int argc, char** argv)
     return argc < 2 ? 2 : 0;
   }
   const std::string command = argv[1];
+  installSignalHandlers();
   try
   {
     if (command == "encode")
@@ -605,6 +652,20 @@ int main(int argc, char** argv)
       return checkCommand(argc, argv);
     std::fprintf(stderr, "twc: unknown command '%s' (see 'twc --help').\n", command.c_str());
     return 2;
+  }
+  catch (const twc::Interrupted& e)
+  {
+    // Cleaned up; now end as the signal would have, so that the shell and
+    // scripts see an interrupted program (exit status 128 + signal).
+    std::fprintf(stderr, "twc %s: %s\n", command.c_str(), e.what());
+    std::signal(e.signal(), SIG_DFL);
+    std::raise(e.signal());
+    return 128 + e.signal();
+  }
+  catch (const std::bad_alloc&)
+  {
+    std::fprintf(stderr, "twc %s: out of memory.\n", command.c_str());
+    return 1;
   }
   catch (const std::exception& e)
   {

@@ -8,6 +8,8 @@ add_library(twc_format STATIC
   twcConnectivityCoder.cxx
   twcContainer.cxx
   twcHeader.cxx
+  twcMemory.cxx
+  twcOutput.cxx
   twcRateControl.cxx
   twcValenceCoder.cxx)
 target_include_directories(twc_format PUBLIC "${CMAKE_CURRENT_SOURCE_DIR}")

@@ -3,6 +3,7 @@
 
 #include "twcByteIO.h"
 #include "twcFormat.h"
+#include "twcMemory.h"
 
 #include <zstd.h>
 
@@ -114,7 +115,7 @@ DataArray describeArray(const std::uint8_t* data, std::size_t size)
 }
 
 DataArray decodeArray(const std::uint8_t* data, std::size_t size, std::size_t numPoints,
-  std::size_t numCells, std::size_t numFrames)
+  std::size_t numCells, std::size_t numFrames, std::uint64_t memoryLimit)
 {
   ByteReader r(data, size, "data array section");
   DataArray a = readDescription(r);
@@ -130,7 +131,9 @@ DataArray decodeArray(const std::uint8_t* data, std::size_t size, std::size_t nu
   }
   checkAllocation(static_cast<double>(expectedTuples) * static_cast<double>(components) *
       static_cast<double>(DataArray::valueSize(a.vtkType)) * static_cast<double>(frames) * 2,
-    ("Decoding the data array '" + a.name + "'").c_str());
+    "Decoding the data array '" + a.name + "'", memoryLimit,
+    std::to_string(tuples) + " tuples of " + std::to_string(components) + " components in " +
+      std::to_string(frames) + (frames == 1 ? " frame" : " frames"));
   const std::size_t rawSize = a.frameBytes(expectedTuples) * static_cast<std::size_t>(frames);
   const unsigned long long declared = ZSTD_getFrameContentSize(data + r.position(), r.remaining());
   if (declared != rawSize)

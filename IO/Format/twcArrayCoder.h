@@ -22,9 +22,11 @@ void encodeArray(const DataArray& a, std::size_t tuples, std::size_t frames,
   std::vector<std::uint8_t>& out);
 
 /// The inverse. `numPoints`, `numCells` and `numFrames` are the sequence's;
-/// every size is checked against them before anything is allocated.
+/// every size is checked against them, and the memory needed against
+/// `memoryLimit` (bytes; 0 for defaultMemoryLimit()), before anything is
+/// allocated.
 DataArray decodeArray(const std::uint8_t* data, std::size_t size, std::size_t numPoints,
-  std::size_t numCells, std::size_t numFrames);
+  std::size_t numCells, std::size_t numFrames, std::uint64_t memoryLimit = 0);
 
 /// The array's description only (values left empty), for `twc info`.
 DataArray describeArray(const std::uint8_t* data, std::size_t size);

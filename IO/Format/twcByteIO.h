@@ -12,25 +12,8 @@
 #include <string>
 #include <vector>
 
-#include <unistd.h>
-
 namespace twc
 {
-
-/// A decoder about to allocate `bytes` because a file says so checks first
-/// that they fit in this machine's memory, so that an absurd size in a
-/// header is an error in words, not an exhausted machine.
-inline void checkAllocation(double bytes, const char* what)
-{
-  const long pages = sysconf(_SC_PHYS_PAGES), pageSize = sysconf(_SC_PAGE_SIZE);
-  const double available = static_cast<double>(pages) * static_cast<double>(pageSize);
-  if (pages > 0 && pageSize > 0 && bytes > available)
-  {
-    throw Error(std::string(what) + " needs " + std::to_string(bytes / (1u << 30)).substr(0, 6) +
-      " GiB, more than this machine's " + std::to_string(available / (1u << 30)).substr(0, 6) +
-      " GiB: the file is corrupt or too large for this machine.");
-  }
-}
 
 class ByteWriter
 {

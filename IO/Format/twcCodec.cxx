@@ -7,6 +7,8 @@
 #include "twcCodingOrder.h"
 #include "twcConnectivityCoder.h"
 #include "twcFormat.h"
+#include "twcInputCheck.h"
+#include "twcMemory.h"
 #include "twcMetrics.h"
 #include "twcParallel.h"
 #include "twcQuantizer.h"
@@ -257,6 +259,8 @@ EncodeResult encode(const Sequence& seq, const EncoderOptions& opt)
       std::to_string(maxLevels(seq.numFrames)) + " wavelet levels, not " + std::to_string(levels) +
       ".");
   }
+  // Auto levels may take up to the most the length allows.
+  checkTransformRange(seq, opt.scheme, opt.autoLevels ? maxLevels(seq.numFrames) : levels);
   if (opt.control == RateControl::Step && !(std::isfinite(opt.step) && opt.step > 0))
   {
     throw Error("The quantization step must be a positive number.");
@@ -278,7 +282,7 @@ EncodeResult encode(const Sequence& seq, const EncoderOptions& opt)
   {
     // The points, their arrays and the cells as the decoder will have them.
     Sequence renumbered = renumberedSequence(seq, choice.traversal,
-      decodeConnectivity(conn.data(), conn.size(), seq.numPoints));
+      decodeConnectivity(conn.data(), conn.size(), seq.numPoints, nullptr, nullptr, NoMemoryLimit));
     // The decoder's traversal of the renumbered points is 0, 1, 2...
     std::vector<std::int64_t> identity(seq.numPoints);
     std::iota(identity.begin(), identity.end(), 0);
@@ -308,15 +312,29 @@ DecodeResult decode(const std::uint8_t* data, std::size_t size, const DecoderOpt
   const SubbandLayout layout(h.numFrames, h.levels);
   const std::size_t outFrames = layout.framesUpToBand(keptBands - 1);
   const std::size_t realSize = h.scalar == ScalarKind::Float32 ? 4 : 8;
-  // Coefficients, indices and the transform's scratch copy.
-  checkAllocation(3.0 * static_cast<double>(h.numPoints * outFrames) * (2 * realSize + 4),
-    "Decoding this file");
+  // Coefficients, indices and the transform's scratch copy, checked against
+  // the budget before anything is allocated; the cells and the arrays then
+  // get what is left of it.
+  std::uint64_t limit = opt.maxMemory ? opt.maxMemory : defaultMemoryLimit();
+  if (limit == 0)
+  {
+    limit = NoMemoryLimit; // the machine would not say what it has
+  }
+  const double pointBytes =
+    3.0 * static_cast<double>(h.numPoints) * static_cast<double>(outFrames) * (2 * realSize + 4);
+  checkAllocation(pointBytes, "Decoding this file", limit,
+    std::to_string(h.numPoints) + " points and " + std::to_string(h.numFrames) +
+      (h.numFrames == 1 ? " time step" : " time steps"));
+  std::uint64_t left = limit - static_cast<std::uint64_t>(pointBytes);
+  const auto spend = [&left](std::uint64_t bytes) { left -= std::min(left, bytes); };
 
   DecodeResult result;
   Sequence& seq = result.sequence;
   const std::vector<double> times = readTimes(f.times->data, f.times->size, h.numFrames);
   std::vector<std::int64_t> traversal;
-  seq.cells = decodeConnectivity(f.conn->data, f.conn->size, h.numPoints, &traversal, &result.renumbered);
+  seq.cells = decodeConnectivity(
+    f.conn->data, f.conn->size, h.numPoints, &traversal, &result.renumbered, std::max<std::uint64_t>(left, 1));
+  spend(8 * (2 * seq.cells.numCells() + seq.cells.connectivity.size()));
   seq.kind = h.kind;
   seq.scalar = h.scalar;
   seq.numPoints = h.numPoints;
@@ -337,7 +355,9 @@ DecodeResult decode(const std::uint8_t* data, std::size_t size, const DecoderOpt
   }
   for (const Section* s : f.arrays)
   {
-    DataArray a = decodeArray(s->data, s->size, h.numPoints, seq.cells.numCells(), h.numFrames);
+    DataArray a = decodeArray(s->data, s->size, h.numPoints, seq.cells.numCells(), h.numFrames,
+      std::max<std::uint64_t>(left, 1));
+    spend(a.values.size());
     if (a.timeVarying && skipped > 0)
     {
       // The frames of the reduced frame rate only.
@@ -352,7 +372,7 @@ DecodeResult decode(const std::uint8_t* data, std::size_t size, const DecoderOpt
   return result;
 }
 
-FileInfo inspect(const std::uint8_t* data, std::size_t size)
+FileInfo inspect(const std::uint8_t* data, std::size_t size, std::uint64_t maxMemory)
 {
   FileInfo info;
   info.sections = parseContainer(data, size);
@@ -362,7 +382,7 @@ FileInfo inspect(const std::uint8_t* data, std::size_t size)
   info.header = readHeader(f.head->data, f.head->size);
   info.times = readTimes(f.times->data, f.times->size, info.header.numFrames);
   const CellArray cells =
-    decodeConnectivity(f.conn->data, f.conn->size, info.header.numPoints, nullptr, &info.renumbered);
+    decodeConnectivity(f.conn->data, f.conn->size, info.header.numPoints, nullptr, &info.renumbered, maxMemory);
   info.numCells = cells.numCells();
   info.mesh = analyzeForValence(cells, info.header.numPoints).describe();
   for (const Section* s : f.arrays)
@@ -373,60 +393,40 @@ FileInfo inspect(const std::uint8_t* data, std::size_t size)
   return info;
 }
 
-std::vector<std::uint8_t> readFileBytes(const std::string& path)
+std::vector<std::uint8_t> readFileBytes(const std::string& path, std::uint64_t maxMemory)
 {
-  std::ifstream in(path, std::ios::binary | std::ios::ate);
+  // A folder opens as an ifstream whose size reads as 2^63, and a device or a
+  // pipe has no size: only regular files are read, and their size is checked
+  // before the buffer is allocated.
+  struct stat st;
+  if (::stat(path.c_str(), &st) != 0)
+  {
+    throw Error("Cannot open '" + path + "': " + std::strerror(errno) + ".");
+  }
+  if (S_ISDIR(st.st_mode))
+  {
+    throw Error("'" + path + "' is a folder, not a .twc file.");
+  }
+  if (!S_ISREG(st.st_mode))
+  {
+    throw Error("'" + path + "' is not a regular file (a device, a pipe or a socket): give a .twc file.");
+  }
+  checkAllocation(static_cast<double>(st.st_size), "Reading '" + path + "'", maxMemory);
+  std::ifstream in(path, std::ios::binary);
   if (!in)
   {
     throw Error("Cannot open '" + path + "': " + std::strerror(errno) + ".");
   }
-  const std::streamoff n = in.tellg();
-  in.seekg(0);
-  std::vector<std::uint8_t> bytes(static_cast<std::size_t>(n));
-  if (n > 0 && !in.read(reinterpret_cast<char*>(bytes.data()), n))
+  std::vector<std::uint8_t> bytes(static_cast<std::size_t>(st.st_size));
+  if (!bytes.empty() && !in.read(reinterpret_cast<char*>(bytes.data()), st.st_size))
   {
-    throw Error("Cannot read '" + path + "'.");
+    throw Error("Cannot read '" + path + "': " + std::strerror(errno) + ".");
+  }
+  if (in.peek() != std::char_traits<char>::eof())
+  {
+    throw Error("'" + path + "' changed while it was read.");
   }
   return bytes;
-}
-
-void writeFileAtomically(const std::string& path, const std::vector<std::uint8_t>& bytes)
-{
-  namespace fs = std::filesystem;
-  const fs::path target(path);
-  const fs::path dir = target.has_parent_path() ? target.parent_path() : fs::path(".");
-  std::string pattern = (dir / ("." + target.filename().string() + ".XXXXXX")).string();
-  const int fd = mkstemp(pattern.data());
-  if (fd < 0)
-  {
-    throw Error("Cannot create a file in '" + dir.string() + "': " + std::strerror(errno) + ".");
-  }
-  std::size_t done = 0;
-  while (done < bytes.size())
-  {
-    const ssize_t n = ::write(fd, bytes.data() + done, bytes.size() - done);
-    if (n <= 0)
-    {
-      const std::string why = std::strerror(errno);
-      ::close(fd);
-      std::remove(pattern.c_str());
-      throw Error("Cannot write '" + path + "': " + why + ".");
-    }
-    done += static_cast<std::size_t>(n);
-  }
-  if (::fsync(fd) != 0 || ::close(fd) != 0)
-  {
-    std::remove(pattern.c_str());
-    throw Error("Cannot write '" + path + "': " + std::strerror(errno) + ".");
-  }
-  ::chmod(pattern.c_str(), 0644);
-  std::error_code ec;
-  fs::rename(pattern, target, ec);
-  if (ec)
-  {
-    std::remove(pattern.c_str());
-    throw Error("Cannot write '" + path + "': " + ec.message() + ".");
-  }
 }
 
 } // namespace twc

@@ -7,6 +7,7 @@
 #include "twcContainer.h"
 #include "twcHeader.h"
 #include "twcLifting.h"
+#include "twcOutput.h" // writeFileAtomically
 #include "twcSequence.h"
 
 #include <cstdint>
@@ -92,6 +93,11 @@ struct DecoderOptions
   /// Decode the approximation and this many detail levels (coarse first);
   /// -1 for all. Fewer levels give the sequence at 1/2^(N-k) of the frame rate.
   int detailLevels = -1;
+  /// The most memory the decoder may allocate, in bytes; 0 for
+  /// defaultMemoryLimit() (TWC_MAX_MEMORY, else half of the memory available
+  /// now). A file that needs more is refused in words before anything is
+  /// allocated.
+  std::uint64_t maxMemory = 0;
 };
 
 struct DecodeResult
@@ -119,13 +125,13 @@ struct FileInfo
   std::string mesh;              ///< the cells as the valence coder sees them, in words
   std::vector<double> times;
 };
-FileInfo inspect(const std::uint8_t* data, std::size_t size);
+/// `maxMemory` as in DecoderOptions: the cells are decoded to describe them.
+FileInfo inspect(const std::uint8_t* data, std::size_t size, std::uint64_t maxMemory = 0);
 
-/// Reads a whole file into memory; throws twc::Error in words.
-std::vector<std::uint8_t> readFileBytes(const std::string& path);
-/// Writes to `path` through a temporary file in the same folder and a
-/// rename, so that a failure never leaves a half-written file behind.
-void writeFileAtomically(const std::string& path, const std::vector<std::uint8_t>& bytes);
+/// Reads a whole regular file into memory (a folder or a device is refused,
+/// and the size checked against `maxMemory` as in DecoderOptions); throws
+/// twc::Error in words.
+std::vector<std::uint8_t> readFileBytes(const std::string& path, std::uint64_t maxMemory = 0);
 
 } // namespace twc
 

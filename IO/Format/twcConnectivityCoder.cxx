@@ -4,6 +4,7 @@
 #include "twcByteIO.h"
 #include "twcCellCoder.h"
 #include "twcFormat.h"
+#include "twcMemory.h"
 #include "twcValenceCoder.h"
 
 #include <zstd.h>
@@ -59,7 +60,8 @@ void encodeZstd(const CellArray& cells, std::vector<std::uint8_t>& out)
   o.bytes(packed.data(), n);
 }
 
-CellArray decodeZstd(const std::uint8_t* data, std::size_t size, std::size_t numPoints)
+CellArray decodeZstd(
+  const std::uint8_t* data, std::size_t size, std::size_t numPoints, std::uint64_t memoryLimit)
 {
   ByteReader r(data, size, "connectivity section");
   const std::uint64_t numCells = r.varint();
@@ -72,6 +74,11 @@ CellArray decodeZstd(const std::uint8_t* data, std::size_t size, std::size_t num
   {
     throw Error("The connectivity section declares impossible sizes: the file is corrupt.");
   }
+  // The raw streams, the types, the offsets and the ids.
+  checkAllocation(static_cast<double>(rawSize) + 9.0 * static_cast<double>(numCells) +
+      8.0 * static_cast<double>(numIds),
+    "Decoding the cells", memoryLimit,
+    std::to_string(numCells) + " cells of " + std::to_string(numIds) + " point ids");
   const unsigned long long declared = ZSTD_getFrameContentSize(data + r.position(), r.remaining());
   if (declared != rawSize)
   {
@@ -102,10 +109,18 @@ CellArray decodeZstd(const std::uint8_t* data, std::size_t size, std::size_t num
     throw Error("The cell sizes do not add up to the point ids: the file is corrupt.");
   }
   cells.connectivity.resize(numIds);
+  // Differences of ids from a hostile file may take the sum anywhere: it is
+  // kept in range at every step, so that it never overflows.
   std::int64_t previous = 0;
   for (std::uint64_t i = 0; i < numIds; ++i)
   {
-    previous += unzigzag(s.varint());
+    const std::int64_t d = unzigzag(s.varint());
+    if (d < -previous || d >= static_cast<std::int64_t>(numPoints) - previous)
+    {
+      throw Error("A cell in the connectivity data refers to a point that does not exist: the "
+                  "file is corrupt.");
+    }
+    previous += d;
     cells.connectivity[i] = previous;
   }
   if (s.remaining() != 0)
@@ -191,8 +206,9 @@ ConnectivityChoice encodeConnectivity(const CellArray& cells, std::size_t numPoi
     // The encoder keeps the ids where that is smaller; the decoder says.
     if (renumber)
     {
+      // Our own stream, for data already in memory: no budget applies.
       decodeConnectivity(out.data() + out.size() - choice.bytes, choice.bytes, numPoints, nullptr,
-        &choice.renumbered);
+        &choice.renumbered, NoMemoryLimit);
     }
   }
   return choice;
@@ -208,8 +224,12 @@ format::ConnectivityCoder connectivityCoderOf(const std::uint8_t* data, std::siz
 }
 
 CellArray decodeConnectivity(const std::uint8_t* data, std::size_t size, std::size_t numPoints,
-  std::vector<std::int64_t>* traversal, bool* renumbered)
+  std::vector<std::int64_t>* traversal, bool* renumbered, std::uint64_t memoryLimit)
 {
+  // The coders keep tables of a few dozen bytes per point (valences, labels,
+  // neighbour tables); the cells themselves are bounded by the stream's bytes.
+  checkAllocation(64.0 * static_cast<double>(numPoints) + 64.0 * static_cast<double>(size),
+    "Decoding the cells", memoryLimit, std::to_string(numPoints) + " points");
   CellArray cells;
   if (traversal)
   {
@@ -235,7 +255,7 @@ CellArray decodeConnectivity(const std::uint8_t* data, std::size_t size, std::si
       cells = decodeCells(data + 1, size - 1, numPoints);
       break;
     case format::ConnectivityCoder::Zstd:
-      return decodeZstd(data + 1, size - 1, numPoints);
+      return decodeZstd(data + 1, size - 1, numPoints, memoryLimit);
   }
   cells.validate(numPoints);
   return cells;

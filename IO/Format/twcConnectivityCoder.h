@@ -47,9 +47,12 @@ ConnectivityChoice encodeConnectivity(const CellArray& cells, std::size_t numPoi
 /// against numPoints, throwing twc::Error in words if the data is corrupt.
 /// `traversal`, if given, receives the valence coder's traversal order (left
 /// empty for the other coders); `renumbered`, whether the point ids were
-/// dropped (the cells then number the points in traversal order).
+/// dropped (the cells then number the points in traversal order). The
+/// memory the cells need is checked against `memoryLimit` (bytes; 0 for
+/// defaultMemoryLimit()) before it is allocated.
 CellArray decodeConnectivity(const std::uint8_t* data, std::size_t size, std::size_t numPoints,
-  std::vector<std::int64_t>* traversal = nullptr, bool* renumbered = nullptr);
+  std::vector<std::int64_t>* traversal = nullptr, bool* renumbered = nullptr,
+  std::uint64_t memoryLimit = 0);
 
 /// The coder a CONN payload names (throws on an unknown one).
 format::ConnectivityCoder connectivityCoderOf(const std::uint8_t* data, std::size_t size);

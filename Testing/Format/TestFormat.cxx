@@ -6,6 +6,7 @@
 #include "twcConnectivityCoder.h"
 #include "twcContainer.h"
 #include "twcFormat.h"
+#include "twcMemory.h"
 #include "twcMetrics.h"
 #include "twcQuantizer.h"
 #include "twcRangeCoder.h"
@@ -13,6 +14,7 @@
 #include <gtest/gtest.h>
 
 #include <zlib.h>
+#include <zstd.h>
 
 #include <cmath>
 #include <cstring>
@@ -328,6 +330,106 @@ TEST(Connectivity, RoundTripsMixedCellsExactly)
   EXPECT_EQ(c.valenceBytes, 0u);
   EXPECT_EQ(c.bytes, std::min(c.cellBytes, c.zstdBytes));
   EXPECT_EQ(twc::decodeConnectivity(out.data(), out.size(), 1000), cells);
+}
+
+namespace
+{
+void putVarint(std::vector<std::uint8_t>& out, std::uint64_t v)
+{
+  for (; v >= 0x80; v >>= 7)
+    out.push_back(static_cast<std::uint8_t>(v | 0x80));
+  out.push_back(static_cast<std::uint8_t>(v));
+}
+
+/// A CONN payload of the zstd coder (docs/FORMAT.md) with the given raw streams.
+std::vector<std::uint8_t> zstdConnectivity(std::uint64_t numCells, std::uint64_t numIds,
+  const std::vector<std::uint8_t>& raw)
+{
+  std::vector<std::uint8_t> out{ 0 };
+  putVarint(out, numCells);
+  putVarint(out, numIds);
+  putVarint(out, raw.size());
+  std::vector<std::uint8_t> z(ZSTD_compressBound(raw.size()));
+  z.resize(ZSTD_compress(z.data(), z.size(), raw.data(), raw.size(), 1));
+  out.insert(out.end(), z.begin(), z.end());
+  return out;
+}
+} // namespace
+
+TEST(Connectivity, ZstdIdDifferencesThatWouldOverflowAreRejected)
+{
+  // One line whose two ids are the zigzag differences +2^63-1 and +2^63-1:
+  // summed in int64 they overflow (undefined behaviour, caught by UBSan),
+  // and neither is a point of a 10-point mesh.
+  std::vector<std::uint8_t> raw{ 3 /* VTK_LINE */, 2 };
+  putVarint(raw, ~std::uint64_t(0) - 1);
+  putVarint(raw, ~std::uint64_t(0) - 1);
+  const std::vector<std::uint8_t> conn = zstdConnectivity(1, 2, raw);
+  try
+  {
+    twc::decodeConnectivity(conn.data(), conn.size(), 10);
+    FAIL() << "a hostile id difference was accepted";
+  }
+  catch (const twc::Error& e)
+  {
+    EXPECT_NE(std::string(e.what()).find("point that does not exist"), std::string::npos) << e.what();
+  }
+  // A difference that steps below 0 is refused the same way.
+  raw = { 3, 2, 2 /* +1 */, 5 /* -3 */ };
+  const std::vector<std::uint8_t> below = zstdConnectivity(1, 2, raw);
+  EXPECT_THROW(twc::decodeConnectivity(below.data(), below.size(), 10), twc::Error);
+  // And a valid one still decodes.
+  raw = { 3, 2, 2 /* +1 */, 6 /* +3 */ };
+  const std::vector<std::uint8_t> good = zstdConnectivity(1, 2, raw);
+  const twc::CellArray cells = twc::decodeConnectivity(good.data(), good.size(), 10);
+  ASSERT_EQ(cells.connectivity.size(), 2u);
+  EXPECT_EQ(cells.connectivity[0], 1);
+  EXPECT_EQ(cells.connectivity[1], 4);
+}
+
+TEST(Memory, BudgetRefusesInWordsBeforeAllocating)
+{
+  EXPECT_EQ(twc::parseByteSize("4G"), 4ull << 30);
+  EXPECT_EQ(twc::parseByteSize("512M"), 512ull << 20);
+  EXPECT_EQ(twc::parseByteSize("1.5KiB"), 1536u);
+  EXPECT_EQ(twc::parseByteSize("1000"), 1000u);
+  EXPECT_THROW(twc::parseByteSize("lots"), twc::Error);
+  EXPECT_THROW(twc::parseByteSize("-1G"), twc::Error);
+  EXPECT_THROW(twc::parseByteSize("3X"), twc::Error);
+  EXPECT_GT(twc::availableMemory(), 0u);
+  EXPECT_NO_THROW(twc::checkAllocation(1000, "Decoding", 1000));
+  try
+  {
+    twc::checkAllocation(3.0 * (1ull << 30), "Decoding this file", 1ull << 30, "7 points");
+    FAIL() << "3 GiB passed a 1 GiB budget";
+  }
+  catch (const twc::Error& e)
+  {
+    const std::string m = e.what();
+    EXPECT_NE(m.find("the file claims 7 points"), std::string::npos) << m;
+    EXPECT_NE(m.find("needs 3 GiB, more than the 1 GiB"), std::string::npos) << m;
+  }
+  // A whole file whose header claims more than the budget: refused by decode.
+  const twc::Sequence seq = [] {
+    twc::Sequence s;
+    s.numPoints = 1000;
+    s.numFrames = 8;
+    s.allocatePoints();
+    for (std::size_t i = 0; i < s.points32.size(); ++i)
+      s.points32[i] = static_cast<float>(std::sin(0.01 * static_cast<double>(i)));
+    for (int t = 0; t < 8; ++t)
+      s.times.push_back(t);
+    return s;
+  }();
+  twc::EncoderOptions opt;
+  opt.control = twc::RateControl::Step;
+  opt.step = 0.01;
+  const twc::EncodeResult r = twc::encode(seq, opt);
+  twc::DecoderOptions small;
+  small.maxMemory = 100000; // the coordinates alone take 8 frames x 3000 x 12 bytes
+  EXPECT_THROW(twc::decode(r.bytes.data(), r.bytes.size(), small), twc::Error);
+  small.maxMemory = 10000000;
+  EXPECT_EQ(twc::decode(r.bytes.data(), r.bytes.size(), small).sequence.numFrames, 8u);
 }
 
 TEST(Codec, DecodesExactlyTheQuantizedCoefficients)
