@@ -101,9 +101,15 @@ std::vector<double> readTimes(const std::uint8_t* data, std::size_t size, std::u
   }
   ByteReader r(data, size, "time section");
   std::vector<double> times(numFrames);
-  for (double& t : times)
+  for (std::size_t k = 0; k < times.size(); ++k)
   {
-    t = r.f64();
+    times[k] = r.f64();
+    // The encoder writes finite, increasing times (Sequence::validate); a
+    // reader's time steps (ParaView's animation) rely on that order.
+    if (!std::isfinite(times[k]) || (k > 0 && !(times[k] > times[k - 1])))
+    {
+      throw Error("The time values of the file do not increase: the file is corrupt.");
+    }
   }
   return times;
 }

@@ -6,6 +6,7 @@
 #include "twcConnectivityCoder.h"
 #include "twcContainer.h"
 #include "twcFormat.h"
+#include "twcHeader.h"
 #include "twcMemory.h"
 #include "twcMetrics.h"
 #include "twcQuantizer.h"
@@ -385,6 +386,22 @@ TEST(Connectivity, ZstdIdDifferencesThatWouldOverflowAreRejected)
   ASSERT_EQ(cells.connectivity.size(), 2u);
   EXPECT_EQ(cells.connectivity[0], 1);
   EXPECT_EQ(cells.connectivity[1], 4);
+}
+
+TEST(Header, TimesThatDoNotIncreaseAreRejected)
+{
+  const auto bytesOf = [](std::vector<double> t) {
+    std::vector<std::uint8_t> out(8 * t.size());
+    std::memcpy(out.data(), t.data(), out.size());
+    return out;
+  };
+  const std::vector<std::uint8_t> good = bytesOf({ 0, 0.5, 2 });
+  EXPECT_EQ(twc::readTimes(good.data(), good.size(), 3)[2], 2.0);
+  for (const auto& bad : { bytesOf({ 0, 0.5, 0.5 }), bytesOf({ 0, 1, 0.5 }),
+         bytesOf({ 0, std::nan(""), 2 }), bytesOf({ 0, 1, HUGE_VAL }) })
+  {
+    EXPECT_THROW(twc::readTimes(bad.data(), bad.size(), 3), twc::Error);
+  }
 }
 
 TEST(Memory, BudgetRefusesInWordsBeforeAllocating)
