@@ -10,11 +10,13 @@
 #include "twcVTKSequence.h"
 
 #include <algorithm>
+#include <cerrno>
 #include <chrono>
 #include <functional>
 #include <csignal>
 #include <cstdio>
 #include <cstdlib>
+#include <cstring>
 #include <iostream>
 #include <map>
 #include <set>
@@ -640,18 +642,32 @@ int main(int argc, char** argv)
   installSignalHandlers();
   try
   {
+    int status = 2;
     if (command == "encode")
-      return encodeCommand(argc, argv);
-    if (command == "decode")
-      return decodeCommand(argc, argv);
-    if (command == "info")
-      return infoCommand(argc, argv);
-    if (command == "compare")
-      return compareCommand(argc, argv);
-    if (command == "check")
-      return checkCommand(argc, argv);
-    std::fprintf(stderr, "twc: unknown command '%s' (see 'twc --help').\n", command.c_str());
-    return 2;
+      status = encodeCommand(argc, argv);
+    else if (command == "decode")
+      status = decodeCommand(argc, argv);
+    else if (command == "info")
+      status = infoCommand(argc, argv);
+    else if (command == "compare")
+      status = compareCommand(argc, argv);
+    else if (command == "check")
+      status = checkCommand(argc, argv);
+    else
+    {
+      std::fprintf(stderr, "twc: unknown command '%s' (see 'twc --help').\n", command.c_str());
+      return 2;
+    }
+    // The report is output too: `twc info x.twc --json > full-disk/info.json`
+    // must not end with exit code 0.
+    std::cout.flush();
+    if (std::fflush(stdout) != 0 || std::ferror(stdout) || !std::cout)
+    {
+      std::fprintf(stderr, "twc %s: cannot write the report to standard output: %s.\n",
+        command.c_str(), std::strerror(errno));
+      return 1;
+    }
+    return status;
   }
   catch (const twc::Interrupted& e)
   {

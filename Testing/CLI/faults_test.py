@@ -247,6 +247,11 @@ def case_folders(cli, a):
     cli.run("decode", twc, "-o", cli.path("no", "such", "x.pvd"), expect=1, says="does not exist")
     check(not os.path.exists(cli.path("no")), "decode created the missing folders")
     cli.run("encode", small, "-o", cli.path("no", "x.twc"), expect=1, says="does not exist")
+    # The report is an output too: a full standard output is an error.
+    with open("/dev/full", "w") as full:
+        p = subprocess.run([cli.twc, "info", twc, "--json"], stdout=full, stderr=subprocess.PIPE, text=True)
+    print(f"twc info > /dev/full: exit {p.returncode}: {p.stderr.strip()}")
+    check(p.returncode == 1 and "standard output" in p.stderr, "a report to a full disk exited 0")
     mine = cli.path("kept")
     os.makedirs(mine, exist_ok=True)
     with open(os.path.join(mine, "notes.txt"), "w") as f:
