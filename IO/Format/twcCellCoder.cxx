@@ -2,6 +2,7 @@
 #include "twcCellCoder.h"
 
 #include "twcByteIO.h"
+#include "twcMemory.h"
 
 #include <algorithm>
 #include <array>
@@ -463,7 +464,8 @@ CellCodingCost encodeCells(const CellArray& cells, std::size_t numPoints, std::v
   return cost;
 }
 
-CellArray decodeCells(const std::uint8_t* data, std::size_t size, std::size_t numPoints)
+CellArray decodeCells(
+  const std::uint8_t* data, std::size_t size, std::size_t numPoints, std::uint64_t memoryLimit)
 {
   ByteReader r(data, size, "cell connectivity stream");
   const std::uint64_t numCells = r.varint();
@@ -486,6 +488,14 @@ CellArray decodeCells(const std::uint8_t* data, std::size_t size, std::size_t nu
   {
     throw Error("The cell connectivity stream declares more cells than it can hold: the file is corrupt.");
   }
+  // The bound above still lets a stream of n bytes declare about 2600 n ids
+  // (the models can make a decision nearly free): a 100 kB stream could
+  // have the cells below take gigabytes before a single id is decoded. A
+  // type and an offset per cell, an id per id, and the neighbour table.
+  checkAllocation(9.0 * double(numCells) + 8.0 * double(numIds) +
+      24.0 * double(std::min<std::size_t>(numPoints, std::size_t(1) << 20)),
+    "Decoding the cells", memoryLimit,
+    std::to_string(numCells) + " cells with " + std::to_string(numIds) + " point ids");
   RangeDecoder rd(data + r.position(), r.remaining());
   CellContext cx(numPoints);
   CellArray cells;

@@ -82,10 +82,13 @@ struct CellCodingCost
 /// if the cells are inconsistent (CellArray::validate).
 CellCodingCost encodeCells(const CellArray& cells, std::size_t numPoints, std::vector<std::uint8_t>& out);
 
-/// The inverse. Checks every declared size against the bytes there before
-/// allocating and every decoded id against numPoints; throws twc::Error in
-/// words on a truncated, damaged or trailing-garbage stream.
-CellArray decodeCells(const std::uint8_t* data, std::size_t size, std::size_t numPoints);
+/// The inverse. Checks every declared size against the bytes there, and the
+/// memory the cells take against `memoryLimit` (bytes; 0 for
+/// defaultMemoryLimit()), before allocating, and every decoded id against
+/// numPoints; throws twc::Error in words on a truncated, damaged or
+/// trailing-garbage stream.
+CellArray decodeCells(
+  const std::uint8_t* data, std::size_t size, std::size_t numPoints, std::uint64_t memoryLimit = 0);
 
 /// Point ids in the order the cells first use them, then the points no cell
 /// uses, ascending: order[i] = id of the i-th point met. Both sides of a codec

@@ -3,6 +3,7 @@
 
 #include "twcByteIO.h"
 #include "twcCellCoder.h"
+#include "twcMemory.h"
 #include "twcRangeCoder.h"
 
 #include <algorithm>
@@ -2210,7 +2211,8 @@ ValenceEncoding encodeValence(const CellArray& cells, std::size_t numPoints, con
   return out;
 }
 
-ValenceDecoding decodeValence(const std::uint8_t* data, std::size_t size, std::size_t numPoints)
+ValenceDecoding decodeValence(
+  const std::uint8_t* data, std::size_t size, std::size_t numPoints, std::uint64_t memoryLimit)
 {
   ByteReader r(data, size, "valence-coded connectivity");
   const std::uint8_t flags = r.u8();
@@ -2248,6 +2250,16 @@ ValenceDecoding decodeValence(const std::uint8_t* data, std::size_t size, std::s
   {
     throw Error("The valence-coded connectivity declares impossible sizes: the file is corrupt.");
   }
+  // Those bounds still let a stream of n bytes declare about 10000 n faces
+  // (the models can make a decision nearly free), and the traversal
+  // reserves its faces up front: a 100 kB stream could claim 12 GB. Per
+  // face its corners, twins (and their sort), corner lists, use flag and
+  // decoded id; per met vertex the traversal's state, slots and labels; per
+  // point the id maps; per cell its type, offset and first two ids.
+  checkAllocation(96.0 * double(numFaces) + 96.0 * metVertices + 16.0 * double(numPoints) +
+      32.0 * double(numCells),
+    "Decoding the cells", memoryLimit,
+    std::to_string(numFaces) + " faces on " + std::to_string(numVertices) + " vertices");
   const std::uint8_t* stream = data + r.position();
   const Conquest q = decodeTraversal(stream, static_cast<std::size_t>(valenceBytes), static_cast<u32>(numVertices),
     static_cast<u32>(numDummies), static_cast<u32>(numFaces), static_cast<u32>(numComponents));

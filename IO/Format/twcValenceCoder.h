@@ -140,9 +140,12 @@ struct ValenceDecoding
   bool keptPointIds = true;
 };
 
-/// The inverse. Checks every size against the bytes there before allocating;
-/// throws twc::Error in words on a truncated, damaged or inconsistent stream.
-ValenceDecoding decodeValence(const std::uint8_t* data, std::size_t size, std::size_t numPoints);
+/// The inverse. Checks every size against the bytes there, and the memory
+/// the decoding takes against `memoryLimit` (bytes; 0 for
+/// defaultMemoryLimit()), before allocating; throws twc::Error in words on
+/// a truncated, damaged or inconsistent stream.
+ValenceDecoding decodeValence(
+  const std::uint8_t* data, std::size_t size, std::size_t numPoints, std::uint64_t memoryLimit = 0);
 
 } // namespace twc
 
