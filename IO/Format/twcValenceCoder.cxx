@@ -406,9 +406,12 @@ Prepared prepare(const CellArray& cells, std::size_t numPoints)
     const auto dup = std::adjacent_find(keys.begin(), keys.end());
     if (dup != keys.end())
     {
-      return notApplicable(std::move(p), "After the repairs, points " +
-          std::to_string(p.pointOf[*dup >> 32]) + " and " + std::to_string(p.pointOf[*dup & 0xFFFFFFFFu]) +
-          " are still joined by two different edges: the valence coder cannot take this mesh.");
+      // The words first: the order in which a call evaluates its arguments
+      // is unspecified, and moving p into notApplicable may come first.
+      std::string why = "After the repairs, points " + std::to_string(p.pointOf[*dup >> 32]) + " and " +
+        std::to_string(p.pointOf[*dup & 0xFFFFFFFFu]) +
+        " are still joined by two different edges: the valence coder cannot take this mesh.";
+      return notApplicable(std::move(p), std::move(why));
     }
   }
 

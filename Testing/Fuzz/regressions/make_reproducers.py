@@ -60,3 +60,13 @@ write("fuzz_cells", "cells-ids-allocation", struct.pack("<I", 1) + cells)
 write("fuzz_connectivity", "cells-ids-allocation", struct.pack("<I", 1) + bytes([2]) + cells)
 write("fuzz_decode", "cells-ids-allocation.twc", twc_file(1, bytes([2]) + cells))
 write("fuzz_inspect", "cells-ids-allocation.twc", twc_file(1, bytes([2]) + cells))
+
+# analyzeForValence (fuzz_cells' own find, valence-analysis-moved-message):
+# cells for which the valence coder's analysis words its refusal from the
+# Prepared it has just moved away (argument evaluation order), a null
+# access with clang. Reached from twc::inspect of a file with these cells.
+with open(os.path.join(HERE, "fuzz_cells", "valence-analysis-moved-message"), "rb") as f:
+    found = f.read()
+points, = struct.unpack_from("<I", found)
+write("fuzz_inspect", "valence-analysis-moved-message.twc", twc_file(points, bytes([2]) + found[4:]))
+write("fuzz_connectivity", "valence-analysis-moved-message", found[:4] + bytes([2]) + found[4:])
