@@ -2,7 +2,9 @@
 #include "vtkTWCTemporalGather.h"
 
 #include "vtkAlgorithm.h"
+#include "vtkCompositeDataSet.h"
 #include "vtkDataObject.h"
+#include "vtkDataSet.h"
 #include "vtkDemandDrivenPipeline.h"
 #include "vtkExecutive.h"
 #include "vtkInformationExecutivePortKey.h"
@@ -14,10 +16,66 @@
 
 #include <algorithm>
 #include <cmath>
+#include <utility>
 
-vtkTWCTemporalGather::vtkTWCTemporalGather(vtkAlgorithm* owner)
+vtkTWCTemporalGather::vtkTWCTemporalGather(
+  vtkAlgorithm* owner, const char* label, std::vector<std::string> portNames)
   : Owner(owner)
+  , Label(label)
+  , PortNames(std::move(portNames))
 {
+}
+
+namespace
+{
+/// What is wrong with an input that is not a point set, and what to do.
+std::string whyNotAPointSet(vtkDataObject* data)
+{
+  if (!data)
+  {
+    return "has produced no data";
+  }
+  std::string is = std::string("is a ") + data->GetClassName();
+  if (vtkCompositeDataSet::SafeDownCast(data))
+  {
+    return is +
+      " (composite datasets, such as the output of the Exodus, IOSS or glTF readers or of "
+      "Group Datasets, are not supported yet: apply Merge Blocks first)";
+  }
+  if (vtkDataSet::SafeDownCast(data))
+  {
+    return is +
+      ", whose points lie on an implicit grid and cannot move (Clean to Grid turns it into "
+      "an unstructured grid)";
+  }
+  return is + ", which has no points";
+}
+}
+
+bool vtkTWCTemporalGather::CheckInputTypes(vtkInformationVector** inputVector)
+{
+  for (int port = 0; port < this->Owner->GetNumberOfInputPorts(); ++port)
+  {
+    vtkInformation* inInfo = inputVector[port]->GetInformationObject(0);
+    vtkDataObject* data = inInfo ? inInfo->Get(vtkDataObject::DATA_OBJECT()) : nullptr;
+    if (!vtkPointSet::SafeDownCast(data))
+    {
+      const std::string name = port < static_cast<int>(this->PortNames.size())
+        ? this->PortNames[port]
+        : (port == 0 ? std::string("input") : "input " + std::to_string(port));
+      this->Error = this->Label +
+        " takes polydata, an unstructured grid or another dataset with explicit points; its " +
+        name + " " + whyNotAPointSet(data) + ".";
+      return false;
+    }
+  }
+  return true;
+}
+
+void vtkTWCTemporalGather::Abandon()
+{
+  this->Gathering = false;
+  this->Release();
 }
 
 void vtkTWCTemporalGather::RequestInformation(vtkInformationVector** inputVector)
@@ -39,11 +97,11 @@ void vtkTWCTemporalGather::RequestInformation(vtkInformationVector** inputVector
     this->TimeSteps = steps;
     this->Release();
   }
-  // A gathering interrupted by an error must not resume half-way.
-  if (this->Gathering)
+  // A gathering interrupted by an error must not resume half-way, and none
+  // starts on inputs of the wrong type (RequestData reports them).
+  if (this->Gathering || !this->CheckInputTypes(inputVector))
   {
-    this->Gathering = false;
-    this->Release();
+    this->Abandon();
   }
 }
 
@@ -102,6 +160,13 @@ vtkMTimeType vtkTWCTemporalGather::UpstreamMTime() const
 void vtkTWCTemporalGather::RequestUpdateExtent(vtkInformationVector** inputVector)
 {
   const int ports = this->Owner->GetNumberOfInputPorts();
+  if (!this->CheckInputTypes(inputVector))
+  {
+    // Leave the inputs the time asked downstream: stepping a composite
+    // source through its steps would only read them for nothing.
+    this->Abandon();
+    return;
+  }
   if (!this->Gathering)
   {
     const vtkMTimeType upstream = this->UpstreamMTime();
@@ -152,6 +217,13 @@ void vtkTWCTemporalGather::RequestUpdateExtent(vtkInformationVector** inputVecto
 vtkTWCTemporalGather::Status vtkTWCTemporalGather::RequestData(
   vtkInformation* request, vtkInformationVector** inputVector)
 {
+  // Checked at every step: a source may change its output's type between two.
+  if (!this->CheckInputTypes(inputVector))
+  {
+    request->Remove(vtkStreamingDemandDrivenPipeline::CONTINUE_EXECUTING());
+    this->Abandon();
+    return Failed;
+  }
   if (!this->Gathering)
   {
     return this->Complete ? Ready : Failed;
@@ -176,8 +248,7 @@ vtkTWCTemporalGather::Status vtkTWCTemporalGather::RequestData(
           " keeps answering for another time than the one asked: is its output also "
           "read by another filter that moves through time?";
         request->Remove(vtkStreamingDemandDrivenPipeline::CONTINUE_EXECUTING());
-        this->Gathering = false;
-        this->Release();
+        this->Abandon();
         return Failed;
       }
       request->Set(vtkStreamingDemandDrivenPipeline::CONTINUE_EXECUTING(), 1);
@@ -194,8 +265,7 @@ vtkTWCTemporalGather::Status vtkTWCTemporalGather::RequestData(
       this->Error = "Input " + std::to_string(port) + " produced no data at time " +
         std::to_string(this->TimeSteps[this->Index]) + ".";
       request->Remove(vtkStreamingDemandDrivenPipeline::CONTINUE_EXECUTING());
-      this->Gathering = false;
-      this->Release();
+      this->Abandon();
       return Failed;
     }
     // A shallow copy: sources build new arrays at each step, so sharing them

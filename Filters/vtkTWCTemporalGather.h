@@ -21,6 +21,13 @@
  * time values (a reader answers with its nearest step). An input without
  * TIME_STEPS is one step.
  *
+ * Every input must be a vtkPointSet. The owners accept any vtkDataObject in
+ * FillInputPortInformation, so that vtkCompositeDataPipeline hands them a
+ * composite dataset whole instead of running their temporal loop once per
+ * block (which breaks the loop: issue 13); the gather then checks the input
+ * types itself at each pass and fails, with a sentence naming the owner, the
+ * input and what to do, before anything is read.
+ *
  * Not a vtkObject and not wrapped: a member of the algorithms that use it.
  */
 #ifndef vtkTWCTemporalGather_h
@@ -45,23 +52,33 @@ class vtkPointSet;
 class TWCFILTERS_EXPORT vtkTWCTemporalGather
 {
 public:
-  explicit vtkTWCTemporalGather(vtkAlgorithm* owner);
+  /// `label` names the owner in messages as the user sees it ("Temporal
+  /// Wavelet Transform"); `portNames` its inputs, port 0 first ("input" when
+  /// absent).
+  vtkTWCTemporalGather(
+    vtkAlgorithm* owner, const char* label, std::vector<std::string> portNames = {});
 
   enum Status
   {
-    Failed,   ///< an input was missing: the message is in GetError()
+    Failed,   ///< an input was missing or of a wrong type: the message is in GetError()
     Continue, ///< another step was asked for; nothing to output yet
     Ready,    ///< every step is in
   };
 
   /// From RequestInformation: reads input 0's time steps and abandons a
-  /// gathering left half-done (e.g. by an error).
+  /// gathering left half-done (e.g. by an error) or whose inputs are not
+  /// point sets.
   void RequestInformation(vtkInformationVector** inputVector);
   /// From RequestUpdateExtent: asks the inputs for the next step, or for
-  /// what they hold when the cache is valid.
+  /// what they hold when the cache is valid; nothing when an input is not a
+  /// point set (RequestData then reports it).
   void RequestUpdateExtent(vtkInformationVector** inputVector);
-  /// From RequestData: keeps the step just produced.
+  /// From RequestData: keeps the step just produced, or fails if an input
+  /// is not a point set.
   Status RequestData(vtkInformation* request, vtkInformationVector** inputVector);
+  /// True if every input's data object is a vtkPointSet; else false, with
+  /// GetError() saying what the input is and what to do.
+  bool CheckInputTypes(vtkInformationVector** inputVector);
 
   /// The time values of input 0 (one 0 if it has none).
   const std::vector<double>& GetTimeSteps() const { return this->TimeSteps; }
@@ -98,8 +115,12 @@ public:
 
 private:
   vtkMTimeType UpstreamMTime() const;
+  /// Stops a gathering and drops its steps (after an error).
+  void Abandon();
 
   vtkAlgorithm* Owner;
+  std::string Label;
+  std::vector<std::string> PortNames;
   std::vector<double> TimeSteps;
   std::vector<std::vector<vtkSmartPointer<vtkDataObject>>> Frames; // [port][step]
   std::size_t Index = 0;

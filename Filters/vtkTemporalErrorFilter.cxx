@@ -29,7 +29,7 @@ class vtkTemporalErrorFilter::vtkInternals
 {
 public:
   explicit vtkInternals(vtkAlgorithm* owner)
-    : Gather(owner)
+    : Gather(owner, "Temporal Error", { "input", "Reference input" })
   {
   }
   vtkTWCTemporalGather Gather;
@@ -62,7 +62,11 @@ void vtkTemporalErrorFilter::SetReferenceData(vtkDataObject* data)
 
 int vtkTemporalErrorFilter::FillInputPortInformation(int, vtkInformation* info)
 {
-  info->Set(vtkAlgorithm::INPUT_REQUIRED_DATA_TYPE(), "vtkPointSet");
+  // Any data object, not only vtkPointSet: with a required type, the
+  // composite pipeline would run this filter's temporal loop once per block
+  // of a multiblock input (Exodus, glTF), which breaks it and crashed
+  // ParaView. The gather checks the type itself and says what to do.
+  info->Set(vtkAlgorithm::INPUT_REQUIRED_DATA_TYPE(), "vtkDataObject");
   return 1;
 }
 

@@ -14,6 +14,12 @@
  *               "MaxErrorRelative" (to the reference's bounding-box diagonal),
  *               all computed by the codec's twc::compareSequences, and per
  *               step "FrameRMSE" and "FrameMaxErrorMagnitude".
+ *
+ * Both inputs are point sets (vtkPolyData, vtkUnstructuredGrid, or another
+ * vtkPointSet such as a structured grid). Anything else is refused in
+ * RequestData with an error that says which input is what and what to do: a
+ * composite dataset (Exodus, glTF, Group Datasets; apply vtkMergeBlocks
+ * first: coding each block is for later), image data, a table.
  */
 #ifndef vtkTemporalErrorFilter_h
 #define vtkTemporalErrorFilter_h

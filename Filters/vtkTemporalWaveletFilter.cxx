@@ -30,7 +30,7 @@ class vtkTemporalWaveletFilter::vtkInternals
 {
 public:
   explicit vtkInternals(vtkAlgorithm* owner)
-    : Gather(owner)
+    : Gather(owner, "Temporal Wavelet Transform")
   {
   }
   vtkTWCTemporalGather Gather;
@@ -158,7 +158,11 @@ std::vector<vtkSmartPointer<vtkPointSet>> inverse(const std::vector<vtkPointSet*
 
 int vtkTemporalWaveletFilter::FillInputPortInformation(int, vtkInformation* info)
 {
-  info->Set(vtkAlgorithm::INPUT_REQUIRED_DATA_TYPE(), "vtkPointSet");
+  // Any data object, not only vtkPointSet: with a required type, the
+  // composite pipeline would run this filter's temporal loop once per block
+  // of a multiblock input (Exodus, glTF), which breaks it and crashed
+  // ParaView. The gather checks the type itself and says what to do.
+  info->Set(vtkAlgorithm::INPUT_REQUIRED_DATA_TYPE(), "vtkDataObject");
   return 1;
 }
 

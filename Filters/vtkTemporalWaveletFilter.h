@@ -27,6 +27,12 @@
  *
  * The transform itself is twc::forwardTransform / twc::inverseTransform of
  * the VTK-free core; this class only moves data in and out of VTK.
+ *
+ * The input must be a point set (vtkPolyData, vtkUnstructuredGrid, or another
+ * vtkPointSet such as a structured grid). Anything else is refused in
+ * RequestData with an error that says what the input is and what to do: a
+ * composite dataset (Exodus, glTF, Group Datasets; apply vtkMergeBlocks
+ * first: coding each block is for later), image data, a table.
  */
 #ifndef vtkTemporalWaveletFilter_h
 #define vtkTemporalWaveletFilter_h

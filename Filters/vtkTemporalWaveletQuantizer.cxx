@@ -36,7 +36,7 @@ class vtkTemporalWaveletQuantizer::vtkInternals
 {
 public:
   explicit vtkInternals(vtkAlgorithm* owner)
-    : Gather(owner)
+    : Gather(owner, "Temporal Wavelet Quantizer")
   {
   }
   vtkTWCTemporalGather Gather;
@@ -58,7 +58,11 @@ vtkTemporalWaveletQuantizer::~vtkTemporalWaveletQuantizer()
 
 int vtkTemporalWaveletQuantizer::FillInputPortInformation(int, vtkInformation* info)
 {
-  info->Set(vtkAlgorithm::INPUT_REQUIRED_DATA_TYPE(), "vtkPointSet");
+  // Any data object, not only vtkPointSet: with a required type, the
+  // composite pipeline would run this filter's temporal loop once per block
+  // of a multiblock input (Exodus, glTF), which breaks it and crashed
+  // ParaView. The gather checks the type itself and says what to do.
+  info->Set(vtkAlgorithm::INPUT_REQUIRED_DATA_TYPE(), "vtkDataObject");
   return 1;
 }
 

@@ -25,6 +25,12 @@
  *                          passed on still transform into these coefficients, so
  *                          that the steps are exactly a writer's on the original;
  *                          else "reconstruction", the inverse of the coefficients)
+ *
+ * The input must be a point set (vtkPolyData, vtkUnstructuredGrid, or another
+ * vtkPointSet such as a structured grid). Anything else is refused in
+ * RequestData with an error that says what the input is and what to do: a
+ * composite dataset (Exodus, glTF, Group Datasets; apply vtkMergeBlocks
+ * first: coding each block is for later), image data, a table.
  */
 #ifndef vtkTemporalWaveletQuantizer_h
 #define vtkTemporalWaveletQuantizer_h

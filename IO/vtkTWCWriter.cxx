@@ -20,7 +20,7 @@ class vtkTWCWriter::vtkInternals
 {
 public:
   explicit vtkInternals(vtkAlgorithm* owner)
-    : Gather(owner)
+    : Gather(owner, "The TWC writer")
   {
   }
   vtkTWCTemporalGather Gather;
@@ -41,7 +41,11 @@ vtkTWCWriter::~vtkTWCWriter()
 
 int vtkTWCWriter::FillInputPortInformation(int, vtkInformation* info)
 {
-  info->Set(vtkAlgorithm::INPUT_REQUIRED_DATA_TYPE(), "vtkPointSet");
+  // Any data object, not only vtkPointSet: with a required type, the
+  // composite pipeline refuses a multiblock input (Exodus, glTF) with "Can not
+  // execute simple algorithm without output ports", which tells a user
+  // nothing. The gather checks the type itself and says what to do.
+  info->Set(vtkAlgorithm::INPUT_REQUIRED_DATA_TYPE(), "vtkDataObject");
   return 1;
 }
 

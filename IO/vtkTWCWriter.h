@@ -14,6 +14,12 @@
  * whole file counted), a KG error in percent, a maximum coordinate error, or a
  * quantization step. Point and cell data arrays are stored exactly (all of
  * them by default, see Arrays); their bytes count in the rate.
+ *
+ * The input is a point set (vtkPolyData, vtkUnstructuredGrid, or another
+ * vtkPointSet, written as an unstructured grid). Anything else is refused in
+ * RequestData, Write() returning 0, with an error that says what the input is
+ * and what to do: a composite dataset (Exodus, glTF, Group Datasets; apply
+ * vtkMergeBlocks first: coding each block is for later), image data, a table.
  */
 #ifndef vtkTWCWriter_h
 #define vtkTWCWriter_h

@@ -78,9 +78,24 @@
         arrays are stored exactly (see Data Arrays).
       </Documentation>
       <InputProperty name="Input" command="SetInputConnection" panel_visibility="never">
-        <DataTypeDomain name="input_type">
-          <DataType value="vtkPolyData" />
-          <DataType value="vtkUnstructuredGrid" />
+        <!-- The input domain of the writer and the three filters (the same in
+             each): what their classes accept, any vtkPointSet (polydata,
+             unstructured and structured grids).
+             Composite datasets of point sets (Exodus, IOSS, glTF, Group
+             Datasets) stay in it on purpose (composite_data_supported="1", as
+             ParaView's default): the GUI still offers the filters and Save Data
+             for them, and the classes refuse them with a sentence that says to
+             apply Merge Blocks first. Left out, the menu item would only be
+             greyed out with "Input must be vtkPointSet", which says nothing to
+             someone whose Exodus blocks are unstructured grids. (Issue 9 codes
+             each block; then the domain stays as it is.)
+             Image data, rectilinear grids, tables and other types are out of
+             it: the GUI greys the filters out and does not offer .twc in Save
+             Data, and pvpython's SaveData says "No matching writer found for
+             extension: twc". From Python or C++ the classes refuse them with
+             a sentence too. -->
+        <DataTypeDomain name="input_type" composite_data_supported="1">
+          <DataType value="vtkPointSet" />
         </DataTypeDomain>
         <Documentation>The animated mesh to write.</Documentation>
       </InputProperty>
@@ -230,9 +245,9 @@
           <Group name="sources" />
           <Group name="filters" />
         </ProxyGroupDomain>
-        <DataTypeDomain name="input_type">
-          <DataType value="vtkPolyData" />
-          <DataType value="vtkUnstructuredGrid" />
+        <!-- As the writer's input domain: see the comment there. -->
+        <DataTypeDomain name="input_type" composite_data_supported="1">
+          <DataType value="vtkPointSet" />
         </DataTypeDomain>
         <Documentation>
           An animated mesh (Forward), or the coefficients of one (Inverse).
@@ -315,9 +330,9 @@
           <Group name="sources" />
           <Group name="filters" />
         </ProxyGroupDomain>
-        <DataTypeDomain name="input_type">
-          <DataType value="vtkPolyData" />
-          <DataType value="vtkUnstructuredGrid" />
+        <!-- As the writer's input domain: see the comment there. -->
+        <DataTypeDomain name="input_type" composite_data_supported="1">
+          <DataType value="vtkPointSet" />
         </DataTypeDomain>
         <Documentation>
           The wavelet coefficients (output of Temporal Wavelet Transform, Forward).
@@ -437,9 +452,9 @@
           <Group name="sources" />
           <Group name="filters" />
         </ProxyGroupDomain>
-        <DataTypeDomain name="input_type">
-          <DataType value="vtkPolyData" />
-          <DataType value="vtkUnstructuredGrid" />
+        <!-- As the writer's input domain: see the comment there. -->
+        <DataTypeDomain name="input_type" composite_data_supported="1">
+          <DataType value="vtkPointSet" />
         </DataTypeDomain>
         <Documentation>The sequence to judge (e.g. the decoded one).</Documentation>
       </InputProperty>
@@ -448,9 +463,9 @@
           <Group name="sources" />
           <Group name="filters" />
         </ProxyGroupDomain>
-        <DataTypeDomain name="input_type">
-          <DataType value="vtkPolyData" />
-          <DataType value="vtkUnstructuredGrid" />
+        <!-- As the writer's input domain: see the comment there. -->
+        <DataTypeDomain name="input_type" composite_data_supported="1">
+          <DataType value="vtkPointSet" />
         </DataTypeDomain>
         <Documentation>
           The reference sequence (the original), with the same points in the same order.
