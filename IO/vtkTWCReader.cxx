@@ -187,6 +187,12 @@ int vtkTWCReader::RequestInformation(
   {
     times.push_back(info.times[m << (N - k)]);
   }
+  if (times.empty())
+  {
+    // The header check refuses a file of 0 frames; this keeps front() below safe.
+    vtkErrorMacro(<< this->FileName << " holds no time steps.");
+    return 0;
+  }
   vtkInformation* outInfo = outputVector->GetInformationObject(0);
   outInfo->Set(vtkStreamingDemandDrivenPipeline::TIME_STEPS(), times.data(),
     static_cast<int>(times.size()));
@@ -251,6 +257,19 @@ int vtkTWCReader::RequestData(
     }
   }
 
+  if (internals.Frames.empty() || internals.Frames.size() != internals.Times.size())
+  {
+    // The decoder gives one frame per time value, at least one; a file that
+    // does not must not index past the end below.
+    vtkErrorMacro(<< "Cannot decode " << this->FileName << ": it gave "
+                  << internals.Frames.size() << " frames for " << internals.Times.size()
+                  << " time values.");
+    internals.DropDecoded();
+    return 0;
+  }
+
+  // The step nearest the time asked; the first when no time is asked (a
+  // plain Update()), the first or the last for times out of range or NaN.
   vtkInformation* outInfo = outputVector->GetInformationObject(0);
   std::size_t k = 0;
   if (outInfo->Has(vtkStreamingDemandDrivenPipeline::UPDATE_TIME_STEP()))
@@ -272,6 +291,12 @@ int vtkTWCReader::RequestData(
     }
   }
   vtkPointSet* output = vtkPointSet::GetData(outInfo);
+  if (!output || output->GetDataObjectType() != internals.Frames[k]->GetDataObjectType())
+  {
+    // The file was replaced by one of another kind since the output was made.
+    vtkErrorMacro(<< this->FileName << " changed while it was open: reload it.");
+    return 0;
+  }
   output->ShallowCopy(internals.Frames[k]);
   output->GetInformation()->Set(vtkDataObject::DATA_TIME_STEP(), internals.Times[k]);
   return 1;
