@@ -25,6 +25,20 @@ else()
   message(STATUS "Testing/Python: no pvpython, twc_paraview_cow not added")
 endif()
 
+if(TWC_PVPYTHON)
+  # Every kind of VTK input (image data, table, empty grid, one step, PVD,
+  # multiblock, Exodus, glTF, .twc) through every filter, the reader and the
+  # writer: a correct answer or an error in words, never a crash or a hang.
+  # Each input runs in its own pvpython, so that a crash fails that case by
+  # name. Inputs from the shared data or the examples are skipped when absent.
+  add_test(NAME twc_paraview_input_types
+    COMMAND "${TWC_PVPYTHON}" --force-offscreen-rendering "${_here}/test_input_types.py"
+      --pvpython "${TWC_PVPYTHON}" --plugin ${_plugin} --twc $<TARGET_FILE:twc>
+      --examples "${TWC_EXAMPLES_DIR}" --shared "${TWC_SHARED_DATA_DIR}"
+      --work "${_work}/input_types")
+  set_tests_properties(twc_paraview_input_types PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 900)
+endif()
+
 if(TWC_PARAVIEW AND TWC_XVFB_RUN AND TWC_EXAMPLES_AVAILABLE)
   # The real GUI under Xvfb: plugin from PV_PLUGIN_PATH, .twc opened, colours checked.
   add_test(NAME twc_paraview_gui
