@@ -14,6 +14,20 @@ set(CMAKE_LIBRARY_OUTPUT_DIRECTORY "${CMAKE_BINARY_DIR}/lib")
 set(CMAKE_ARCHIVE_OUTPUT_DIRECTORY "${CMAKE_BINARY_DIR}/lib")
 
 option(TWC_BUILD_TESTING "Build the tests" ON)
+# AddressSanitizer and UndefinedBehaviorSanitizer on everything TWC builds
+# (./dev.sh test builds a second tree with it): any report aborts the
+# program, so that a test with one fails. Programs that are not ours
+# (pvpython, pvbatch, paraview, python3) load our libraries with the
+# sanitizer runtimes preloaded (Testing/Python/CMakeLists.txt).
+option(TWC_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
+if(TWC_SANITIZE)
+  set(_twc_sanitize -fsanitize=address,undefined -fno-sanitize-recover=all -fno-omit-frame-pointer)
+  add_compile_options(${_twc_sanitize} -g1)
+  add_link_options(${_twc_sanitize})
+  # Where the reports go (ASAN_OPTIONS/UBSAN_OPTIONS log_path): ./dev.sh
+  # fails the run if any file appears there.
+  set(TWC_SANITIZER_LOG_DIR "${CMAKE_BINARY_DIR}/sanitizer-logs")
+endif()
 
 # Debian's ParaView 5.11 and the VTK 9.2 it bundles. Asking for the few
 # components we use avoids the Qt development packages a full find needs.

@@ -73,3 +73,22 @@ endif()
 # The server-manager XML: no nested properties, documented, menus, warnings, factories.
 add_test(NAME twc_plugin_xml
   COMMAND "${TWC_PYTHON3}" "${_here}/test_plugin_xml.py" "${CMAKE_SOURCE_DIR}/Plugin/TWC.xml")
+
+# In a sanitizer build (TWC_SANITIZE), the ParaView and Python programs are
+# not instrumented but load our instrumented libraries: they need the
+# runtimes preloaded. Leaks are not looked for in them (Python and ParaView
+# keep objects to exit by design); reports go to the log path that
+# ./dev.sh checks, as well as failing the program.
+if(TWC_SANITIZE)
+  execute_process(COMMAND "${CMAKE_CXX_COMPILER}" -print-file-name=libasan.so
+    OUTPUT_VARIABLE _asan OUTPUT_STRIP_TRAILING_WHITESPACE)
+  execute_process(COMMAND "${CMAKE_CXX_COMPILER}" -print-file-name=libubsan.so
+    OUTPUT_VARIABLE _ubsan OUTPUT_STRIP_TRAILING_WHITESPACE)
+  get_property(_twc_python_tests DIRECTORY PROPERTY TESTS)
+  foreach(_test IN LISTS _twc_python_tests)
+    set_property(TEST ${_test} APPEND PROPERTY ENVIRONMENT
+      "LD_PRELOAD=${_asan}:${_ubsan}"
+      "ASAN_OPTIONS=detect_leaks=0:halt_on_error=1:log_path=${TWC_SANITIZER_LOG_DIR}/asan"
+      "UBSAN_OPTIONS=halt_on_error=1:print_stacktrace=1:log_path=${TWC_SANITIZER_LOG_DIR}/ubsan")
+  endforeach()
+endif()
