@@ -106,6 +106,8 @@ set(TWC_FUZZ_TARGETS
   fuzz_roundtrip)
 
 enable_testing()
+# A short run also loads and runs its seeds first: some room beyond its time.
+math(EXPR _twc_test_timeout "${TWC_FUZZ_SECONDS} + 120")
 foreach(_target IN LISTS TWC_FUZZ_TARGETS)
   add_executable(${_target} ${_target}.cxx)
   # The support library last so that its wrappers see every reference.
@@ -126,7 +128,7 @@ foreach(_target IN LISTS TWC_FUZZ_TARGETS)
       -DSECONDS=${TWC_FUZZ_SECONDS}
       -P ${CMAKE_CURRENT_SOURCE_DIR}/run_fuzzer.cmake)
   set_tests_properties(${_target}_short PROPERTIES
-    TIMEOUT 0 LABELS "fuzz" ENVIRONMENT "TWC_FUZZ_STATS=1")
+    TIMEOUT ${_twc_test_timeout} LABELS "fuzz" ENVIRONMENT "TWC_FUZZ_STATS=1;UBSAN_OPTIONS=print_stacktrace=1")
   # Every reproducer of a past finding, run once.
   add_test(NAME ${_target}_regressions
     COMMAND ${CMAKE_COMMAND}
@@ -135,5 +137,6 @@ foreach(_target IN LISTS TWC_FUZZ_TARGETS)
       -DSEEDS=${CMAKE_CURRENT_SOURCE_DIR}/regressions/${_target}
       -DSCRATCH=${CMAKE_BINARY_DIR}/scratch/${_target}-regressions
       -P ${CMAKE_CURRENT_SOURCE_DIR}/run_fuzzer.cmake)
-  set_tests_properties(${_target}_regressions PROPERTIES LABELS "fuzz;regressions")
+  set_tests_properties(${_target}_regressions PROPERTIES
+    LABELS "fuzz;regressions" ENVIRONMENT "UBSAN_OPTIONS=print_stacktrace=1")
 endforeach()

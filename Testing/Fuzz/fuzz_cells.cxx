@@ -13,7 +13,7 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
   twc::CellArray cells;
   if (twcfuzz::attempt("cells ok", "cells refused", [&] { cells = twc::decodeCells(data, size, numPoints); }))
   {
-    twcfuzz::checkDecodedCells(cells, numPoints, {});
+    twcfuzz::checkDecodedCells(cells, numPoints, {}, twc::format::ConnectivityCoder::Cells);
   }
   return 0;
 }

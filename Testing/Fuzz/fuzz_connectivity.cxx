@@ -16,7 +16,7 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
         cells = twc::decodeConnectivity(data, size, numPoints, &traversal, &renumbered);
       }))
   {
-    twcfuzz::checkDecodedCells(cells, numPoints, traversal);
+    twcfuzz::checkDecodedCells(cells, numPoints, traversal, twc::connectivityCoderOf(data, size));
   }
   return 0;
 }

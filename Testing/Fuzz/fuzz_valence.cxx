@@ -13,7 +13,7 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
   twc::ValenceDecoding d;
   if (twcfuzz::attempt("valence ok", "valence refused", [&] { d = twc::decodeValence(data, size, numPoints); }))
   {
-    twcfuzz::checkDecodedCells(d.cells, numPoints, d.order);
+    twcfuzz::checkDecodedCells(d.cells, numPoints, d.order, twc::format::ConnectivityCoder::Valence);
   }
   return 0;
 }

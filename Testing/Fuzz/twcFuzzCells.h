@@ -20,6 +20,10 @@ namespace twcfuzz
 /// decoded cells (coding order, re-encoding): the decoders themselves are
 /// fuzzed with any count, but the harness must not be what runs out of memory.
 constexpr std::size_t MaxCheckedPoints = std::size_t(1) << 20;
+/// Cells with more ids than this are not coded again: the three encoders
+/// take milliseconds on a real mesh, which would slow the fuzzing a
+/// hundredfold; mutations of small meshes test them as well.
+constexpr std::size_t MaxReencodedIds = 4096;
 
 inline void checkPermutation(const std::vector<std::int64_t>& order, std::size_t numPoints, const char* who)
 {
@@ -40,9 +44,10 @@ inline void checkPermutation(const std::vector<std::int64_t>& order, std::size_t
 
 /// Cells a decoder returned for numPoints points, with the traversal it
 /// gave (empty: breadth first): valid, usable for the mesh coding, and
-/// coded again by every coder that takes them, to the same cells.
+/// coded again by `coder` (the one that decoded them: each encoder takes
+/// its time, the zstd one's level 19 most) to the same cells.
 inline void checkDecodedCells(const twc::CellArray& cells, std::size_t numPoints,
-  const std::vector<std::int64_t>& traversal)
+  const std::vector<std::int64_t>& traversal, twc::format::ConnectivityCoder coder)
 {
   try
   {
@@ -66,35 +71,51 @@ inline void checkDecodedCells(const twc::CellArray& cells, std::size_t numPoints
   {
     fail("makeCodingOrder: not one position per point");
   }
-  using Coder = twc::format::ConnectivityCoder;
-  for (Coder c : { Coder::Zstd, Coder::Cells, Coder::Valence })
+  if (cells.connectivity.size() > MaxReencodedIds)
   {
-    std::vector<std::uint8_t> bytes;
-    try
+    return;
+  }
+  std::vector<std::uint8_t> bytes;
+  try
+  {
+    twc::encodeConnectivity(cells, numPoints, bytes, &coder);
+  }
+  catch (const twc::Error&)
+  {
+    if (coder == twc::format::ConnectivityCoder::Valence)
     {
-      twc::encodeConnectivity(cells, numPoints, bytes, &c);
-    }
-    catch (const twc::Error&)
-    {
-      if (c == Coder::Valence)
+      // Decoded valence streams need not be what the encoder takes (a
+      // hostile one can give degenerate or duplicate faces); the general
+      // coder takes anything.
+      count("valence cells the valence encoder refuses");
+      coder = twc::format::ConnectivityCoder::Cells;
+      bytes.clear();
+      try
       {
-        continue; // the valence coder does not take every mesh
+        twc::encodeConnectivity(cells, numPoints, bytes, &coder);
       }
+      catch (const twc::Error&)
+      {
+        fail("encodeConnectivity (general coder) refuses valid cells");
+      }
+    }
+    else
+    {
       fail("encodeConnectivity refuses valid cells");
     }
-    twc::CellArray again;
-    try
-    {
-      again = twc::decodeConnectivity(bytes.data(), bytes.size(), numPoints);
-    }
-    catch (const twc::Error&)
-    {
-      fail("decodeConnectivity refuses what encodeConnectivity wrote");
-    }
-    if (!(again == cells))
-    {
-      fail("the connectivity does not survive encodeConnectivity then decodeConnectivity");
-    }
+  }
+  twc::CellArray again;
+  try
+  {
+    again = twc::decodeConnectivity(bytes.data(), bytes.size(), numPoints);
+  }
+  catch (const twc::Error&)
+  {
+    fail("decodeConnectivity refuses what encodeConnectivity wrote");
+  }
+  if (!(again == cells))
+  {
+    fail("the connectivity does not survive encodeConnectivity then decodeConnectivity");
   }
   count("cells re-encoded");
 }
