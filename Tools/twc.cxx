@@ -2,6 +2,8 @@
 // twc: the command-line tool for batch work. encode, decode, info, compare.
 #include "twcCodec.h"
 #include "twcConnectivityCoder.h"
+#include "twcFormat.h"
+#include "twcInfo.h"
 #include "twcInputCheck.h"
 #include "twcMeshCheck.h"
 #include "twcMemory.h"
@@ -10,6 +12,7 @@
 #include "twcVTKSequence.h"
 
 #include <algorithm>
+#include <cctype>
 #include <cerrno>
 #include <chrono>
 #include <functional>
@@ -19,6 +22,7 @@
 #include <cstring>
 #include <iostream>
 #include <map>
+#include <memory>
 #include <set>
 #include <sstream>
 #include <string>
@@ -29,7 +33,7 @@
 namespace
 {
 
-const char* Usage = R"(twc: temporal wavelet compression of animated meshes and time-varying point sets
+const char* Overview = R"(twc: temporal wavelet compression of animated meshes and time-varying point sets
 
 usage:
   twc encode INPUT -o OUT.twc [--rate BPVF | --kg-error PCT | --max-error ABS | --step Q]
@@ -39,44 +43,102 @@ usage:
   twc info IN.twc [--json] [--max-memory SIZE]
   twc compare ORIGINAL OTHER [--json]
   twc check INPUT [--self-intersections]
+  twc --version
 
 INPUT and ORIGINAL: a .pvd; a .series file; a quoted glob of .vtu/.vtp/.vtk/.obj/.ply
 files (one per time step, natural order); an Exodus II file; or one dataset file.
 OTHER: a .twc file or a decoded series in any of those forms.
-
-encode   --rate BPVF     target bits per vertex per frame, every byte counted (default 2)
-         --kg-error PCT  target KG error in percent (met within 1%)
-         --max-error ABS every decoded coordinate within ABS of the original (guaranteed)
-         --step Q        quantize as finely as a uniform grid of step Q on the coordinates
-         --wavelet S     lifting scheme 2,0 | 2,2 | 4,2 | 6,2 (default 4,2)
-         --levels N      temporal decomposition levels (default 4, 7 from 1024 steps);
-                         'auto' lets the rate-distortion models choose
-         --allocation A  'model' (default): the paper's model-based bit allocation;
-                         'uniform': one step scaled by each subband's synthesis gain;
-                         'operational': every band coded at many steps, best mix (slower)
-         --arrays A      the point and cell data arrays kept, exactly: 'all' (default),
-                         'static' (those that do not change over time) or 'none'
-         --renumber      keep the mesh and its motion but not the point ids (nor the cell
-                         order, without cell arrays): saves the permutation's bits; the
-                         decoded points come in the connectivity coder's traversal order
-         --paper-weights weigh subbands by the paper's Table 1 instead of exact gains
-         --paper         code the subbands as the paper does (points in file order, the
-                         approximation as differences along it) instead of predicting each
-                         point from its mesh neighbours; reproduces the paper's results
-decode   --level K     decode the approximation and K detail levels only: the sequence
-                       at 1/2^(N-K) of its frame rate (default: all N levels)
-         --max-memory SIZE  refuse a file whose decoding needs more (e.g. 4G; default:
-                       TWC_MAX_MEMORY, else half of the memory available now)
-         The frames and the .pvd are written beside OUT.pvd and swapped in when all are
-         written: on any failure or interruption an earlier decode stays as it was.
-info     header, sections, and bits per vertex per frame by section
-compare  KG error (%), RMSE, max coordinate error (absolute and relative to the
-         bounding-box diagonal); for a .twc also its rate
-check    the mesh as the connectivity coders see it (CGAL): manifoldness, orientation,
-         boundaries, components, genus, degenerate and duplicate faces, unused points,
-         with --self-intersections also intersecting faces in the first frame (slower);
-         and which connectivity coder applies, with its repairs
+'twc COMMAND --help' describes one command. Exit codes: 0 done, 1 failed (the reason
+on standard error), 2 wrong usage.
 )";
+
+/// Each command's usage line and options, for 'twc COMMAND --help' and the
+/// overview (the options listed together).
+struct CommandHelp
+{
+  const char* name;
+  const char* usage;
+  const char* options;
+};
+
+const CommandHelp Commands[] = {
+  { "encode",
+    "twc encode INPUT -o OUT.twc [--rate BPVF | --kg-error PCT | --max-error ABS | --step Q]\n"
+    "           [--wavelet 4,2] [--levels N|auto] [--allocation model|uniform|operational]\n"
+    "           [--arrays all|static|none] [--renumber] [--paper-weights] [--paper]",
+    R"(compress INPUT into OUT.twc; prints the rate, the KG error and the maximum error reached
+  --rate BPVF     target bits per vertex per frame, every byte counted (default 2)
+  --kg-error PCT  target KG error in percent (met within 1%)
+  --max-error ABS every decoded coordinate within ABS of the original (guaranteed)
+  --step Q        quantize as finely as a uniform grid of step Q on the coordinates
+  --wavelet S     lifting scheme 2,0 | 2,2 | 4,2 | 6,2 (default 4,2)
+  --levels N      temporal decomposition levels (default 4, 7 from 1024 steps);
+                  'auto' lets the rate-distortion models choose
+  --allocation A  'model' (default): the paper's model-based bit allocation;
+                  'uniform': one step scaled by each subband's synthesis gain;
+                  'operational': every band coded at many steps, best mix (slower)
+  --arrays A      the point and cell data arrays kept, exactly: 'all' (default),
+                  'static' (those that do not change over time) or 'none'
+  --renumber      keep the mesh and its motion but not the point ids (nor the cell
+                  order, without cell arrays): saves the permutation's bits; the
+                  decoded points come in the connectivity coder's traversal order
+  --paper-weights weigh subbands by the paper's Table 1 instead of exact gains
+  --paper         code the subbands as the paper does (points in file order, the
+                  approximation as differences along it) instead of predicting each
+                  point from its mesh neighbours; reproduces the paper's results
+)" },
+  { "decode", "twc decode IN.twc -o OUT.pvd [--level K] [--max-memory SIZE]",
+    R"(decompress IN.twc into a PVD collection, one .vtp or .vtu per time step in OUT/
+  --level K          decode the approximation and K detail levels only: the sequence
+                     at 1/2^(N-K) of its frame rate (default: all N levels)
+  --max-memory SIZE  refuse a file whose decoding needs more (e.g. 4G; default:
+                     TWC_MAX_MEMORY, else half of the memory available now)
+The frames and the .pvd are written beside OUT.pvd and swapped in when all are
+written: on any failure or interruption an earlier decode stays as it was.
+)" },
+  { "info", "twc info IN.twc [--json] [--max-memory SIZE]",
+    R"(the header, the quantization steps, the mesh, and the bytes and bits per vertex per
+frame of every section
+  --json             the same as one JSON object
+  --max-memory SIZE  as for decode (the cells are decoded to describe them)
+)" },
+  { "compare", "twc compare ORIGINAL OTHER [--json]",
+    R"(KG error (%), RMSE, max coordinate error (absolute and relative to the bounding-box
+diagonal); for a .twc also its rate. A decoded series at a reduced frame rate is
+matched to the original frames by time.
+  --json  the same as one JSON object
+)" },
+  { "check", "twc check INPUT [--self-intersections]",
+    R"(the mesh as the connectivity coders see it (CGAL): manifoldness, orientation,
+boundaries, components, genus, degenerate and duplicate faces, unused points, and
+which connectivity coder applies, with its repairs
+  --self-intersections  also intersecting faces in the first frame (slower)
+)" },
+};
+
+const CommandHelp* findCommand(const std::string& name)
+{
+  for (const CommandHelp& c : Commands)
+    if (name == c.name)
+      return &c;
+  return nullptr;
+}
+
+/// A mistake in the command line itself (exit code 2), as opposed to a
+/// failure of the work it asked for (exit code 1).
+class UsageError : public twc::Error
+{
+public:
+  explicit UsageError(const std::string& what)
+    : twc::Error(what)
+  {
+  }
+};
+
+/// Thrown by parseArgs for --help: main prints the command's help, exit 0.
+struct HelpRequested
+{
+};
 
 struct Args
 {
@@ -96,6 +158,10 @@ Args parseArgs(int argc, char** argv, const std::vector<std::string>& valued)
   for (int i = 2; i < argc; ++i)
   {
     const std::string s = argv[i];
+    if (s == "--help" || s == "-h")
+    {
+      throw HelpRequested{};
+    }
     if (Flags.count(s))
     {
       a.flags.insert(s);
@@ -110,11 +176,11 @@ Args parseArgs(int argc, char** argv, const std::vector<std::string>& valued)
       }
       if (!known)
       {
-        throw twc::Error("Unknown option '" + s + "' (see 'twc --help').");
+        throw UsageError("Unknown option '" + s + "' (see 'twc " + argv[1] + " --help').");
       }
       if (i + 1 >= argc)
       {
-        throw twc::Error("Option '" + s + "' needs a value.");
+        throw UsageError("Option '" + s + "' needs a value.");
       }
       a.options[s] = argv[++i];
     }
@@ -132,7 +198,7 @@ double toNumber(const std::string& s, const std::string& what)
   const double v = std::strtod(s.c_str(), &end);
   if (s.empty() || *end != '\0')
   {
-    throw twc::Error("The " + what + " '" + s + "' is not a number.");
+    throw UsageError("The " + what + " '" + s + "' is not a number.");
   }
   return v;
 }
@@ -142,7 +208,7 @@ int toInteger(const std::string& s, const std::string& what)
   const double v = toNumber(s, what);
   if (v != static_cast<int>(v))
   {
-    throw twc::Error("The " + what + " '" + s + "' is not a whole number.");
+    throw UsageError("The " + what + " '" + s + "' is not a whole number.");
   }
   return static_cast<int>(v);
 }
@@ -152,33 +218,16 @@ bool endsWith(const std::string& s, const std::string& suffix)
   return s.size() >= suffix.size() && s.compare(s.size() - suffix.size(), suffix.size(), suffix) == 0;
 }
 
+std::string lowered(std::string s)
+{
+  for (char& c : s)
+    c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
+  return s;
+}
+
 double seconds(std::chrono::steady_clock::time_point since)
 {
   return std::chrono::duration<double>(std::chrono::steady_clock::now() - since).count();
-}
-
-std::string jsonString(const std::string& s)
-{
-  std::string o = "\"";
-  for (char c : s)
-  {
-    if (c == '"' || c == '\\')
-    {
-      o += '\\';
-      o += c;
-    }
-    else if (static_cast<unsigned char>(c) < 0x20)
-    {
-      char buf[8];
-      std::snprintf(buf, sizeof buf, "\\u%04x", c);
-      o += buf;
-    }
-    else
-    {
-      o += c;
-    }
-  }
-  return o + "\"";
 }
 
 std::string number(double v)
@@ -193,27 +242,70 @@ const char* kindName(twc::DatasetKind k)
   return k == twc::DatasetKind::PolyData ? "polydata" : "unstructured grid";
 }
 
-/// A progress line on a terminal; nothing when stderr is redirected.
-std::function<void(double)> progressLine(const char* what)
+/// How the encoder shows its progress: on a terminal, one line with a bar,
+/// the percentage and the phase, redrawn in place and cleared when done;
+/// otherwise (a log, a pipe) one line per phase with the time since the
+/// start, so that a batch log says where the time went. The encoder's own
+/// fractions take the first 90 %; writing and checking the file the rest.
+class ProgressBar
 {
-  if (!isatty(STDERR_FILENO))
+public:
+  ProgressBar(twc::EncoderOptions& opt, const char* what)
+    : What(what)
+    , Start(std::chrono::steady_clock::now())
+    , Terminal(isatty(STDERR_FILENO) != 0)
   {
-    return {};
+    opt.phase = [this](const std::string& p) { this->phase(p); };
+    if (this->Terminal)
+      opt.progress = [this](double f) { this->set(0.9 * f); };
   }
-  return [what](double f) {
-    std::fprintf(stderr, "\r%s %3d%%", what, static_cast<int>(100 * f + 0.5));
-    if (f >= 1)
-    {
+  void set(double f)
+  {
+    this->Fraction = std::max(this->Fraction, f);
+    this->draw();
+  }
+  void phase(const std::string& p)
+  {
+    this->Phase = p;
+    if (this->Terminal)
+      this->draw();
+    else
+      std::fprintf(stderr, "%s: %s (%.2f s)\n", this->What, p.c_str(), seconds(this->Start));
+  }
+
+private:
+  void draw() const
+  {
+    if (!this->Terminal)
+      return;
+    constexpr int Width = 30;
+    const int filled = static_cast<int>(Width * this->Fraction + 0.5);
+    if (this->Fraction >= 1)
       std::fprintf(stderr, "\r\033[K");
-    }
+    else
+      std::fprintf(stderr, "\r\033[K%s [%s%s] %3d%%  %s", this->What,
+        std::string(filled, '#').c_str(), std::string(Width - filled, '.').c_str(),
+        static_cast<int>(100 * this->Fraction + 0.5), this->Phase.c_str());
     std::fflush(stderr);
-  };
-}
+  }
+  const char* What;
+  std::chrono::steady_clock::time_point Start;
+  bool Terminal;
+  double Fraction = 0;
+  std::string Phase;
+};
 
 /// --max-memory SIZE, or 0 for the decoders' default.
 std::uint64_t maxMemory(const Args& a)
 {
-  return a.options.count("--max-memory") ? twc::parseByteSize(a.options.at("--max-memory")) : 0;
+  try
+  {
+    return a.options.count("--max-memory") ? twc::parseByteSize(a.options.at("--max-memory")) : 0;
+  }
+  catch (const twc::Error& e)
+  {
+    throw UsageError(e.what());
+  }
 }
 
 /// SIGINT, SIGTERM, SIGHUP: a write in progress is asked to stop, remove what
@@ -247,7 +339,7 @@ twc::ArraySelection arraySelection(const std::string& which)
   if (which == "static")
     return twc::ArraySelection::Static;
   if (which != "all")
-    throw twc::Error("Unknown --arrays '" + which + "': choose all, static or none.");
+    throw UsageError("Unknown --arrays '" + which + "': choose all, static or none.");
   return twc::ArraySelection::All;
 }
 
@@ -285,14 +377,13 @@ int encodeCommand(int argc, char** argv)
       "--allocation", "--arrays" });
   if (a.positional.size() != 1 || !a.options.count("-o"))
   {
-    throw twc::Error("usage: twc encode INPUT -o OUT.twc [--rate BPVF | --kg-error PCT | "
-                     "--max-error ABS | --step Q] [--wavelet 4,2] [--levels N|auto]");
+    throw UsageError(std::string("usage: ") + findCommand("encode")->usage);
   }
   const int targets = static_cast<int>(a.options.count("--rate") + a.options.count("--step") +
     a.options.count("--kg-error") + a.options.count("--max-error"));
   if (targets > 1)
   {
-    throw twc::Error("Give one target: --rate, --kg-error, --max-error or --step, not both.");
+    throw UsageError("Give one target: --rate, --kg-error, --max-error or --step, not both.");
   }
   twc::EncoderOptions opt;
   if (a.options.count("--step"))
@@ -324,14 +415,21 @@ int encodeCommand(int argc, char** argv)
     else if (s == "operational")
       opt.allocation = twc::Allocation::Operational;
     else
-      throw twc::Error("Unknown allocation '" + s + "': choose model, uniform or operational.");
+      throw UsageError("Unknown allocation '" + s + "': choose model, uniform or operational.");
   }
   opt.paperWeights = a.flags.count("--paper-weights") > 0;
   opt.paperCoding = a.flags.count("--paper") > 0;
   opt.renumberPoints = a.flags.count("--renumber") > 0;
   if (a.options.count("--wavelet"))
   {
-    opt.scheme = twc::parseWaveletScheme(a.options.at("--wavelet"));
+    try
+    {
+      opt.scheme = twc::parseWaveletScheme(a.options.at("--wavelet"));
+    }
+    catch (const twc::Error& e)
+    {
+      throw UsageError(e.what());
+    }
   }
   if (a.options.count("--levels"))
   {
@@ -340,10 +438,17 @@ int encodeCommand(int argc, char** argv)
     else
       opt.levels = toInteger(a.options.at("--levels"), "number of levels");
   }
-  opt.progress = progressLine("encoding");
+  ProgressBar bar(opt, "encoding");
+  if (!endsWith(lowered(a.options.at("-o")), ".twc"))
+  {
+    // A .twc file named .vtp would be offered to VTK's readers and fail there.
+    throw UsageError("The output of 'twc encode' is a .twc file: name it OUT.twc, not '" +
+      a.options.at("-o") + "'.");
+  }
   twc::outputFolderOf(a.options.at("-o")); // before the work, not after
 
   const auto t0 = std::chrono::steady_clock::now();
+  opt.reportPhase("reading " + a.positional[0]);
   twc::Sequence seq = twc::readSequence(a.positional[0]);
   seq.keepArrays(arraySelection(a.options.count("--arrays") ? a.options.at("--arrays") : "all"));
   const double readTime = seconds(t0);
@@ -355,8 +460,37 @@ int encodeCommand(int argc, char** argv)
   const auto t1 = std::chrono::steady_clock::now();
   const twc::EncodeResult r = twc::encode(seq, opt);
   const double encodeTime = seconds(t1);
+  bar.phase("writing " + a.options.at("-o"));
   twc::writeFileAtomically(a.options.at("-o"), r.bytes);
-
+  bar.set(0.93);
+  bar.phase("measuring the error of the file written");
+  // The error reached, from the decoder's own reconstruction of the bytes
+  // written: what every reader of the file gets. The file was made here from
+  // data in memory, so no memory budget applies to decoding it again.
+  twc::DecoderOptions again;
+  again.maxMemory = twc::NoMemoryLimit;
+  const twc::DecodeResult d = twc::decode(r.bytes.data(), r.bytes.size(), again);
+  twc::ErrorStats e;
+  if (r.pointOrder.empty())
+  {
+    e = twc::compareSequences(seq, d.sequence);
+  }
+  else
+  {
+    // `twc compare` cannot match renumbered points to the original: the
+    // original is renumbered here the same way.
+    twc::Sequence original = seq;
+    visitPoints(original, [&](auto& p) {
+      const auto old = p;
+      for (std::size_t t = 0; t < seq.numFrames; ++t)
+        for (std::size_t i = 0; i < seq.numPoints; ++i)
+          for (int c = 0; c < 3; ++c)
+            p[(t * seq.numPoints + i) * 3 + c] =
+              old[(t * seq.numPoints + r.pointOrder[i]) * 3 + c];
+    });
+    e = twc::compareSequences(original, d.sequence);
+  }
+  bar.set(1.0); // cleared: the report follows
   std::printf("input     %s: %zu points, %zu time steps, %zu cells (%s, %s)\n",
     a.positional[0].c_str(), seq.numPoints, seq.numFrames, seq.cells.numCells(),
     kindName(seq.kind), seq.scalar == twc::ScalarKind::Float32 ? "float32" : "float64");
@@ -372,24 +506,20 @@ int encodeCommand(int argc, char** argv)
     r.iterations);
   std::printf("output    %s: %zu bytes, %.4f bits per vertex per frame\n",
     a.options.at("-o").c_str(), r.bytes.size(), r.bitsPerVertexPerFrame());
-  if (!r.pointOrder.empty())
+  std::printf("error     KG %.4f %%, max %.6g (%.3g of the bounding-box diagonal), RMSE %.6g%s\n",
+    e.kgError, e.maxError, e.maxErrorRelative(), e.rmse,
+    r.pointOrder.empty() ? "" : " (points renumbered in traversal order)");
+  // The ratio against what the file holds, raw: the coordinates in their
+  // precision and the data arrays kept.
+  double raw = static_cast<double>(seq.numValues()) * (seq.scalar == twc::ScalarKind::Float32 ? 4 : 8);
+  for (const twc::DataArray& array : seq.arrays)
   {
-    // `twc compare` cannot match renumbered points to the original: say here
-    // how far the decoded sequence is from it.
-    const twc::DecodeResult d = twc::decode(r.bytes.data(), r.bytes.size());
-    twc::Sequence original = seq;
-    visitPoints(original, [&](auto& p) {
-      const auto old = p;
-      for (std::size_t t = 0; t < seq.numFrames; ++t)
-        for (std::size_t i = 0; i < seq.numPoints; ++i)
-          for (int c = 0; c < 3; ++c)
-            p[(t * seq.numPoints + i) * 3 + c] =
-              old[(t * seq.numPoints + r.pointOrder[i]) * 3 + c];
-    });
-    const twc::ErrorStats e = twc::compareSequences(original, d.sequence);
-    std::printf("renumber  points renumbered in traversal order: KG error %.4f %%, max error %.6g\n",
-      e.kgError, e.maxError);
+    raw += static_cast<double>(array.values.size());
   }
+  std::printf("ratio     %.1f : 1 against the raw %s coordinates%s\n",
+    raw / static_cast<double>(r.bytes.size()),
+    seq.scalar == twc::ScalarKind::Float32 ? "float32" : "float64",
+    seq.arrays.empty() ? "" : " and data arrays");
   std::printf("time      read %.3f s, encode %.3f s (transform %.3f s, allocation %.3f s, the rest "
               "quantization and coding)\n",
     readTime, encodeTime, r.transformSeconds, r.allocationSeconds);
@@ -401,11 +531,12 @@ int decodeCommand(int argc, char** argv)
   const Args a = parseArgs(argc, argv, { "-o", "--level", "--max-memory" });
   if (a.positional.size() != 1 || !a.options.count("-o"))
   {
-    throw twc::Error("usage: twc decode IN.twc -o OUT.pvd [--level K] [--max-memory SIZE]");
+    throw UsageError(std::string("usage: ") + findCommand("decode")->usage);
   }
-  if (!endsWith(a.options.at("-o"), ".pvd"))
+  if (!endsWith(lowered(a.options.at("-o")), ".pvd"))
   {
-    throw twc::Error("The output of 'twc decode' is a .pvd collection: name it OUT.pvd.");
+    throw UsageError("The output of 'twc decode' is a .pvd collection: name it OUT.pvd, not '" +
+      a.options.at("-o") + "'.");
   }
   twc::DecoderOptions opt;
   if (a.options.count("--level"))
@@ -413,7 +544,7 @@ int decodeCommand(int argc, char** argv)
     opt.detailLevels = toInteger(a.options.at("--level"), "level");
     if (opt.detailLevels < 0)
     {
-      throw twc::Error("The level must be 0 or more.");
+      throw UsageError("The level must be 0 or more.");
     }
   }
   opt.maxMemory = maxMemory(a);
@@ -434,7 +565,7 @@ int infoCommand(int argc, char** argv)
   const Args a = parseArgs(argc, argv, { "--max-memory" });
   if (a.positional.size() != 1)
   {
-    throw twc::Error("usage: twc info IN.twc [--json] [--max-memory SIZE]");
+    throw UsageError(std::string("usage: ") + findCommand("info")->usage);
   }
   const std::uint64_t limit = maxMemory(a);
   const std::vector<std::uint8_t> bytes = twc::readFileBytes(a.positional[0], limit);
@@ -442,71 +573,11 @@ int infoCommand(int argc, char** argv)
   const twc::Header& h = info.header;
   const double vt = static_cast<double>(h.numPoints) * static_cast<double>(h.numFrames);
   const twc::SubbandLayout layout(h.numFrames, h.levels);
-
-  // Sections grouped as users think of them; the container's own bytes
-  // (preamble and section headers) are counted apart so that the rows add up.
-  struct Row
-  {
-    std::string name;
-    std::size_t bytes;
-  };
-  std::vector<Row> rows;
-  std::size_t payload = 0;
-  int band = 0;
-  std::size_t array = 0;
-  for (const twc::Section& s : info.sections)
-  {
-    std::string name = twc::tagName(s.tag);
-    if (name == "ARRY" && array < info.arrays.size())
-    {
-      name = "ARRY " + describe(info.arrays[array++]);
-    }
-    if (name == "CONN")
-    {
-      name = std::string("CONN (") +
-        twc::connectivityCoderName(twc::connectivityCoderOf(s.data, s.size)) + ")";
-    }
-    if (name == "BAND")
-    {
-      name = band == 0 ? "BAND 0 (approximation, level " + std::to_string(h.levels) + ")"
-                       : "BAND " + std::to_string(band) + " (detail, level " +
-          std::to_string(layout.levelOfBand(band)) + ")";
-      ++band;
-    }
-    rows.push_back({ name, s.size });
-    payload += s.size;
-  }
-  rows.push_back({ "container framing", info.fileBytes - payload });
-
+  // Built in IO/Format (twcInfo), shared with the Python package's twc.info.
+  const std::vector<twc::InfoRow> rows = twc::infoRows(info);
   if (a.json)
   {
-    std::ostringstream o;
-    o << "{\n  \"file\": " << jsonString(a.positional[0]) << ",\n  \"format\": \""
-      << info.versionMajor << "." << info.versionMinor << "\",\n  \"bytes\": " << info.fileBytes
-      << ",\n  \"bpvf\": " << number(8.0 * info.fileBytes / vt)
-      << ",\n  \"dataset\": " << jsonString(kindName(h.kind))
-      << ",\n  \"precision\": " << jsonString(h.scalar == twc::ScalarKind::Float32 ? "float32" : "float64")
-      << ",\n  \"points\": " << h.numPoints << ",\n  \"time_steps\": " << h.numFrames
-      << ",\n  \"cells\": " << info.numCells
-      << ",\n  \"renumbered\": " << (info.renumbered ? "true" : "false")
-      << ",\n  \"mesh\": " << jsonString(info.mesh)
-      << ",\n  \"wavelet\": " << jsonString(twc::schemeInfo(h.scheme).name)
-      << ",\n  \"levels\": " << h.levels << ",\n  \"time_range\": [" << number(info.times.front())
-      << ", " << number(info.times.back()) << "],\n  \"steps\": [";
-    for (int b = 0; b < h.numBands(); ++b)
-    {
-      o << (b ? ", " : "") << "[" << number(h.quantizers[b][0].step) << ", "
-        << number(h.quantizers[b][1].step) << ", " << number(h.quantizers[b][2].step) << "]";
-    }
-    o << "],\n  \"sections\": [";
-    for (std::size_t i = 0; i < rows.size(); ++i)
-    {
-      o << (i ? ",\n" : "\n") << "    {\"name\": " << jsonString(rows[i].name)
-        << ", \"bytes\": " << rows[i].bytes << ", \"bpvf\": " << number(8.0 * rows[i].bytes / vt)
-        << "}";
-    }
-    o << "\n  ]\n}\n";
-    std::cout << o.str();
+    std::cout << twc::infoJson(info, a.positional[0]);
     return 0;
   }
   std::printf("file        %s (format %d.%d)\n", a.positional[0].c_str(), info.versionMajor,
@@ -530,7 +601,7 @@ int infoCommand(int argc, char** argv)
   std::printf("total       %zu bytes, %.4f bits per vertex per frame\n", info.fileBytes,
     8.0 * info.fileBytes / vt);
   std::printf("%-56s %12s %10s\n", "section", "bytes", "bpvf");
-  for (const Row& r : rows)
+  for (const twc::InfoRow& r : rows)
   {
     std::printf("%-56s %12zu %10.4f\n", r.name.c_str(), r.bytes, 8.0 * r.bytes / vt);
   }
@@ -542,7 +613,7 @@ int compareCommand(int argc, char** argv)
   const Args a = parseArgs(argc, argv, {});
   if (a.positional.size() != 2)
   {
-    throw twc::Error("usage: twc compare ORIGINAL OTHER [--json]");
+    throw UsageError(std::string("usage: ") + findCommand("compare")->usage);
   }
   const twc::Sequence original = twc::readSequence(a.positional[0]);
   twc::Sequence other;
@@ -606,7 +677,7 @@ int checkCommand(int argc, char** argv)
   const Args a = parseArgs(argc, argv, {});
   if (a.positional.size() != 1)
   {
-    throw twc::Error("usage: twc check INPUT [--self-intersections]");
+    throw UsageError(std::string("usage: ") + findCommand("check")->usage);
   }
   const twc::Sequence seq = twc::readSequence(a.positional[0]);
   std::vector<double> first(seq.valuesPerFrame());
@@ -630,13 +701,29 @@ int checkCommand(int argc, char** argv)
 
 } // namespace
 
+/// The overview, with every command's options.
+void printOverview(std::FILE* out)
+{
+  std::fputs(Overview, out);
+  for (const CommandHelp& c : Commands)
+  {
+    std::fprintf(out, "\n%s: %s", c.name, c.options);
+  }
+}
+
 int main(int argc, char** argv)
 {
-  if (argc < 2 || std::string(argv[1]) == "--help" || std::string(argv[1]) == "-h" ||
-    std::string(argv[1]) == "help")
+  const std::string first = argc < 2 ? "" : argv[1];
+  if (argc < 2 || first == "--help" || first == "-h" || first == "help")
   {
-    std::fputs(Usage, argc < 2 ? stderr : stdout);
+    printOverview(argc < 2 ? stderr : stdout);
     return argc < 2 ? 2 : 0;
+  }
+  if (first == "--version" || first == "-V")
+  {
+    std::printf("twc %s (.twc format %d.%d)\n", TWC_VERSION, twc::format::VersionMajor,
+      twc::format::VersionMinor);
+    return 0;
   }
   const std::string command = argv[1];
   installSignalHandlers();
@@ -668,6 +755,17 @@ int main(int argc, char** argv)
       return 1;
     }
     return status;
+  }
+  catch (const HelpRequested&)
+  {
+    const CommandHelp* c = findCommand(command);
+    std::printf("usage: %s\n\n%s", c->usage, c->options);
+    return 0;
+  }
+  catch (const UsageError& e)
+  {
+    std::fprintf(stderr, "twc %s: %s\n", command.c_str(), e.what());
+    return 2;
   }
   catch (const twc::Interrupted& e)
   {

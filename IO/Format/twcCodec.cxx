@@ -76,20 +76,39 @@ EncodeResult encodeWithLevels(const Sequence& seq, const EncoderOptions& opt, in
     fixed += arrays[i].size();
   }
 
+  // A rate target below what the file takes whatever the quantization is
+  // refused before any coding, with the parts named and what would shrink them.
+  const auto bpvf = [&](std::size_t bytes) {
+    return formatNumber(bitsPerVertexPerFrame(bytes, seq.numPoints, seq.numFrames));
+  };
+  std::size_t arrayBytes = 0;
+  for (const auto& a : arrays)
+    arrayBytes += a.size();
+  const double target = opt.rate * static_cast<double>(seq.numPoints * seq.numFrames) / 8.0;
+  // Only the suggestions that would matter: a part worth a tenth of the target.
+  const std::string shrink = std::string(static_cast<double>(arrayBytes) > 0.1 * target
+      ? "; the data arrays take " + bpvf(arrayBytes) + " (--arrays static or none drops them)"
+      : "") +
+    (!opt.renumberPoints && static_cast<double>(conn.size()) > 0.1 * target
+        ? "; the connectivity takes " + bpvf(conn.size()) +
+          ", mostly the point ids (--renumber drops them)"
+        : "");
+  if (opt.control == RateControl::Rate && target <= static_cast<double>(fixed))
+  {
+    throw Error("A rate of " + formatNumber(opt.rate) +
+      " bits per vertex per frame cannot be met: the header, time values, connectivity and data "
+      "arrays alone take " + bpvf(fixed) + ". Ask for more than that" + shrink + ".");
+  }
   CodedBands bands = codeBands(seq, opt, levels, fixed, mesh);
   result.step = bands.parameter;
   result.iterations = bands.passes;
   result.transformSeconds = bands.transformSeconds;
   result.allocationSeconds = bands.allocationSeconds;
-  if (opt.control == RateControl::Rate)
+  if (opt.control == RateControl::Rate && static_cast<double>(fixed + bands.bytes) > 1.05 * target)
   {
-    const double target = opt.rate * static_cast<double>(seq.numPoints * seq.numFrames) / 8.0;
-    if (static_cast<double>(fixed + bands.bytes) > 1.05 * target)
-    {
-      throw Error("A rate of " + formatNumber(opt.rate) +
-        " bits per vertex per frame cannot be met: even the coarsest quantization needs " +
-        formatNumber(bitsPerVertexPerFrame(fixed + bands.bytes, seq.numPoints, seq.numFrames)) + ".");
-    }
+    throw Error("A rate of " + formatNumber(opt.rate) +
+      " bits per vertex per frame cannot be met: even the coarsest quantization needs " +
+      bpvf(fixed + bands.bytes) + ". Ask for at least that" + shrink + ".");
   }
 
   h.quantizers = bands.quantizers;

@@ -10,6 +10,7 @@
 #include "twcOutput.h" // writeFileAtomically
 #include "twcSequence.h"
 
+#include <cmath>
 #include <cstdint>
 #include <functional>
 #include <string>
@@ -62,14 +63,42 @@ struct EncoderOptions
   double maxError = 0; ///< for RateControl::MaxError, in coordinate units
   double rateTolerance = 0.005; ///< stop the search within this relative distance of a rate target
   double rounding = 0.5;        ///< quantizer rounding (1/2 = uniform, less = dead zone)
-  /// Called with the fraction of work done; may be empty.
+  /// Called with the fraction of work done, never smaller than the one
+  /// before; may be empty.
   std::function<void(double)> progress;
+  /// Called when a phase of the work starts ("forward transform", "rate
+  /// control, pass 3", ...), for a log line where there is no progress bar;
+  /// may be empty.
+  std::function<void(const std::string&)> phase;
 
   void reportProgress(double fraction) const
   {
-    if (progress)
-      progress(fraction < 1 ? fraction : 1.0);
+    // The rate control does not know how many passes it will make, and two
+    // searches (a bridge after the first) restart their own counts: only
+    // what moves forward is reported.
+    fraction = fraction < 1 ? fraction : 1.0;
+    if (progress && fraction > LastProgress)
+    {
+      LastProgress = fraction;
+      progress(fraction);
+    }
   }
+  /// The share of the work done after `passes` coding passes of the rate
+  /// control: 10 % for the transform and the models, then an asymptotic
+  /// share of 85 % (most searches take 4 to 8 passes), the rest for writing.
+  void reportPasses(int passes) const
+  {
+    reportProgress(0.1 + 0.85 * (1.0 - std::exp(-static_cast<double>(passes) / 5.0)));
+  }
+  void reportPhase(const std::string& what) const
+  {
+    if (phase)
+      phase(what);
+  }
+
+private:
+  mutable double LastProgress = 0;
+public:
 };
 
 struct EncodeResult

@@ -318,10 +318,11 @@ SearchResult searchParameter(double x0, double target, bool increasing, double t
     return increasing ? d : -d;
   };
   auto eval = [&](double u) {
+    opt.reportPhase("rate control, pass " + std::to_string(passes + 1));
     Probe p{ u, measure(std::exp(u)) };
     probes.push_back(p);
     ++passes;
-    opt.reportProgress(0.1 + 0.85 * static_cast<double>(probes.size()) / maxPasses);
+    opt.reportPasses(passes);
     return p;
   };
   auto good = [&](const Probe& p) {
@@ -525,6 +526,7 @@ bool calibrateAt(Bands<Real>& bands, Allocator& allocator, double lambda, int& p
 {
   const std::vector<double> s = allocator.forLambda(lambda).steps;
   const auto t0 = std::chrono::steady_clock::now();
+  bands.Opt.reportPhase("calibrating the models, pass " + std::to_string(passes + 1));
   const bool ok = bands.quantizeAll(s);
   if (ok)
     bands.codeAll();
@@ -532,6 +534,7 @@ bool calibrateAt(Bands<Real>& bands, Allocator& allocator, double lambda, int& p
   if (!ok)
     return false;
   ++passes;
+  bands.Opt.reportPasses(passes);
   // A band's factor: its stream's bits (without the band's fixed bytes and
   // the coder's flush) over the model's. A band the steps leave (nearly)
   // empty tells nothing about its curve, and its overhead would read as a
@@ -660,9 +663,12 @@ CodedBands codeBandsTyped(const Sequence& seq, const EncoderOptions& opt, int le
 {
   CodedBands out;
   auto t0 = std::chrono::steady_clock::now();
+  opt.reportPhase("forward transform, " + std::to_string(levels) + " levels");
   Bands<Real> bands(seq, opt, levels, mesh);
   out.transformSeconds = since(t0);
   opt.reportProgress(0.05);
+  if (opt.control != RateControl::Step && opt.allocation == Allocation::Model)
+    opt.reportPhase("model-based allocation");
   std::vector<double> steps;
   if (opt.control == RateControl::Step)
   {
@@ -727,6 +733,7 @@ CodedBands codeBandsTyped(const Sequence& seq, const EncoderOptions& opt, int le
   }
   else
   {
+    opt.reportPhase("coding the subbands");
     if (!bands.quantizeAll(steps))
     {
       throw Error("The quantization steps are too small for these coordinates: choose a larger "
@@ -734,6 +741,7 @@ CodedBands codeBandsTyped(const Sequence& seq, const EncoderOptions& opt, int le
     }
     out.bytes = bands.codeAll();
     ++out.passes;
+    opt.reportPasses(out.passes);
   }
   out.quantizers = bands.Quantizers;
   out.payloads = std::move(bands.Payloads);

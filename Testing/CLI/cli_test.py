@@ -234,7 +234,7 @@ def case_errors(cli, a):
 
     fails("encode", cli.path("missing.pvd"), "-o", cli.path("x.twc"), says="missing.pvd")
     fails("frobnicate", says="unknown command", code=2)
-    fails("encode", "a", says="usage")
+    fails("encode", "a", says="usage", code=2)
     junk = cli.path("junk.twc")
     with open(junk, "wb") as f:
         f.write(b"not a twc file at all")
@@ -255,12 +255,94 @@ def case_errors(cli, a):
             f.write(flipped)
         fails("decode", cli.path("flip.twc"), "-o", cli.path("f.pvd"), says="damaged")
         fails("encode", source, "-o", cli.path("r.twc"), "--rate", "0.001", says="cannot be met")
-        fails("encode", source, "-o", cli.path("r.twc"), "--wavelet", "3,1", says="unknown wavelet")
+        fails("encode", source, "-o", cli.path("r.twc"), "--wavelet", "3,1", says="unknown wavelet", code=2)
         fails("encode", source, "-o", cli.path("r.twc"), "--levels", "9", says="at most 6")
-        fails("encode", source, "-o", cli.path("r.twc"), "--rate", "2", "--step", "1", says="not both")
+        fails("encode", source, "-o", cli.path("r.twc"), "--rate", "2", "--step", "1", says="not both", code=2)
         # A failed encode leaves no file and no temporary behind.
         check(not os.path.exists(cli.path("r.twc")), "a failed encode left a file")
         check(not glob.glob(cli.path(".r.twc.*")), "a failed encode left a temporary file")
+    return 0
+
+
+def case_conventions(cli, a):
+    """The conventions of a command-line tool: --version, COMMAND --help, exit
+    codes 2 for usage and 1 for failures, output names, the figures reached,
+    progress, and no stale frames."""
+    import re
+    p = cli.run("--version")
+    check(re.match(r"twc \d+\.\d+\.\d+ \(\.twc format \d+\.\d+\)", p.stdout), f"--version: {p.stdout}")
+    for command in ("encode", "decode", "info", "compare", "check"):
+        for flag in ("--help", "-h"):
+            p = cli.run(command, flag)
+            check(p.stdout.startswith(f"usage: twc {command}"), f"{command} {flag}: {p.stdout[:80]}")
+    check("--rate" in cli.run("encode", "--help").stdout, "encode --help lists no options")
+    cli.run("--help")
+    source = os.path.join(a.examples, "wave.pvd")
+    if not os.path.exists(source):
+        print(f"SKIP: the example {source} was not generated")
+        return SKIP
+    out = cli.path("w.twc")
+    usage = [
+        (("encode", source), "usage"),
+        (("encode", source, "-o", out, "--bogus"), "unknown option"),
+        (("encode", source, "-o", out, "--rate"), "needs a value"),
+        (("encode", source, "-o", out, "--rate", "two"), "not a number"),
+        (("encode", source, "-o", out, "--rate", "2", "--kg-error", "1"), "not both"),
+        (("encode", source, "-o", out, "--wavelet", "5,5"), "unknown wavelet"),
+        (("encode", source, "-o", out, "--levels", "2.5"), "not a whole number"),
+        (("encode", source, "-o", out, "--arrays", "some"), "choose all, static or none"),
+        (("encode", source, "-o", cli.path("w.vtp")), "name it out.twc"),
+        (("decode", out), "usage"),
+        (("decode", out, "-o", cli.path("w.vtu")), "name it out.pvd"),
+        (("decode", out, "-o", cli.path("d.pvd"), "--level", "-1"), "0 or more"),
+        (("decode", out, "-o", cli.path("d.pvd"), "--max-memory", "lots"), "not a memory size"),
+        (("info",), "usage"),
+        (("compare", source), "usage"),
+    ]
+    for args, says in usage:
+        p = cli.run(*args, expect=2)
+        check(says in p.stderr.lower(), f"'twc {' '.join(args)}': expected '{says}' in {p.stderr.strip()}")
+    check(not os.path.exists(cli.path("w.vtp")), "a refused encode wrote w.vtp")
+    # The figures reached, from the file written: equal to twc compare's.
+    p = cli.run("encode", source, "-o", out, "--rate", "2")
+    m = re.search(r"error\s+KG ([0-9.]+) %, max ([0-9.e+-]+) \(([0-9.e+-]+) of the bounding-box diagonal\), "
+                  r"RMSE ([0-9.e+-]+)", p.stdout)
+    check(m, f"encode did not print the error: {p.stdout}")
+    c = json.loads(cli.run("compare", source, out, "--json").stdout)
+    check(abs(float(m.group(1)) - c["kg_error_percent"]) < 1e-4 * max(1, c["kg_error_percent"]),
+          f"encode says KG {m.group(1)}, compare {c['kg_error_percent']}")
+    check(abs(float(m.group(2)) - c["max_error"]) <= 1e-5 * c["max_error"], "max errors differ")
+    ratio = re.search(r"ratio\s+([0-9.]+) : 1", p.stdout)
+    raw = 2562 * 120 * 3 * 4
+    check(ratio and abs(float(ratio.group(1)) - raw / os.path.getsize(out)) < 0.06,
+          f"ratio {ratio and ratio.group(1)} against {raw / os.path.getsize(out):.2f}")
+    # Phase lines when standard error is not a terminal, in order, with times.
+    phases = re.findall(r"^encoding: (.+) \(([0-9.]+) s\)$", p.stderr, re.M)
+    names = [n for n, _ in phases]
+    check(names and names[0].startswith("reading") and "forward transform, 4 levels" in names and
+          any(n.startswith("rate control, pass") for n in names) and names[-1].startswith("measuring"),
+          f"phase lines: {names}")
+    times = [float(t) for _, t in phases]
+    check(times == sorted(times), f"phase times go back: {times}")
+    # On a terminal: a bar whose percentage never goes back, cleared at the end.
+    tty = subprocess.run(["script", "-qec", f"{cli.twc} encode {source} -o {out} --rate 2", "/dev/null"],
+                         capture_output=True, text=True, timeout=300)
+    percents = [int(x) for x in re.findall(r"\] +(\d+)%", tty.stdout)]
+    print(f"terminal progress: {percents}")
+    check(len(percents) >= 5 and percents == sorted(percents) and percents[-1] >= 90,
+          f"progress on a terminal is not monotonic: {percents}")
+    # A failure is exit 1, with what to do.
+    p = cli.run("encode", source, "-o", out, "--rate", "0.15", expect=1)
+    check("needs 0.2" in p.stderr and "ask for at least" in p.stderr.lower() and "--renumber" in p.stderr,
+          f"the unreachable rate does not say what to do: {p.stderr}")
+    # A decode at a lower frame rate over a full one leaves only its frames.
+    cli.run("encode", source, "-o", out, "--rate", "2")
+    pvd = cli.path("frames.pvd")
+    cli.run("decode", out, "-o", pvd)
+    check(len(glob.glob(os.path.join(cli.path("frames"), "*.vtp"))) == 120, "the full decode has not 120 frames")
+    cli.run("decode", out, "-o", pvd, "--level", "1")
+    left = glob.glob(os.path.join(cli.path("frames"), "*.vtp"))
+    check(len(left) == 15, f"--level 1 over a full decode left {len(left)} frames, not 15")
     return 0
 
 

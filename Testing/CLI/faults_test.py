@@ -281,7 +281,7 @@ def case_memory(cli, a):
     p = subprocess.run([cli.twc, "decode", big, "-o", cli.path("b.pvd")], capture_output=True,
                        text=True, env=env)
     check(p.returncode == 1 and "the 512 MiB" in p.stderr, f"TWC_MAX_MEMORY not applied: {p.stderr}")
-    cli.run("decode", big, "-o", cli.path("b.pvd"), "--max-memory", "lots", expect=1, says="not a memory size")
+    cli.run("decode", big, "-o", cli.path("b.pvd"), "--max-memory", "lots", expect=2, says="not a memory size")
     peak_mib = resource.getrusage(resource.RUSAGE_CHILDREN).ru_maxrss / 1024
     print(f"largest resident size of a refusing twc: {peak_mib:.1f} MiB")
     check(peak_mib < 200, f"a refusing decode grew to {peak_mib:.0f} MiB")

@@ -1,0 +1,152 @@
+// SPDX-License-Identifier: BSD-3-Clause
+#include "twcInfo.h"
+
+#include "twcConnectivityCoder.h"
+#include "twcContainer.h"
+#include "twcLifting.h"
+
+#include <cstdio>
+#include <sstream>
+
+namespace twc
+{
+namespace
+{
+
+std::string jsonString(const std::string& s)
+{
+  std::string o = "\"";
+  for (char c : s)
+  {
+    if (c == '"' || c == '\\')
+    {
+      o += '\\';
+      o += c;
+    }
+    else if (static_cast<unsigned char>(c) < 0x20)
+    {
+      char buf[8];
+      std::snprintf(buf, sizeof buf, "\\u%04x", c);
+      o += buf;
+    }
+    else
+    {
+      o += c;
+    }
+  }
+  return o + "\"";
+}
+
+std::string number(double v)
+{
+  char buf[32];
+  std::snprintf(buf, sizeof buf, "%.9g", v);
+  return buf;
+}
+
+const char* kindName(DatasetKind k)
+{
+  return k == DatasetKind::PolyData ? "polydata" : "unstructured grid";
+}
+
+const char* typeName(int vtkType)
+{
+  switch (vtkType)
+  {
+    case 2: return "char";
+    case 3: return "uint8";
+    case 15: return "int8";
+    case 4: return "int16";
+    case 5: return "uint16";
+    case 6: return "int32";
+    case 7: return "uint32";
+    case 10: return "float32";
+    case 11: return "float64";
+    case 12: return "id";
+    case 8: case 16: return "int64";
+    case 9: case 17: return "uint64";
+    default: return "?";
+  }
+}
+
+} // namespace
+
+std::string describeArray(const DataArray& d)
+{
+  return d.name + " (" + (d.association == DataArray::Association::Point ? "point" : "cell") +
+    ", " + std::to_string(d.components) + " x " + typeName(d.vtkType) +
+    (d.timeVarying ? ", time-varying)" : ")");
+}
+
+std::vector<InfoRow> infoRows(const FileInfo& info)
+{
+  const Header& h = info.header;
+  const SubbandLayout layout(h.numFrames, h.levels);
+  std::vector<InfoRow> rows;
+  std::size_t payload = 0;
+  int band = 0;
+  std::size_t array = 0;
+  for (const Section& s : info.sections)
+  {
+    std::string name = tagName(s.tag);
+    if (name == "ARRY" && array < info.arrays.size())
+    {
+      name = "ARRY " + describeArray(info.arrays[array++]);
+    }
+    if (name == "CONN")
+    {
+      name = std::string("CONN (") + connectivityCoderName(connectivityCoderOf(s.data, s.size)) + ")";
+    }
+    if (name == "BAND")
+    {
+      name = band == 0 ? "BAND 0 (approximation, level " + std::to_string(h.levels) + ")"
+                       : "BAND " + std::to_string(band) + " (detail, level " +
+          std::to_string(layout.levelOfBand(band)) + ")";
+      ++band;
+    }
+    rows.push_back({ name, s.size });
+    payload += s.size;
+  }
+  rows.push_back({ "container framing", info.fileBytes - payload });
+  return rows;
+}
+
+std::string infoJson(const FileInfo& info, const std::string& file)
+{
+  const Header& h = info.header;
+  const double vt = static_cast<double>(h.numPoints) * static_cast<double>(h.numFrames);
+  const std::vector<InfoRow> rows = infoRows(info);
+  std::ostringstream o;
+  o << "{\n  ";
+  if (!file.empty())
+  {
+    o << "\"file\": " << jsonString(file) << ",\n  ";
+  }
+  o << "\"format\": \"" << info.versionMajor << "." << info.versionMinor
+    << "\",\n  \"bytes\": " << info.fileBytes << ",\n  \"bpvf\": " << number(8.0 * info.fileBytes / vt)
+    << ",\n  \"dataset\": " << jsonString(kindName(h.kind)) << ",\n  \"precision\": "
+    << jsonString(h.scalar == ScalarKind::Float32 ? "float32" : "float64")
+    << ",\n  \"points\": " << h.numPoints << ",\n  \"time_steps\": " << h.numFrames
+    << ",\n  \"cells\": " << info.numCells
+    << ",\n  \"renumbered\": " << (info.renumbered ? "true" : "false")
+    << ",\n  \"mesh\": " << jsonString(info.mesh)
+    << ",\n  \"wavelet\": " << jsonString(schemeInfo(h.scheme).name)
+    << ",\n  \"levels\": " << h.levels << ",\n  \"time_range\": [" << number(info.times.front())
+    << ", " << number(info.times.back()) << "],\n  \"steps\": [";
+  for (int b = 0; b < h.numBands(); ++b)
+  {
+    o << (b ? ", " : "") << "[" << number(h.quantizers[b][0].step) << ", "
+      << number(h.quantizers[b][1].step) << ", " << number(h.quantizers[b][2].step) << "]";
+  }
+  o << "],\n  \"sections\": [";
+  for (std::size_t i = 0; i < rows.size(); ++i)
+  {
+    o << (i ? ",\n" : "\n") << "    {\"name\": " << jsonString(rows[i].name)
+      << ", \"bytes\": " << rows[i].bytes << ", \"bpvf\": " << number(8.0 * rows[i].bytes / vt)
+      << "}";
+  }
+  o << "\n  ]\n}\n";
+  return o.str();
+}
+
+} // namespace twc
