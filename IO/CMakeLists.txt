@@ -6,7 +6,7 @@
 # The VTK adapter: temporal datasets as users have them (PVD, .series, numbered
 # files, Exodus II) to twc::Sequence and back. The .twc format lives in Format/,
 # a separate target.
-add_library(twc_vtkio STATIC twcVTKSequence.cxx)
+add_library(twc_vtkio STATIC twcVTKSequence.cxx twcGLTFInput.cxx)
 target_include_directories(twc_vtkio PUBLIC "${CMAKE_CURRENT_SOURCE_DIR}")
 target_link_libraries(twc_vtkio
   PUBLIC
@@ -15,6 +15,8 @@ target_link_libraries(twc_vtkio
     VTK::CommonDataModel
     VTK::CommonExecutionModel
     VTK::IOCore
+    VTK::FiltersCore # vtkAppendPolyData
+    VTK::IOGeometry # vtkGLTFReader
     VTK::IOLegacy
     VTK::IOXML
     VTK::IOPLY

@@ -3,6 +3,7 @@
 #include "twcCodec.h"
 #include "twcConnectivityCoder.h"
 #include "twcFormat.h"
+#include "twcGLTFInput.h"
 #include "twcInfo.h"
 #include "twcInputCheck.h"
 #include "twcMeshCheck.h"
@@ -39,14 +40,16 @@ usage:
   twc encode INPUT -o OUT.twc [--rate BPVF | --kg-error PCT | --max-error ABS | --step Q]
              [--wavelet 4,2] [--levels N|auto] [--allocation model|uniform|operational]
              [--arrays all|static|none] [--renumber] [--paper-weights] [--paper]
+             [--animation NAME|INDEX] [--fps F]
   twc decode IN.twc -o OUT.pvd [--level K] [--max-memory SIZE]
   twc info IN.twc [--json] [--max-memory SIZE]
-  twc compare ORIGINAL OTHER [--json]
-  twc check INPUT [--self-intersections]
+  twc compare ORIGINAL OTHER [--json] [--animation A] [--fps F]
+  twc check INPUT [--self-intersections] [--animation A] [--fps F]
   twc --version
 
 INPUT and ORIGINAL: a .pvd; a .series file; a quoted glob of .vtu/.vtp/.vtk/.obj/.ply
-files (one per time step, natural order); an Exodus II file; or one dataset file.
+files (one per time step, natural order); an Exodus II file; a glTF file (.glb, .gltf:
+one animation, --animation and --fps); or one dataset file.
 OTHER: a .twc file or a decoded series in any of those forms.
 'twc COMMAND --help' describes one command. Exit codes: 0 done, 1 failed (the reason
 on standard error), 2 wrong usage.
@@ -65,7 +68,8 @@ const CommandHelp Commands[] = {
   { "encode",
     "twc encode INPUT -o OUT.twc [--rate BPVF | --kg-error PCT | --max-error ABS | --step Q]\n"
     "           [--wavelet 4,2] [--levels N|auto] [--allocation model|uniform|operational]\n"
-    "           [--arrays all|static|none] [--renumber] [--paper-weights] [--paper]",
+    "           [--arrays all|static|none] [--renumber] [--paper-weights] [--paper]\n"
+    "           [--animation NAME|INDEX] [--fps F]",
     R"(compress INPUT into OUT.twc; prints the rate, the KG error and the maximum error reached
   --rate BPVF     target bits per vertex per frame, every byte counted (default 2)
   --kg-error PCT  target KG error in percent (met within 1%)
@@ -86,6 +90,9 @@ const CommandHelp Commands[] = {
   --paper         code the subbands as the paper does (points in file order, the
                   approximation as differences along it) instead of predicting each
                   point from its mesh neighbours; reproduces the paper's results
+  --animation A   glTF input (.glb, .gltf): the animation, by name or index (default 0)
+  --fps F         glTF input: sample the animation at F frames per second (default:
+                  at the animation's own keyframe times)
 )" },
   { "decode", "twc decode IN.twc -o OUT.pvd [--level K] [--max-memory SIZE]",
     R"(decompress IN.twc into a PVD collection, one .vtp or .vtu per time step in OUT/
@@ -102,13 +109,13 @@ frame of every section
   --json             the same as one JSON object
   --max-memory SIZE  as for decode (the cells are decoded to describe them)
 )" },
-  { "compare", "twc compare ORIGINAL OTHER [--json]",
+  { "compare", "twc compare ORIGINAL OTHER [--json] [--animation A] [--fps F]",
     R"(KG error (%), RMSE, max coordinate error (absolute and relative to the bounding-box
 diagonal); for a .twc also its rate. A decoded series at a reduced frame rate is
 matched to the original frames by time.
   --json  the same as one JSON object
 )" },
-  { "check", "twc check INPUT [--self-intersections]",
+  { "check", "twc check INPUT [--self-intersections] [--animation A] [--fps F]",
     R"(the mesh as the connectivity coders see it (CGAL): manifoldness, orientation,
 boundaries, components, genus, degenerate and duplicate faces, unused points, and
 which connectivity coder applies, with its repairs
@@ -295,6 +302,30 @@ private:
   std::string Phase;
 };
 
+/// An input as the user named it: glTF through ParaView's glTF reader with
+/// --animation and --fps, anything else through readSequence.
+twc::Sequence readInput(const std::string& path, const Args& a)
+{
+  if (twc::isGLTFFile(path))
+  {
+    twc::GLTFOptions gltf;
+    if (a.options.count("--animation"))
+      gltf.animation = a.options.at("--animation");
+    if (a.options.count("--fps"))
+    {
+      gltf.fps = toNumber(a.options.at("--fps"), "frame rate");
+      if (!(gltf.fps > 0))
+        throw UsageError("The frame rate --fps must be a positive number of frames per second.");
+    }
+    return twc::readGLTF(path, gltf);
+  }
+  if (a.options.count("--animation") || a.options.count("--fps"))
+  {
+    throw UsageError("--animation and --fps apply to glTF files (.glb, .gltf) only.");
+  }
+  return twc::readSequence(path);
+}
+
 /// --max-memory SIZE, or 0 for the decoders' default.
 std::uint64_t maxMemory(const Args& a)
 {
@@ -374,7 +405,7 @@ int encodeCommand(int argc, char** argv)
 {
   const Args a = parseArgs(argc, argv,
     { "-o", "--rate", "--step", "--kg-error", "--max-error", "--wavelet", "--levels",
-      "--allocation", "--arrays" });
+      "--allocation", "--arrays", "--animation", "--fps" });
   if (a.positional.size() != 1 || !a.options.count("-o"))
   {
     throw UsageError(std::string("usage: ") + findCommand("encode")->usage);
@@ -449,7 +480,7 @@ int encodeCommand(int argc, char** argv)
 
   const auto t0 = std::chrono::steady_clock::now();
   opt.reportPhase("reading " + a.positional[0]);
-  twc::Sequence seq = twc::readSequence(a.positional[0]);
+  twc::Sequence seq = readInput(a.positional[0], a);
   seq.keepArrays(arraySelection(a.options.count("--arrays") ? a.options.at("--arrays") : "all"));
   const double readTime = seconds(t0);
   const twc::OutlierReport outliers = twc::findOutliers(seq);
@@ -610,12 +641,12 @@ int infoCommand(int argc, char** argv)
 
 int compareCommand(int argc, char** argv)
 {
-  const Args a = parseArgs(argc, argv, {});
+  const Args a = parseArgs(argc, argv, { "--animation", "--fps" });
   if (a.positional.size() != 2)
   {
     throw UsageError(std::string("usage: ") + findCommand("compare")->usage);
   }
-  const twc::Sequence original = twc::readSequence(a.positional[0]);
+  const twc::Sequence original = readInput(a.positional[0], a);
   twc::Sequence other;
   std::vector<std::size_t> frames;
   double bpvf = -1;
@@ -674,12 +705,12 @@ int compareCommand(int argc, char** argv)
 
 int checkCommand(int argc, char** argv)
 {
-  const Args a = parseArgs(argc, argv, {});
+  const Args a = parseArgs(argc, argv, { "--animation", "--fps" });
   if (a.positional.size() != 1)
   {
     throw UsageError(std::string("usage: ") + findCommand("check")->usage);
   }
-  const twc::Sequence seq = twc::readSequence(a.positional[0]);
+  const twc::Sequence seq = readInput(a.positional[0], a);
   std::vector<double> first(seq.valuesPerFrame());
   for (std::size_t v = 0; v < seq.numPoints; ++v)
     for (int c = 0; c < 3; ++c)

@@ -346,6 +346,64 @@ def case_conventions(cli, a):
     return 0
 
 
+def decoded_points(folder):
+    """(T, V, 3) of a decoded PVD's frames."""
+    import numpy
+    from vtkmodules.vtkIOXML import vtkXMLPolyDataReader
+    from vtkmodules.util.numpy_support import vtk_to_numpy
+    frames = []
+    for f in sorted(glob.glob(os.path.join(folder, "*.vtp"))):
+        r = vtkXMLPolyDataReader()
+        r.SetFileName(f)
+        r.Update()
+        frames.append(vtk_to_numpy(r.GetOutput().GetPoints().GetData()))
+    return numpy.array(frames)
+
+
+def case_gltf(cli, a):
+    """glTF through ParaView's reader: Fox's Survey and CesiumMan's walk at 30 fps,
+    their KG error against the shared baked .npz (mapped from the reader's split
+    vertices to the welded ones), the animation chosen by name or index."""
+    import numpy
+    cases = [("gltf-fox", "Fox.glb", "fox.npz", ("--animation", "Survey"), 104, 1728),
+             ("gltf-cesiumman", "CesiumMan.glb", "cesiumman.npz", ("--animation", "0"), 60, 3273)]
+    if not all(os.path.exists(os.path.join(a.shared, d, g)) for d, g, *_ in cases):
+        print(f"SKIP: the glTF sequences of {a.shared} are absent")
+        return SKIP
+    for folder, glb, npz, pick, frames, points in cases:
+        source = os.path.join(a.shared, folder, glb)
+        out = cli.path(glb + ".twc")
+        p = cli.run("encode", source, "-o", out, *pick, "--fps", "30", "--arrays", "none", "--rate", "2")
+        check(f"{points} points, {frames} time steps" in p.stdout, f"{glb}: {p.stdout.splitlines()[0]}")
+        info = cli.json("info", out)
+        check(info["dataset"] == "polydata" and abs(info["bpvf"] - 2) < 0.01, f"{glb}: {info['bpvf']} bpvf")
+        pvd = cli.path(glb + ".pvd")
+        cli.run("decode", out, "-o", pvd)
+        decoded = decoded_points(pvd[:-4])
+        z = numpy.load(os.path.join(a.shared, folder, npz))
+        baked = z["positions"][:, z["split_to_welded"], :]
+        check(decoded.shape == baked.shape, f"{glb}: decoded {decoded.shape}, baked {baked.shape}")
+        dev = baked - baked.mean(axis=1, keepdims=True)
+        kg = 100 * numpy.linalg.norm(decoded - baked) / numpy.linalg.norm(dev)
+        print(f"{glb}: {frames} frames, KG {kg:.4f} % against {npz} at {info['bpvf']:.4f} bpvf")
+        check(kg < 1.0, f"{glb}: KG {kg} % against the baked sequence")
+        # The same through twc compare of the glTF itself.
+        c = cli.json("compare", source, out, *pick, "--fps", "30")
+        check(c["frames"] == frames and c["kg_error_percent"] < 1.0, f"{glb}: compare {c}")
+    # Keyframe times by default; animations by name or index; errors in words.
+    p = cli.run("encode", os.path.join(a.shared, "gltf-fox", "Fox.glb"), "-o", cli.path("f.twc"),
+                "--animation", "2", "--arrays", "none", "--rate", "4")
+    check("290" not in p.stdout.splitlines()[0] and "time steps" in p.stdout, p.stdout)
+    p = cli.run("encode", os.path.join(a.shared, "gltf-fox", "Fox.glb"), "-o", cli.path("f.twc"),
+                "--animation", "Jump", expect=1)
+    check("its animations are 0 'Run', 1 'Survey', 2 'Walk'" in p.stderr, p.stderr)
+    wave = os.path.join(a.examples, "wave.pvd")
+    if os.path.exists(wave):
+        cli.run("encode", wave, "-o", cli.path("w.twc"), "--fps", "30", expect=2)
+    cli.run("check", os.path.join(a.shared, "gltf-fox", "Fox.glb"))
+    return 0
+
+
 CASES = {name[5:]: f for name, f in globals().items() if name.startswith("case_")}
 
 
