@@ -70,14 +70,24 @@ vtk_module_build(
   SOVERSION 1)
 
 # The Python package `twc` (import twc from /usr/bin/python3 or pvpython with
-# PYTHONPATH=<build>/lib/python3/dist-packages): the modules wrapped as VTK's
-# own are, plus Plugin/twc/__init__.py.
-set(TWC_PYTHON_DESTINATION "${CMAKE_INSTALL_LIBDIR}/python3/dist-packages" CACHE STRING
+# PYTHONPATH=<build>/${TWC_PYTHON_DESTINATION}): the modules wrapped as VTK's
+# own are, plus Plugin/twc/__init__.py and the numpy API (Python/).
+# lib/python3.X/dist-packages because Debian's python3 looks there under both
+# prefixes, /usr/local (the default) and /usr; lib/python3/dist-packages is
+# on its path only under /usr, and the multiarch libdir under neither.
+if(Python3_VERSION_MAJOR AND Python3_VERSION_MINOR)
+  set(_twc_python_dir "lib/python${Python3_VERSION_MAJOR}.${Python3_VERSION_MINOR}/dist-packages")
+else()
+  set(_twc_python_dir "lib/python3/dist-packages")
+endif()
+set(TWC_PYTHON_DESTINATION "${_twc_python_dir}" CACHE STRING
   "Where the Python package twc goes, relative to the build and install prefixes")
 mark_as_advanced(TWC_PYTHON_DESTINATION)
-# Installed, the Python modules find the module libraries three folders up.
+# Installed, the Python modules find the module libraries (in
+# CMAKE_INSTALL_LIBDIR) relative to their own folder.
+file(RELATIVE_PATH _twc_python_to_libdir "/${TWC_PYTHON_DESTINATION}/twc" "/${CMAKE_INSTALL_LIBDIR}")
 set(_twc_install_rpath "${CMAKE_INSTALL_RPATH}")
-list(APPEND CMAKE_INSTALL_RPATH "$ORIGIN/../../..")
+list(APPEND CMAKE_INSTALL_RPATH "$ORIGIN/${_twc_python_to_libdir}")
 vtk_module_wrap_python(
   MODULES ${TWC_MODULES}
   TARGET TWC::Python
@@ -109,6 +119,10 @@ unset(BUILD_SHARED_LIBS)
 
 add_subdirectory(Tools)
 add_subdirectory(Data)
+find_package(pybind11 CONFIG)
+if(pybind11_FOUND)
+  add_subdirectory(Python)
+endif()
 
 if(TWC_BUILD_TESTING)
   enable_testing()
