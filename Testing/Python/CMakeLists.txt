@@ -70,6 +70,18 @@ if(TWC_EXAMPLES_AVAILABLE)
     ENVIRONMENT "PYTHONPATH=${_python_dir}")
 endif()
 
+if(TARGET _twccore)
+  # The numpy API (twc.compress, twc.decompress, twc.info; Python/) under
+  # pytest in /usr/bin/python3, the docstrings' examples included: round
+  # trips, the bytes against `twc encode`'s, frames and levels, errors. The
+  # cow cases skip without ../shared/data; 77 (skip) without pytest.
+  add_test(NAME twc_python_numpy
+    COMMAND "${TWC_PYTHON3}" "${CMAKE_SOURCE_DIR}/Python/test_numpy_api.py"
+      --twc $<TARGET_FILE:twc> --shared "${TWC_SHARED_DATA_DIR}" --work "${_work}/numpy")
+  set_tests_properties(twc_python_numpy PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 900
+    ENVIRONMENT "PYTHONPATH=${_python_dir}")
+endif()
+
 # The server-manager XML: no nested properties, documented, menus, warnings, factories.
 add_test(NAME twc_plugin_xml
   COMMAND "${TWC_PYTHON3}" "${_here}/test_plugin_xml.py" "${CMAKE_SOURCE_DIR}/Plugin/TWC.xml")
