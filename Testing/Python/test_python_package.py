@@ -1,6 +1,6 @@
 #!/usr/bin/python3
 """The Python package: `import twc` from Debian's /usr/bin/python3 (vtkmodules),
-with PYTHONPATH=<build>/lib/python3/dist-packages, and a write/read round trip.
+with PYTHONPATH=<build>/lib/python3.11/dist-packages, and a write/read round trip.
 
     /usr/bin/python3 test_python_package.py --twc bin/twc --examples Data --work WORKDIR
 """
