@@ -308,6 +308,21 @@ double vtkTWCTemporalGather::GetProgress() const
                                  : static_cast<double>(this->Index) / this->TimeSteps.size();
 }
 
+void vtkTWCTemporalGather::ReportProgress(double fraction)
+{
+  if (!(fraction >= 0)) // NaN too
+  {
+    fraction = 0;
+  }
+  this->ProgressReported = std::max(this->ProgressReported, std::min(fraction, 1.0));
+  this->Owner->UpdateProgress(this->ProgressReported);
+}
+
+void vtkTWCTemporalGather::EndProgress()
+{
+  this->ProgressReported = 0;
+}
+
 std::size_t vtkTWCTemporalGather::NearestStep(double t) const
 {
   if (this->TimeSteps.empty())
@@ -343,10 +358,11 @@ bool vtkTWCTemporalGather::Gathered(
   {
     case Failed:
       vtkErrorWithObjectMacro(this->Owner, << this->Error);
+      this->EndProgress();
       result = 0;
       return false;
     case Continue:
-      this->Owner->UpdateProgress(share * this->GetProgress());
+      this->ReportProgress(share * this->GetProgress());
       result = 1;
       return false;
     case Ready:

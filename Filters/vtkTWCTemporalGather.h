@@ -90,6 +90,32 @@ public:
   vtkMTimeType GetGatherTime() const { return this->GatherStamp.GetMTime(); }
   /// The fraction of the steps gathered, for progress reports.
   double GetProgress() const;
+  /// Reports `fraction` (0 to 1) of the owner's work as its progress, never
+  /// less than what it reported since the last EndProgress(): one execution
+  /// of the owner (all the passes of its temporal loop, then its work) shows
+  /// a progress bar that never steps back, even if a stage's own fractions
+  /// (the encoder's) did. (The executive reports 0 once before and 1 once
+  /// after the whole temporal loop, not around each pass.)
+  void ReportProgress(double fraction);
+  /// Ends what ReportProgress holds, once the owner's work is done (or
+  /// failed), so that the next execution starts from 0.
+  void EndProgress();
+  /// Calls EndProgress() when it goes out of scope: declared once the steps
+  /// are in, so that every return of the owner's last pass (errors too) ends it.
+  class ProgressScope
+  {
+  public:
+    explicit ProgressScope(vtkTWCTemporalGather& gather)
+      : Gather(gather)
+    {
+    }
+    ~ProgressScope() { this->Gather.EndProgress(); }
+    ProgressScope(const ProgressScope&) = delete;
+    ProgressScope& operator=(const ProgressScope&) = delete;
+
+  private:
+    vtkTWCTemporalGather& Gather;
+  };
   /// The step nearest to time t.
   std::size_t NearestStep(double t) const;
   /// The step an output is asked for (UPDATE_TIME_STEP, or the first).
@@ -130,6 +156,7 @@ private:
   vtkMTimeType UpstreamTime = 0;
   vtkTimeStamp GatherStamp;
   bool HasTime = false;
+  double ProgressReported = 0; // the most ReportProgress reported since EndProgress
   std::string Error;
 };
 

@@ -107,6 +107,7 @@ int vtkTemporalErrorFilter::RequestData(
   {
     return result;
   }
+  vtkTWCTemporalGather::ProgressScope progress(internals.Gather);
 
   if (internals.Results.empty() || internals.Gather.Stale(internals.ResultTime))
   {
@@ -182,7 +183,7 @@ int vtkTemporalErrorFilter::RequestData(
         out->GetFieldData()->AddArray(scalar("FrameRMSE", V ? std::sqrt(sum / V) : 0.0));
         out->GetFieldData()->AddArray(scalar("FrameMaxErrorMagnitude", largest));
         internals.Results.push_back(out);
-        this->UpdateProgress(0.9 + 0.1 * (k + 1) / T);
+        internals.Gather.ReportProgress(0.9 + 0.1 * (k + 1) / T);
       }
     }
     catch (const std::exception& e) // twc::Error in words; also std::bad_alloc on huge inputs

@@ -191,6 +191,7 @@ int vtkTemporalWaveletFilter::RequestData(
   {
     return result;
   }
+  vtkTWCTemporalGather::ProgressScope progress(internals.Gather);
 
   if (internals.Results.empty() || internals.Gather.Stale(internals.ResultTime))
   {
@@ -203,7 +204,7 @@ int vtkTemporalWaveletFilter::RequestData(
     try
     {
       const std::vector<vtkPointSet*> pointSets = twc::vtk::pointSets(frames);
-      this->UpdateProgress(0.85);
+      internals.Gather.ReportProgress(0.85);
       if (twc::vtk::allEmpty(pointSets))
       {
         internals.Results = twc::vtk::copiesOf(pointSets);

@@ -260,6 +260,7 @@ int vtkTemporalWaveletQuantizer::RequestData(
   {
     return result;
   }
+  vtkTWCTemporalGather::ProgressScope progress(internals.Gather);
 
   if (internals.Results.empty() || internals.Gather.Stale(internals.ResultTime))
   {
@@ -282,7 +283,7 @@ int vtkTemporalWaveletQuantizer::RequestData(
       twc::EncoderOptions options;
       twc::vtk::setTarget(
         options, this->TargetMode, this->Rate, this->KGError, this->MaxError, this->Step);
-      options.progress = [this](double f) { this->UpdateProgress(0.3 + 0.6 * f); };
+      options.progress = [&internals](double f) { internals.Gather.ReportProgress(0.3 + 0.6 * f); };
       std::vector<float> c32;
       std::vector<double> c64;
       twc::vtk::gatherCoefficients(frames, info, c32, c64);
