@@ -5,6 +5,7 @@
 #include "vtkTWCTemporalGather.h"
 
 #include "twcCodec.h"
+#include "twcMetrics.h"
 #include "twcVTKSequence.h"
 
 #include "vtkDataObject.h"
@@ -13,8 +14,13 @@
 #include "vtkInformation.h"
 #include "vtkInformationVector.h"
 #include "vtkObjectFactory.h"
+#include "vtkOutputWindow.h"
 #include "vtkPointSet.h"
 #include "vtkStreamingDemandDrivenPipeline.h"
+
+#include <algorithm>
+#include <iomanip>
+#include <sstream>
 
 class vtkTWCWriter::vtkInternals
 {
@@ -102,11 +108,12 @@ int vtkTWCWriter::RequestData(
       this->SetErrorCode(vtkErrorCode::UnknownError);
       return 0;
     case vtkTWCTemporalGather::Continue:
-      this->UpdateProgress(0.5 * gather.GetProgress());
+      gather.ReportProgress(0.5 * gather.GetProgress());
       return 1;
     case vtkTWCTemporalGather::Ready:
       break;
   }
+  vtkTWCTemporalGather::ProgressScope progress(gather);
 
   int ok = 1;
   try
@@ -121,14 +128,42 @@ int vtkTWCWriter::RequestData(
     twc::EncoderOptions options;
     options.scheme = static_cast<twc::WaveletScheme>(this->Wavelet);
     options.levels = this->Levels < 0 ? -1 : this->Levels;
-    options.autoLevels = this->Levels == -2;
+    options.autoLevels = this->Levels == LEVELS_AUTO;
     twc::vtk::setTarget(
       options, this->TargetMode, this->Rate, this->KGError, this->MaxError, this->Step);
-    options.progress = [this](double f) { this->UpdateProgress(0.5 + 0.5 * f); };
+    // Reading the steps is the first half; encoding most of the rest, and
+    // decoding the file to measure it the last tenth.
+    const double encodeShare = this->MeasureErrors ? 0.4 : 0.5;
+    options.progress = [&gather, encodeShare](double f)
+    { gather.ReportProgress(0.5 + encodeShare * f); };
     const twc::EncodeResult result = twc::encode(seq, options);
     twc::writeFileAtomically(this->FileName, result.bytes);
     this->WrittenRate = result.bitsPerVertexPerFrame();
     this->WrittenBytes = static_cast<vtkIdType>(result.bytes.size());
+    this->WrittenKGError = -1;
+    this->WrittenMaxError = -1;
+    if (this->MeasureErrors)
+    {
+      // The errors of what a reader of this file will see: the bytes just
+      // written decoded, as `twc compare` does, not the encoder's estimate.
+      const twc::DecodeResult decoded = twc::decode(result.bytes.data(), result.bytes.size());
+      const twc::ErrorStats stats = twc::compareSequences(seq, decoded.sequence);
+      this->WrittenKGError = stats.kgError;
+      this->WrittenMaxError = stats.maxError;
+      gather.ReportProgress(1.0);
+    }
+    std::ostringstream message;
+    message << "TWC writer: " << this->FileName << ": " << this->WrittenBytes << " bytes, "
+            << std::setprecision(6) << this->WrittenRate << " bits per vertex per frame ("
+            << seq.numPoints << " points, " << seq.numFrames << " time steps, "
+            << result.header.levels << " levels)";
+    if (this->MeasureErrors)
+    {
+      message << ", KG error " << this->WrittenKGError << " %, maximum error "
+              << this->WrittenMaxError;
+    }
+    message << ".\n";
+    vtkOutputWindowDisplayText(message.str().c_str());
   }
   catch (const std::exception& e) // twc::Error in words; also std::bad_alloc on huge inputs
   {
@@ -161,5 +196,8 @@ void vtkTWCWriter::PrintSelf(ostream& os, vtkIndent indent)
   os << indent << "Wavelet: " << this->Wavelet << "\n";
   os << indent << "Levels: " << this->Levels << "\n";
   os << indent << "WrittenRate: " << this->WrittenRate << "\n";
+  os << indent << "MeasureErrors: " << this->MeasureErrors << "\n";
   os << indent << "WrittenBytes: " << this->WrittenBytes << "\n";
+  os << indent << "WrittenKGError: " << this->WrittenKGError << "\n";
+  os << indent << "WrittenMaxError: " << this->WrittenMaxError << "\n";
 }

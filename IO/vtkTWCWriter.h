@@ -101,19 +101,51 @@ public:
   vtkGetMacro(Wavelet, int);
   ///@}
 
+  enum LevelsModes
+  {
+    LEVELS_DEFAULT = -1, ///< 4, or 7 from 1024 time steps (the paper's choice)
+    LEVELS_AUTO = -2,    ///< chosen by the codec's rate-distortion models
+  };
   ///@{
   /**
-   * Temporal decomposition levels; -1 (default): 4, or 7 from 1024 steps;
-   * -2: the codec's rate-distortion models choose (as `twc encode --levels auto`).
+   * Temporal decomposition levels: 1 to 24 (never more than log2 of the
+   * number of time steps), LEVELS_DEFAULT (-1, the default: 4, or 7 from 1024
+   * steps) or LEVELS_AUTO (-2: the codec's rate-distortion models choose, as
+   * `twc encode --levels auto`).
    */
-  vtkSetClampMacro(Levels, int, -2, 24);
+  vtkSetClampMacro(Levels, int, LEVELS_AUTO, 24);
   vtkGetMacro(Levels, int);
   ///@}
 
   ///@{
-  /** What the last Write() achieved: the file's rate (bpvf) and size. */
-  vtkGetMacro(WrittenRate, double);
+  /**
+   * What the last successful Write() reached, measured on the file it wrote
+   * (all 0 before one): its size in bytes, its rate in bits per vertex per
+   * frame (8 bytes / (V T), every byte counted), and the KG error (percent)
+   * and largest coordinate error of the sequence the file decodes to,
+   * against the input (twc::decode of the bytes written, then
+   * twc::compareSequences: the figures `twc compare` gives for the file).
+   * Write() also prints them as a text message (vtkOutputWindow: ParaView's
+   * Output Messages). FileBytes and BitsPerVertexPerFrame are the same
+   * values as WrittenBytes and WrittenRate.
+   */
   vtkGetMacro(WrittenBytes, vtkIdType);
+  vtkGetMacro(WrittenRate, double);
+  vtkGetMacro(WrittenKGError, double);
+  vtkGetMacro(WrittenMaxError, double);
+  vtkIdType GetFileBytes() { return this->WrittenBytes; }
+  double GetBitsPerVertexPerFrame() { return this->WrittenRate; }
+  ///@}
+
+  ///@{
+  /**
+   * Whether Write() decodes the file it wrote to measure its errors (on by
+   * default; the decoding costs a fraction of the encoding). Off, the errors
+   * are reported as -1.
+   */
+  vtkSetMacro(MeasureErrors, vtkTypeBool);
+  vtkGetMacro(MeasureErrors, vtkTypeBool);
+  vtkBooleanMacro(MeasureErrors, vtkTypeBool);
   ///@}
 
   vtkTypeBool ProcessRequest(vtkInformation*, vtkInformationVector**, vtkInformationVector*) override;
@@ -137,8 +169,11 @@ protected:
   double Step = 0.001;
   int Wavelet = 2;
   int Levels = -1;
+  vtkTypeBool MeasureErrors = 1;
   double WrittenRate = 0.0;
   vtkIdType WrittenBytes = 0;
+  double WrittenKGError = 0.0;
+  double WrittenMaxError = 0.0;
 
 private:
   vtkTWCWriter(const vtkTWCWriter&) = delete;
