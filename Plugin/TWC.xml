@@ -30,28 +30,74 @@
                          command="SetDetailLevels"
                          number_of_elements="1"
                          default_values="-1">
-        <IntRangeDomain name="range" min="-1" max="24" />
+        <!-- An enumeration rather than a range, so that the GUI says
+             "Default" and not -1; in Python the value is the text:
+             "Default" or "0".."24" (an integer works too). -->
+        <EnumerationDomain name="enum">
+          <Entry value="-1" text="Default" />
+          <Entry value="0" text="0" />
+          <Entry value="1" text="1" />
+          <Entry value="2" text="2" />
+          <Entry value="3" text="3" />
+          <Entry value="4" text="4" />
+          <Entry value="5" text="5" />
+          <Entry value="6" text="6" />
+          <Entry value="7" text="7" />
+          <Entry value="8" text="8" />
+          <Entry value="9" text="9" />
+          <Entry value="10" text="10" />
+          <Entry value="11" text="11" />
+          <Entry value="12" text="12" />
+          <Entry value="13" text="13" />
+          <Entry value="14" text="14" />
+          <Entry value="15" text="15" />
+          <Entry value="16" text="16" />
+          <Entry value="17" text="17" />
+          <Entry value="18" text="18" />
+          <Entry value="19" text="19" />
+          <Entry value="20" text="20" />
+          <Entry value="21" text="21" />
+          <Entry value="22" text="22" />
+          <Entry value="23" text="23" />
+          <Entry value="24" text="24" />
+        </EnumerationDomain>
         <Documentation>
-          How many detail levels to decode, coarse first: -1 (default) decodes
-          all of them, the full frame rate. With k of the file's N levels the
-          sequence comes at 1/2^(N-k) of its frame rate (k = 0: the
-          approximation only), faster to decode and lighter in memory.
+          How many detail levels to decode, coarse first. Default: all of
+          them, the full frame rate. With k of the file's N levels the
+          sequence comes at 1/2^(N-k) of its frame rate (0: the approximation
+          only), faster to decode and lighter in memory; more than N decodes
+          everything.
         </Documentation>
       </IntVectorProperty>
+      <!-- What the file holds, read with its header (UpdatePipelineInformation).
+           Information-only properties are hidden (panel_visibility "never")
+           unless told otherwise, and pvpython then defines no attribute for
+           them: "default" makes reader.LevelsInFile and reader.FileRate
+           exist. -->
       <IntVectorProperty name="NumberOfLevels"
                          label="Levels In File"
                          command="GetNumberOfLevels"
-                         information_only="1">
+                         information_only="1"
+                         panel_visibility="default">
         <SimpleIntInformationHelper />
         <Documentation>The temporal decomposition levels the file holds.</Documentation>
       </IntVectorProperty>
       <DoubleVectorProperty name="FileRate"
-                            label="File Rate (bpvf)"
+                            label="File Rate"
                             command="GetFileRate"
-                            information_only="1">
+                            information_only="1"
+                            panel_visibility="default">
         <SimpleDoubleInformationHelper />
-        <Documentation>The file's size in bits per vertex per frame.</Documentation>
+        <Documentation>The file's size in bits per vertex per frame (all its bytes).</Documentation>
       </DoubleVectorProperty>
+      <IntVectorProperty name="NumberOfStoredFrames"
+                         label="Frames In File"
+                         command="GetNumberOfStoredFrames"
+                         information_only="1"
+                         panel_visibility="default">
+        <SimpleIntInformationHelper />
+        <Documentation>The time steps the file holds (all levels decoded).</Documentation>
+      </IntVectorProperty>
       <IntVectorProperty name="NumberOfDecodes"
                          command="GetNumberOfDecodes"
                          information_only="1"
@@ -111,8 +157,9 @@
                          number_of_elements="1"
                          default_values="1">
         <EnumerationDomain name="enum">
-          <Entry value="1" text="Rate (bits per vertex per frame)" />
-          <Entry value="2" text="KG error (%)" />
+          <!-- The texts are the values in Python (Target="Rate"): short. -->
+          <Entry value="1" text="Rate" />
+          <Entry value="2" text="KG error" />
           <Entry value="3" text="Maximum error" />
           <Entry value="0" text="Quantization step" />
         </EnumerationDomain>
@@ -208,13 +255,76 @@
                          command="SetLevels"
                          number_of_elements="1"
                          default_values="-1">
-        <IntRangeDomain name="range" min="-2" max="24" />
+        <!-- An enumeration rather than a range, so that the GUI says
+             "Default" and "Auto" and not -1 and -2; in Python the value is
+             the text: "Default", "Auto" or "1".."24" (an integer works too). -->
+        <EnumerationDomain name="enum">
+          <Entry value="-1" text="Default" />
+          <Entry value="-2" text="Auto" />
+          <Entry value="1" text="1" />
+          <Entry value="2" text="2" />
+          <Entry value="3" text="3" />
+          <Entry value="4" text="4" />
+          <Entry value="5" text="5" />
+          <Entry value="6" text="6" />
+          <Entry value="7" text="7" />
+          <Entry value="8" text="8" />
+          <Entry value="9" text="9" />
+          <Entry value="10" text="10" />
+          <Entry value="11" text="11" />
+          <Entry value="12" text="12" />
+          <Entry value="13" text="13" />
+          <Entry value="14" text="14" />
+          <Entry value="15" text="15" />
+          <Entry value="16" text="16" />
+          <Entry value="17" text="17" />
+          <Entry value="18" text="18" />
+          <Entry value="19" text="19" />
+          <Entry value="20" text="20" />
+          <Entry value="21" text="21" />
+          <Entry value="22" text="22" />
+          <Entry value="23" text="23" />
+          <Entry value="24" text="24" />
+        </EnumerationDomain>
         <Documentation>
-          Temporal decomposition levels; -1 chooses 4 (7 from 1024 time steps),
-          never more than log2 of the number of time steps; -2 lets the codec's
-          rate-distortion models choose them for the target.
+          Temporal decomposition levels. Default: 4 (7 from 1024 time steps);
+          Auto: the codec's rate-distortion models choose them for the target
+          (twc encode --levels auto); or 1 to 24, never more than log2 of the
+          number of time steps.
         </Documentation>
       </IntVectorProperty>
+      <!-- What the last write reached (pvpython: writer.UpdatePropertyInformation(),
+           then writer.GetPropertyValue("FileBytes") and so on; SaveData drops
+           its writer, so use CreateWriter and UpdatePipeline to read them).
+           Hidden: the Save Data dialog is shown before writing. -->
+      <IdTypeVectorProperty name="FileBytes"
+                            command="GetFileBytes"
+                            information_only="1"
+                            panel_visibility="never">
+        <SimpleIdTypeInformationHelper />
+        <Documentation>The size of the file written last, in bytes.</Documentation>
+      </IdTypeVectorProperty>
+      <DoubleVectorProperty name="BitsPerVertexPerFrame"
+                            command="GetBitsPerVertexPerFrame"
+                            information_only="1"
+                            panel_visibility="never">
+        <SimpleDoubleInformationHelper />
+        <Documentation>The rate of the file written last: 8 bytes / (points x time steps).</Documentation>
+      </DoubleVectorProperty>
+      <DoubleVectorProperty name="WrittenKGError"
+                            command="GetWrittenKGError"
+                            information_only="1"
+                            panel_visibility="never">
+        <SimpleDoubleInformationHelper />
+        <Documentation>The KG error (%) of the file written last, decoded, against the input.</Documentation>
+      </DoubleVectorProperty>
+      <DoubleVectorProperty name="WrittenMaxError"
+                            command="GetWrittenMaxError"
+                            information_only="1"
+                            panel_visibility="never">
+        <SimpleDoubleInformationHelper />
+        <Documentation>The largest coordinate error of the file written last, decoded, against the input.</Documentation>
+      </DoubleVectorProperty>
       <Hints>
         <Property name="Input" show="0" />
         <Property name="FileName" show="0" />
@@ -288,10 +398,37 @@
                          command="SetLevels"
                          number_of_elements="1"
                          default_values="-1">
-        <IntRangeDomain name="range" min="-1" max="24" />
+        <EnumerationDomain name="enum">
+          <Entry value="-1" text="Default" />
+          <Entry value="1" text="1" />
+          <Entry value="2" text="2" />
+          <Entry value="3" text="3" />
+          <Entry value="4" text="4" />
+          <Entry value="5" text="5" />
+          <Entry value="6" text="6" />
+          <Entry value="7" text="7" />
+          <Entry value="8" text="8" />
+          <Entry value="9" text="9" />
+          <Entry value="10" text="10" />
+          <Entry value="11" text="11" />
+          <Entry value="12" text="12" />
+          <Entry value="13" text="13" />
+          <Entry value="14" text="14" />
+          <Entry value="15" text="15" />
+          <Entry value="16" text="16" />
+          <Entry value="17" text="17" />
+          <Entry value="18" text="18" />
+          <Entry value="19" text="19" />
+          <Entry value="20" text="20" />
+          <Entry value="21" text="21" />
+          <Entry value="22" text="22" />
+          <Entry value="23" text="23" />
+          <Entry value="24" text="24" />
+        </EnumerationDomain>
         <Documentation>
-          Decomposition levels of the forward transform; -1 chooses 4 (7 from
-          1024 time steps), never more than log2 of the number of time steps.
+          Decomposition levels of the forward transform. Default: 4 (7 from
+          1024 time steps); or 1 to 24, never more than log2 of the number of
+          time steps.
         </Documentation>
         <Hints>
           <PropertyWidgetDecorator type="GenericDecorator" mode="visibility"
@@ -344,8 +481,9 @@
                          number_of_elements="1"
                          default_values="1">
         <EnumerationDomain name="enum">
-          <Entry value="1" text="Rate (bits per vertex per frame)" />
-          <Entry value="2" text="KG error (%)" />
+          <!-- The texts are the values in Python (Target="Rate"): short. -->
+          <Entry value="1" text="Rate" />
+          <Entry value="2" text="KG error" />
           <Entry value="3" text="Maximum error" />
           <Entry value="0" text="Quantization step" />
         </EnumerationDomain>
