@@ -5,11 +5,14 @@ add_executable(twc_vtk_tests TestTemporalPipeline.cxx)
 # VTKExtensionsMisc, which needs libpython in any executable that loads it.
 target_link_libraries(twc_vtk_tests PRIVATE
   TWC::Filters TWC::IO VTK::CommonCore VTK::CommonDataModel VTK::CommonExecutionModel
-  VTK::PythonUsed)
+  VTK::PythonUsed
+  # The progress case calls twc::encode itself, to see the encoder's own
+  # fractions (build-tree static libraries, as the command-line tool links).
+  twc_format twc_vtkio)
 target_compile_options(twc_vtk_tests PRIVATE $<$<CXX_COMPILER_ID:GNU,Clang>:-Wall -Wextra>)
 set(_work "${CMAKE_CURRENT_BINARY_DIR}/work")
 file(MAKE_DIRECTORY "${_work}")
-foreach(_case IN ITEMS gather roundtrip subbands quantize fanout writer errors)
+foreach(_case IN ITEMS gather roundtrip subbands quantize fanout writer errors progress)
   add_test(NAME twc_vtk_${_case} COMMAND twc_vtk_tests ${_case} "${_work}")
   set_tests_properties(twc_vtk_${_case} PROPERTIES TIMEOUT 300)
 endforeach()

@@ -13,12 +13,20 @@
 //                cells shared, point and cell arrays exact, reduced frame rate,
 //                CanReadFile
 //   errors       the failures users meet are reported in words
+//   progress     the writer, the reader and the filters report progress (their
+//                ProgressEvent) that never steps back and ends at 1, in many
+//                steps; the writer's figures are those of its file; the
+//                encoder's own fractions are printed, and said if they step back
 // Usage: twc_vtk_tests CASE WORKDIR
 #include "vtkTWCReader.h"
 #include "vtkTWCWriter.h"
 #include "vtkTemporalErrorFilter.h"
 #include "vtkTemporalWaveletFilter.h"
 #include "vtkTemporalWaveletQuantizer.h"
+
+#include "twcCodec.h"
+#include "twcMetrics.h"
+#include "twcVTKSequence.h"
 
 #include "vtkCallbackCommand.h"
 #include "vtkCellArray.h"
@@ -589,6 +597,190 @@ int TestErrors(const std::string& work)
   return 0;
 }
 
+/// Records the progress values an algorithm reports, execution by
+/// execution (StartEvent to EndEvent). A filter downstream of another runs
+/// it once per step it asks for: each of those runs is an execution.
+struct ProgressLog
+{
+  explicit ProgressLog(vtkAlgorithm* object)
+    : Object(object)
+  {
+    this->Callback->SetClientData(this);
+    this->Callback->SetCallback([](vtkObject*, unsigned long event, void* self, void* amount) {
+      auto& runs = static_cast<ProgressLog*>(self)->Runs;
+      if (event == vtkCommand::StartEvent || runs.empty())
+      {
+        runs.emplace_back();
+      }
+      if (event == vtkCommand::ProgressEvent)
+      {
+        runs.back().push_back(*static_cast<double*>(amount));
+      }
+    });
+    for (unsigned long event : { vtkCommand::StartEvent, vtkCommand::ProgressEvent })
+    {
+      this->Tags.push_back(object->AddObserver(event, this->Callback));
+    }
+  }
+  ~ProgressLog()
+  {
+    for (unsigned long tag : this->Tags)
+    {
+      this->Object->RemoveObserver(tag);
+    }
+  }
+  ProgressLog(const ProgressLog&) = delete;
+  ProgressLog& operator=(const ProgressLog&) = delete;
+
+  /// Every execution never steps back and ends at 1; the first (the one
+  /// that does the work) moves through at least `steps` distinct values.
+  bool Good(const char* what, std::size_t steps) const
+  {
+    bool good = !this->Runs.empty();
+    std::size_t distinct = 0;
+    for (std::size_t r = 0; r < this->Runs.size(); ++r)
+    {
+      const std::vector<double>& values = this->Runs[r];
+      for (std::size_t i = 0; i < values.size(); ++i)
+      {
+        if (i > 0 && values[i] < values[i - 1])
+        {
+          std::fprintf(stderr, "%s: execution %zu: progress %g after %g\n", what, r, values[i],
+            values[i - 1]);
+          good = false;
+        }
+        if (r == 0)
+        {
+          distinct += (i == 0 || values[i] != values[i - 1]) ? 1 : 0;
+        }
+      }
+      if (values.empty() || values.back() != 1.0)
+      {
+        std::fprintf(stderr, "%s: execution %zu does not end at 1\n", what, r);
+        good = false;
+      }
+    }
+    std::printf("progress: %s: %zu execution(s), the first in %zu distinct values\n", what,
+      this->Runs.size(), distinct);
+    return good && distinct >= steps;
+  }
+  void Clear() { this->Runs.clear(); }
+
+  vtkAlgorithm* Object;
+  std::vector<unsigned long> Tags;
+  vtkNew<vtkCallbackCommand> Callback;
+  std::vector<std::vector<double>> Runs;
+};
+
+int TestProgress(const std::string& work)
+{
+  vtkNew<MockTemporalSource> source;
+  const std::size_t T = static_cast<std::size_t>(source->NumberOfSteps);
+
+  // The encoder's own fractions, as the VTK classes receive them (the
+  // classes clamp them; this says whether they need to).
+  for (int autoLevels = 0; autoLevels < 2; ++autoLevels)
+  {
+    source->Update();
+    std::vector<vtkPointSet*> frames;
+    std::vector<vtkSmartPointer<vtkPolyData>> kept;
+    std::vector<double> times;
+    for (std::size_t k = 0; k < T; ++k)
+    {
+      source->UpdateTimeStep(source->Time(static_cast<int>(k)));
+      vtkNew<vtkPolyData> copy;
+      copy->DeepCopy(Output(source));
+      kept.emplace_back(copy);
+      frames.push_back(copy);
+      times.push_back(source->Time(static_cast<int>(k)));
+    }
+    twc::Sequence seq = twc::fromVTKDatasets(frames, times);
+    seq.keepArrays(twc::ArraySelection::None);
+    twc::EncoderOptions options;
+    options.rate = 6;
+    options.autoLevels = autoLevels != 0;
+    std::vector<double> fractions;
+    options.progress = [&fractions](double f) { fractions.push_back(f); };
+    twc::encode(seq, options);
+    int backwards = 0;
+    for (std::size_t i = 1; i < fractions.size(); ++i)
+    {
+      backwards += fractions[i] < fractions[i - 1] ? 1 : 0;
+    }
+    std::printf("progress: twc::encode (%s levels): %zu fractions, %d step(s) back%s\n",
+      autoLevels ? "auto" : "default", fractions.size(), backwards,
+      backwards ? " (clamped by the VTK classes)" : "");
+    for (double f : fractions)
+    {
+      CHECK(f >= 0 && f <= 1);
+    }
+  }
+  source->Requests.clear();
+
+  const std::string file = work + "/progress.twc";
+  vtkNew<vtkTWCWriter> writer;
+  writer->SetInputConnection(source->GetOutputPort());
+  writer->SetFileName(file.c_str());
+  writer->SetArrays(vtkTWCWriter::ARRAYS_NONE);
+  writer->SetRate(6);
+  writer->SetLevels(vtkTWCWriter::LEVELS_AUTO);
+  {
+    ProgressLog log(writer);
+    CHECK(writer->Write() == 1);
+    CHECK(log.Good("writer", T / 2));
+  }
+  // The figures are the file's: its size, 8 bytes / (V T), and the errors
+  // of what it decodes to.
+  std::ifstream in(file, std::ios::binary | std::ios::ate);
+  const long long size = static_cast<long long>(in.tellg());
+  const std::size_t V = MockTemporalSource::NX * MockTemporalSource::NY;
+  std::printf("progress: writer: %lld bytes, %.6f bpvf, KG %.6f %%, max error %.6g\n",
+    static_cast<long long>(writer->GetFileBytes()), writer->GetBitsPerVertexPerFrame(),
+    writer->GetWrittenKGError(), writer->GetWrittenMaxError());
+  CHECK(writer->GetFileBytes() == size);
+  CHECK(writer->GetWrittenBytes() == size);
+  CHECK(std::abs(writer->GetBitsPerVertexPerFrame() - 8.0 * size / (V * T)) < 1e-12);
+  CHECK(writer->GetWrittenKGError() > 0 && writer->GetWrittenMaxError() > 0);
+
+  vtkNew<vtkTWCReader> reader;
+  reader->SetFileName(file.c_str());
+  {
+    ProgressLog log(reader);
+    reader->UpdateTimeStep(source->Time(3));
+    CHECK(log.Good("reader", 3));
+  }
+  vtkNew<vtkTemporalErrorFilter> error;
+  error->SetInputConnection(reader->GetOutputPort());
+  error->SetReferenceConnection(source->GetOutputPort());
+  vtkNew<vtkTemporalWaveletFilter> forward;
+  forward->SetInputConnection(source->GetOutputPort());
+  vtkNew<vtkTemporalWaveletQuantizer> quantizer;
+  quantizer->SetInputConnection(forward->GetOutputPort());
+  quantizer->SetArrays(vtkTemporalWaveletQuantizer::ARRAYS_NONE);
+  quantizer->SetRate(6);
+  {
+    ProgressLog log(error);
+    error->UpdateTimeStep(source->Time(0));
+    CHECK(log.Good("Temporal Error", T / 2));
+    // The error filter's figures are the writer's.
+    CHECK(std::abs(error->GetKGErrorValue() / writer->GetWrittenKGError() - 1) < 1e-9);
+    CHECK(std::abs(error->GetMaxErrorValue() - writer->GetWrittenMaxError()) < 1e-12);
+  }
+  {
+    ProgressLog logForward(forward);
+    ProgressLog logQuantizer(quantizer);
+    quantizer->UpdateTimeStep(source->Time(0));
+    CHECK(logForward.Good("Temporal Wavelet Transform", T / 2));
+    CHECK(logQuantizer.Good("Temporal Wavelet Quantizer", T / 2));
+    // A change of the quantizer's own target: no gathering, still monotonic.
+    logQuantizer.Clear();
+    quantizer->SetRate(4);
+    quantizer->UpdateTimeStep(source->Time(0));
+    CHECK(logQuantizer.Good("Temporal Wavelet Quantizer again", 3));
+  }
+  return 0;
+}
+
 } // namespace
 
 int main(int argc, char* argv[])
@@ -607,6 +799,7 @@ int main(int argc, char* argv[])
     { "fanout", TestFanOut },
     { "writer", [&] { return TestWriter(work); } },
     { "errors", [&] { return TestErrors(work); } },
+    { "progress", [&] { return TestProgress(work); } },
   };
   const auto found = cases.find(which);
   if (found == cases.end())
