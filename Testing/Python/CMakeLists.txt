@@ -39,6 +39,17 @@ if(TWC_PVPYTHON)
   set_tests_properties(twc_paraview_input_types PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 900)
 endif()
 
+if(TWC_PVPYTHON AND TWC_EXAMPLES_AVAILABLE)
+  # What the plugin tells its user: the writer's size, rate and errors (those
+  # of twc compare), the reader's information properties, Target and Levels
+  # by name, progress that never steps back, the documented Python names.
+  add_test(NAME twc_paraview_feedback
+    COMMAND "${TWC_PVPYTHON}" --force-offscreen-rendering "${_here}/test_feedback.py"
+      --plugin ${_plugin} --twc $<TARGET_FILE:twc> --examples "${TWC_EXAMPLES_DIR}"
+      --work "${_work}/feedback")
+  set_tests_properties(twc_paraview_feedback PROPERTIES TIMEOUT 600)
+endif()
+
 if(TWC_PARAVIEW AND TWC_XVFB_RUN AND TWC_EXAMPLES_AVAILABLE)
   # The real GUI under Xvfb: plugin from PV_PLUGIN_PATH, .twc opened, colours checked.
   add_test(NAME twc_paraview_gui

@@ -4,7 +4,9 @@ The plugin is auto-loaded through PV_PLUGIN_PATH, as a user sets it up. Opens
 the .twc file in $TWC_GUI_TWC with the reader factory (as File > Open does), colours
 it by the Temporal Error against $TWC_GUI_PVD, renders one time step, saves the
 view to $TWC_GUI_OUT.png and what the checker needs to $TWC_GUI_OUT.json, and exits
-(os._exit: the GUI would otherwise stay open). With $TWC_GUI_GRAB it first lets the
+(os._exit: the GUI would otherwise stay open). With $TWC_GUI_SAVE it then saves
+the PVD there as .twc through the writer (SaveData) and keeps the text the GUI's
+output window (behind View > Output Messages) received meanwhile. With $TWC_GUI_GRAB it first lets the
 GUI paint and grabs the whole screen into that XWD file (xwd, for the docs).
 """
 import json
@@ -56,6 +58,28 @@ try:
     result["kg_error"] = simple.servermanager.Fetch(error).GetFieldData().GetArray(
         "KGError").GetValue(0)
     simple.Render(view)
+
+    # Save a .twc through the writer, as File > Save Data does, and catch
+    # what it says: the GUI's own output window (the one behind Output
+    # Messages) is observed for its messages (MessageEvent), so the text
+    # read back is the text that window received.
+    if os.environ.get("TWC_GUI_SAVE"):
+        from vtkmodules.util.misc import calldata_type
+        from vtkmodules.util.vtkConstants import VTK_STRING
+        from vtkmodules.vtkCommonCore import vtkCommand, vtkOutputWindow
+        window = vtkOutputWindow.GetInstance()
+        result["output_window"] = window.GetClassName()
+        messages = []
+
+        @calldata_type(VTK_STRING)
+        def on_message(obj, event, text):
+            messages.append(text)
+
+        tags = [window.AddObserver(vtkCommand.MessageEvent, on_message)]
+        simple.SaveData(os.environ["TWC_GUI_SAVE"], proxy=original, Target="Rate", Rate=2.0)
+        for tag in tags:
+            window.RemoveObserver(tag)
+        result["messages"] = messages
     result["status"] = "ok"
 except Exception:
     result["traceback"] = traceback.format_exc()

@@ -10,11 +10,15 @@ The .twc is the project's wave example encoded at 2 bpvf by the CLI, so the
 test never needs the shared data. Checks: the script ran, the TWC reader was
 picked for .twc, the image shows the mesh over the background, every mesh
 pixel is a colour of the error colour map (lighting is flat), and the colours
-span much of the map.
+span much of the map. Then the script saves the wave as .twc through the
+writer (SaveData, what File > Save Data runs) and the text the GUI's output
+window (Output Messages) received names the file's size, rate, KG error and
+maximum error, those of `twc compare` for the file.
 """
 import argparse
 import json
 import os
+import re
 import subprocess
 import sys
 
@@ -34,12 +38,13 @@ def main():
     subprocess.run([args.twc, "encode", pvd, "-o", twc_file, "--rate", "2"], check=True,
                    stdout=subprocess.DEVNULL)
     out = os.path.join(args.work, "gui")
-    for suffix in (".png", ".json"):
-        if os.path.exists(out + suffix):
-            os.remove(out + suffix)
+    saved = os.path.join(args.work, "gui_saved.twc")
+    for path in (out + ".png", out + ".json", saved):
+        if os.path.exists(path):
+            os.remove(path)
 
     env = dict(os.environ, PV_PLUGIN_PATH=args.plugin_dir, TWC_GUI_TWC=twc_file,
-               TWC_GUI_PVD=pvd, TWC_GUI_OUT=out)
+               TWC_GUI_PVD=pvd, TWC_GUI_OUT=out, TWC_GUI_SAVE=saved)
     script = os.path.join(os.path.dirname(os.path.abspath(__file__)), "gui_script.py")
     command = [args.xvfb_run, "-a", "-s", "-screen 0 1024x768x24", args.paraview, "--dr",
                "--script=" + script]
@@ -91,6 +96,29 @@ def main():
     check(low > 0.1 and high > 0.001 and span >= 32,
           "the colours span %d of the map's 64 (low errors on %.1f %% of the mesh, "
           "upper half on %.2f %%)" % (span, 100 * low, 100 * high))
+
+    # The writer's message in the Output Messages' window.
+    text = "".join(result.get("messages", []))
+    print("output window %s received: %s" % (result.get("output_window"), text.strip()))
+    check(os.path.exists(saved), "SaveData in the GUI wrote %s" % saved)
+    found = re.search(r"TWC writer: .*: (\d+) bytes, ([0-9.e+-]+) bits per vertex per frame "
+                      r"\(.*\), KG error ([0-9.e+-]+) %, maximum error ([0-9.e+-]*[0-9])", text)
+    check(found is not None, "the Output Messages have the writer's size, rate, KG and maximum error")
+    if found and os.path.exists(saved):
+        stats = json.loads(subprocess.run([args.twc, "compare", pvd, saved, "--json"],
+                                          capture_output=True, text=True, check=True).stdout)
+        size, rate, kg, max_error = (float(g) for g in found.groups())
+
+        def same(a, b):  # the message gives 6 significant digits
+            return abs(a - b) <= 1e-5 * abs(b)
+
+        check(size == os.path.getsize(saved), "the message's size %d bytes is the file's" % size)
+        check(same(rate, stats["bpvf"]), "its rate %g bpvf is twc compare's %g" %
+              (rate, stats["bpvf"]))
+        check(same(kg, stats["kg_error_percent"]), "its KG error %g %% is twc compare's %g %%" %
+              (kg, stats["kg_error_percent"]))
+        check(same(max_error, stats["max_error"]), "its maximum error %g is twc compare's %g" %
+              (max_error, stats["max_error"]))
     if failures:
         print("%d check(s) failed" % len(failures))
         return 1
