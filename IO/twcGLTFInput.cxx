@@ -17,6 +17,7 @@
 #include <algorithm>
 #include <cctype>
 #include <cmath>
+#include <filesystem>
 #include <set>
 #include <vector>
 
@@ -115,8 +116,14 @@ bool isGLTFFile(const std::string& file)
   return ends(".glb") || ends(".gltf");
 }
 
-Sequence readGLTF(const std::string& file, const GLTFOptions& options)
+Sequence readGLTF(const std::string& name, const GLTFOptions& options)
 {
+  // Given a path with "..", vtkGLTFReader (VTK 9.2) returns every frame in
+  // the rest pose, as if no animation were enabled (measured on Fox.glb); a
+  // normalised path reads the animation.
+  std::error_code ec;
+  const std::filesystem::path resolved = std::filesystem::weakly_canonical(name, ec);
+  const std::string file = ec ? name : resolved.string();
   vtkNew<vtkGLTFReader> reader;
   vtkNew<ErrorSink> errors;
   reader->AddObserver(vtkCommand::ErrorEvent, errors);

@@ -14,37 +14,7 @@ import subprocess
 import sys
 import tarfile
 
-SKIP = 77
-
-
-class Failure(Exception):
-    pass
-
-
-def check(condition, message):
-    if not condition:
-        raise Failure(message)
-
-
-class Cli:
-    def __init__(self, twc, work):
-        self.twc = twc
-        self.work = work
-
-    def run(self, *args, expect=0):
-        p = subprocess.run([self.twc, *args], capture_output=True, text=True, timeout=600)
-        print("$ twc", " ".join(args))
-        print(p.stdout, end="")
-        print(p.stderr, end="", file=sys.stderr)
-        check(p.returncode == expect,
-              f"'twc {' '.join(args)}' exited {p.returncode}, expected {expect}: {p.stderr.strip()}")
-        return p
-
-    def json(self, *args):
-        return json.loads(self.run(*args, "--json").stdout)
-
-    def path(self, name):
-        return os.path.join(self.work, name)
+from twc_cli import SKIP, Cli, Failure, check  # noqa: E402
 
 
 def round_trip(cli, source, rate, max_kg, extra=()):

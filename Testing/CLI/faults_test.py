@@ -21,36 +21,7 @@ import sys
 import time
 import zlib
 
-SKIP = 77
-
-
-class Failure(Exception):
-    pass
-
-
-def check(condition, message):
-    if not condition:
-        raise Failure(message)
-
-
-class Cli:
-    def __init__(self, twc, work):
-        self.twc = twc
-        self.work = work
-
-    def run(self, *args, expect=0, says=None):
-        p = subprocess.run([self.twc, *args], capture_output=True, text=True, timeout=600)
-        print("$ twc", " ".join(args), f"-> exit {p.returncode}")
-        print(p.stdout, end="")
-        print(p.stderr, end="", file=sys.stderr)
-        check(p.returncode == expect,
-              f"'twc {' '.join(args)}' exited {p.returncode}, expected {expect}: {p.stderr.strip()}")
-        if says:
-            check(says.lower() in p.stderr.lower(), f"expected '{says}' in: {p.stderr.strip()}")
-        return p
-
-    def path(self, *names):
-        return os.path.join(self.work, *names)
+from twc_cli import SKIP, Cli, Failure, check  # noqa: E402
 
 
 # --- Inputs made here -----------------------------------------------------------
