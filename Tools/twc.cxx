@@ -374,33 +374,6 @@ twc::ArraySelection arraySelection(const std::string& which)
   return twc::ArraySelection::All;
 }
 
-const char* typeName(int vtkType)
-{
-  switch (vtkType)
-  {
-    case 2: return "char";
-    case 3: return "uint8";
-    case 15: return "int8";
-    case 4: return "int16";
-    case 5: return "uint16";
-    case 6: return "int32";
-    case 7: return "uint32";
-    case 10: return "float32";
-    case 11: return "float64";
-    case 12: return "id";
-    case 8: case 16: return "int64";
-    case 9: case 17: return "uint64";
-    default: return "?";
-  }
-}
-
-std::string describe(const twc::DataArray& d)
-{
-  return d.name + " (" + (d.association == twc::DataArray::Association::Point ? "point" : "cell") +
-    ", " + std::to_string(d.components) + " x " + typeName(d.vtkType) +
-    (d.timeVarying ? ", time-varying)" : ")");
-}
-
 int encodeCommand(int argc, char** argv)
 {
   const Args a = parseArgs(argc, argv,
@@ -527,7 +500,7 @@ int encodeCommand(int argc, char** argv)
     kindName(seq.kind), seq.scalar == twc::ScalarKind::Float32 ? "float32" : "float64");
   for (const twc::DataArray& d : seq.arrays)
   {
-    std::printf("array     %s, kept exactly\n", describe(d).c_str());
+    std::printf("array     %s, kept exactly\n", twc::describeArray(d).c_str());
   }
   std::printf("wavelet   %s, %d levels; %s allocation, %d passes of the rate control\n",
     twc::schemeInfo(r.header.scheme).name, r.header.levels,
