@@ -6,7 +6,10 @@
 # The VTK adapter: temporal datasets as users have them (PVD, .series, numbered
 # files, Exodus II) to twc::Sequence and back. The .twc format lives in Format/,
 # a separate target.
-add_library(twc_vtkio STATIC twcVTKSequence.cxx twcGLTFInput.cxx)
+add_library(twc_vtkio STATIC
+  twcVTKSequence.cxx     # every input form -> twc::Sequence
+  twcVTKSeriesWriter.cxx # twc::Sequence -> VTK datasets, PVD collections
+  twcGLTFInput.cxx)      # glTF animations through vtkGLTFReader
 target_include_directories(twc_vtkio PUBLIC "${CMAKE_CURRENT_SOURCE_DIR}")
 target_link_libraries(twc_vtkio
   PUBLIC

@@ -1,10 +1,10 @@
 // SPDX-License-Identifier: BSD-3-Clause
 #include "twcGLTFInput.h"
 
+#include "twcVTKErrorCapture.h"
 #include "twcVTKSequence.h" // fromVTKDatasets
 
 #include <vtkAppendPolyData.h>
-#include <vtkCommand.h>
 #include <vtkCompositeDataIterator.h>
 #include <vtkCompositeDataSet.h>
 #include <vtkFloatArray.h>
@@ -26,19 +26,6 @@ namespace twc
 
 namespace
 {
-/// Collects the error messages VTK's reader emits instead of printing them.
-class ErrorSink : public vtkCommand
-{
-public:
-  static ErrorSink* New() { return new ErrorSink; }
-  void Execute(vtkObject*, unsigned long, void* data) override
-  {
-    if (data)
-      this->Messages += std::string(this->Messages.empty() ? "" : "; ") + static_cast<const char*>(data);
-  }
-  std::string Messages;
-};
-
 std::string lower(std::string s)
 {
   for (char& c : s)
@@ -125,13 +112,12 @@ Sequence readGLTF(const std::string& name, const GLTFOptions& options)
   const std::filesystem::path resolved = std::filesystem::weakly_canonical(name, ec);
   const std::string file = ec ? name : resolved.string();
   vtkNew<vtkGLTFReader> reader;
-  vtkNew<ErrorSink> errors;
-  reader->AddObserver(vtkCommand::ErrorEvent, errors);
+  const ErrorCapture errors(reader);
   reader->SetFileName(file.c_str());
   reader->UpdateInformation();
-  if (!errors->Messages.empty())
+  if (errors.HasErrors())
   {
-    throw Error("Cannot read the glTF file " + file + ": " + errors->Messages + ".");
+    throw Error("Cannot read the glTF file " + file + errors.Details() + ".");
   }
   const vtkIdType count = reader->GetNumberOfAnimations();
   std::string names;
@@ -200,9 +186,9 @@ Sequence readGLTF(const std::string& name, const GLTFOptions& options)
   for (double t : times)
   {
     reader->UpdateTimeStep(t);
-    if (!errors->Messages.empty())
+    if (errors.HasErrors())
     {
-      throw Error("Cannot read " + file + " at t = " + std::to_string(t) + ": " + errors->Messages + ".");
+      throw Error("Cannot read " + file + " at t = " + std::to_string(t) + errors.Details() + ".");
     }
     vtkSmartPointer<vtkPolyData> frame = appendLeaves(reader->GetOutputDataObject(0));
     if (!frame)

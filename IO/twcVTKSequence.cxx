@@ -1,7 +1,7 @@
 // SPDX-License-Identifier: BSD-3-Clause
 #include "twcVTKSequence.h"
 
-#include "twcOutput.h"
+#include "twcVTKErrorCapture.h"
 
 #include <vtkAOSDataArrayTemplate.h>
 #include <vtkCellArray.h>
@@ -12,7 +12,6 @@
 #include <vtkCompositeDataSet.h>
 #include <vtkDataArray.h>
 #include <vtkDoubleArray.h>
-#include <vtkErrorCode.h>
 #include <vtkExecutive.h>
 #include <vtkExodusIIReader.h>
 #include <vtkFileSeriesReader.h>
@@ -39,9 +38,6 @@
 #include <vtkXMLDataElement.h>
 #include <vtkXMLDataParser.h>
 #include <vtkXMLGenericDataObjectReader.h>
-#include <vtkXMLPolyDataWriter.h>
-#include <vtkXMLUnstructuredGridWriter.h>
-#include <vtkXMLWriter.h>
 
 #include <algorithm>
 #include <array>
@@ -54,7 +50,6 @@
 #include <fstream>
 #include <limits>
 #include <map>
-#include <sstream>
 #include <type_traits>
 #include <utility>
 
@@ -67,15 +62,6 @@ namespace
 
 const char* const SameMeshSentence = "TWC needs the same points and cells at every time step.";
 
-/// The shortest text that reads back as exactly `value` (times must survive a
-/// write/read round trip bit for bit).
-std::string formatDouble(double value)
-{
-  std::array<char, 32> text{};
-  const auto result = std::to_chars(text.data(), text.data() + text.size(), value);
-  return std::string(text.data(), result.ptr);
-}
-
 std::string lowerExtension(const std::string& file)
 {
   std::string ext = fs::path(file).extension().string();
@@ -83,66 +69,6 @@ std::string lowerExtension(const std::string& file)
     [](unsigned char c) { return static_cast<char>(std::tolower(c)); });
   return ext;
 }
-
-/// Collects what a reader or writer reports through vtkErrorMacro while it is
-/// alive, so that the explanation ends up in the twc::Error instead of on the
-/// console. The executive's own "returned failure" report is swallowed: it only
-/// repeats that the algorithm failed, which the twc::Error already says.
-class ErrorCapture
-{
-public:
-  explicit ErrorCapture(vtkAlgorithm* algorithm)
-    : Algorithm(algorithm)
-    , Executive(algorithm->GetExecutive())
-  {
-    this->AlgorithmTag =
-      this->Algorithm->AddObserver(vtkCommand::ErrorEvent, this, &ErrorCapture::OnError);
-    this->ExecutiveTag =
-      this->Executive->AddObserver(vtkCommand::ErrorEvent, this, &ErrorCapture::OnExecutiveError);
-  }
-  ~ErrorCapture()
-  {
-    this->Algorithm->RemoveObserver(this->AlgorithmTag);
-    this->Executive->RemoveObserver(this->ExecutiveTag);
-  }
-  ErrorCapture(const ErrorCapture&) = delete;
-  ErrorCapture& operator=(const ErrorCapture&) = delete;
-
-  bool HasErrors() const { return !this->Message.empty(); }
-  /// " (VTK says: ...)" with the first message, or nothing.
-  std::string Details() const
-  {
-    return this->Message.empty() ? std::string() : " (VTK says: " + this->Message + ")";
-  }
-
-private:
-  void OnError(vtkObject*, unsigned long, void* callData)
-  {
-    if (!this->Message.empty())
-    {
-      return;
-    }
-    // VTK formats "ERROR: In file, line N\nClass (0x...): text\n\n"; keep the text.
-    std::string text = callData ? static_cast<const char*>(callData) : "";
-    const std::size_t start = text.find("): ");
-    if (start != std::string::npos)
-    {
-      text.erase(0, start + 3);
-    }
-    while (!text.empty() && std::isspace(static_cast<unsigned char>(text.back())))
-    {
-      text.pop_back();
-    }
-    this->Message = text.empty() ? "an unspecified error" : text;
-  }
-  void OnExecutiveError(vtkObject*, unsigned long, void*) {}
-
-  vtkAlgorithm* Algorithm;
-  vtkExecutive* Executive;
-  unsigned long AlgorithmTag = 0;
-  unsigned long ExecutiveTag = 0;
-  std::string Message;
-};
 
 void updateInformation(vtkAlgorithm* reader, const std::string& file)
 {
@@ -576,7 +502,7 @@ private:
 
 std::string stepName(std::size_t index, double time)
 {
-  return "time step " + std::to_string(index) + " (t = " + formatDouble(time) + ")";
+  return "time step " + std::to_string(index) + " (t = " + formatExactly(time) + ")";
 }
 
 // --- Readers -------------------------------------------------------------------
@@ -886,7 +812,7 @@ void rejectRepeatedTimes(const std::string& file)
     const char* part = e->GetAttribute("part");
     const char* name = e->GetAttribute("file");
     // Times compare as numbers ("0.5" and "5e-1" are one time).
-    const std::string key = formatDouble(std::strtod(time, nullptr));
+    const std::string key = formatExactly(std::strtod(time, nullptr));
     const auto inserted =
       seen.emplace(std::make_pair(key, part ? part : ""), name ? name : "(no file)");
     if (!inserted.second)
@@ -1064,306 +990,6 @@ Sequence readExodus(const std::string& file)
   return seq;
 }
 
-// --- Sequences into datasets -----------------------------------------------------
-
-vtkSmartPointer<vtkIdTypeArray> idArray(const std::int64_t* begin, const std::int64_t* end,
-  std::int64_t shift)
-{
-  auto array = vtkSmartPointer<vtkIdTypeArray>::New();
-  array->SetNumberOfValues(end - begin);
-  std::transform(begin, end, array->GetPointer(0),
-    [shift](std::int64_t v) { return static_cast<vtkIdType>(v - shift); });
-  return array;
-}
-
-/// Cells [first, last) of `cells` as a vtkCellArray (offsets rebased to 0).
-vtkSmartPointer<vtkCellArray> cellArrayOf(
-  const CellArray& cells, std::size_t first, std::size_t last)
-{
-  const std::int64_t* offsets = cells.offsets.data();
-  const std::int64_t* ids = cells.connectivity.data();
-  auto cellArray = vtkSmartPointer<vtkCellArray>::New();
-  cellArray->SetData(idArray(offsets + first, offsets + last + 1, offsets[first]),
-    idArray(ids + offsets[first], ids + offsets[last], 0));
-  return cellArray;
-}
-
-/// Where vtkPolyData keeps a cell type: 0 verts, 1 lines, 2 polys, 3 strips, -1 nowhere.
-int polyDataBucket(int type)
-{
-  switch (type)
-  {
-    case VTK_VERTEX:
-    case VTK_POLY_VERTEX:
-      return 0;
-    case VTK_LINE:
-    case VTK_POLY_LINE:
-      return 1;
-    case VTK_TRIANGLE:
-    case VTK_POLYGON:
-    case VTK_QUAD:
-      return 2;
-    case VTK_TRIANGLE_STRIP:
-      return 3;
-    default:
-      return -1;
-  }
-}
-
-/// Builds one VTK dataset per frame around cell objects built once and shared.
-class DatasetFactory
-{
-public:
-  explicit DatasetFactory(const Sequence& seq)
-    : Seq(seq)
-  {
-    const std::size_t stored = seq.scalar == ScalarKind::Float32 ? seq.points32.size()
-                                                                 : seq.points64.size();
-    if (stored != seq.numValues())
-    {
-      throw Error("The sequence should hold " + std::to_string(seq.numValues()) +
-        " coordinates but holds " + std::to_string(stored) + ".");
-    }
-    seq.cells.validate(seq.numPoints);
-    const CellArray& cells = seq.cells;
-    for (std::size_t c = 0; c < cells.numCells(); ++c)
-    {
-      const int type = cells.types[c];
-      if (type == VTK_POLYHEDRON)
-      {
-        throw Error("Cell " + std::to_string(c) +
-          " is a polyhedron; polyhedral cells are not supported yet.");
-      }
-      if (std::strcmp(vtkCellTypes::GetClassNameFromTypeId(type), "UnknownClass") == 0)
-      {
-        throw Error("Cell " + std::to_string(c) + " has type " + std::to_string(type) +
-          ", which is not a VTK cell type.");
-      }
-    }
-    if (seq.kind == DatasetKind::PolyData)
-    {
-      this->BuildPolyDataCells();
-    }
-    else
-    {
-      this->Types = vtkSmartPointer<vtkUnsignedCharArray>::New();
-      this->Types->SetNumberOfValues(static_cast<vtkIdType>(cells.numCells()));
-      std::copy(cells.types.begin(), cells.types.end(), this->Types->GetPointer(0));
-      this->Cells = cellArrayOf(cells, 0, cells.numCells());
-    }
-    // Arrays that do not change are built once and shared by every frame.
-    this->StaticArrays.resize(seq.arrays.size());
-    for (std::size_t i = 0; i < seq.arrays.size(); ++i)
-    {
-      const DataArray& a = seq.arrays[i];
-      const std::size_t tuples =
-        a.association == DataArray::Association::Point ? seq.numPoints : cells.numCells();
-      if (DataArray::valueSize(a.vtkType) == 0 || a.components < 1 ||
-        a.values.size() != a.frameBytes(tuples) * (a.timeVarying ? seq.numFrames : 1))
-      {
-        throw Error("The data array '" + a.name + "' does not match the sequence.");
-      }
-      if (!a.timeVarying)
-      {
-        this->StaticArrays[i] = this->MakeArray(a, 0);
-      }
-    }
-  }
-
-  vtkSmartPointer<vtkPointSet> Frame(std::size_t t) const
-  {
-    vtkNew<vtkPoints> points;
-    visitPoints(this->Seq, [&](const auto& values) {
-      using T = typename std::decay_t<decltype(values)>::value_type;
-      auto array = vtkSmartPointer<vtkAOSDataArrayTemplate<T>>::New();
-      array->SetNumberOfComponents(3);
-      array->SetNumberOfTuples(static_cast<vtkIdType>(this->Seq.numPoints));
-      const auto first = values.begin() + t * this->Seq.valuesPerFrame();
-      std::copy(first, first + this->Seq.valuesPerFrame(), array->GetPointer(0));
-      points->SetData(array);
-    });
-    vtkSmartPointer<vtkPointSet> out;
-    if (this->Seq.kind == DatasetKind::PolyData)
-    {
-      auto polyData = vtkSmartPointer<vtkPolyData>::New();
-      polyData->SetPoints(points);
-      polyData->SetVerts(this->Buckets[0]);
-      polyData->SetLines(this->Buckets[1]);
-      polyData->SetPolys(this->Buckets[2]);
-      polyData->SetStrips(this->Buckets[3]);
-      out = polyData;
-    }
-    else
-    {
-      auto grid = vtkSmartPointer<vtkUnstructuredGrid>::New();
-      grid->SetPoints(points);
-      grid->SetCells(this->Types, this->Cells);
-      out = grid;
-    }
-    for (std::size_t i = 0; i < this->Seq.arrays.size(); ++i)
-    {
-      const DataArray& a = this->Seq.arrays[i];
-      vtkFieldData* target = a.association == DataArray::Association::Point
-        ? static_cast<vtkFieldData*>(out->GetPointData())
-        : static_cast<vtkFieldData*>(out->GetCellData());
-      target->AddArray(a.timeVarying ? this->MakeArray(a, t) : this->StaticArrays[i]);
-    }
-    return out;
-  }
-
-private:
-  /// The VTK array of `a` at frame t.
-  vtkSmartPointer<vtkDataArray> MakeArray(const DataArray& a, std::size_t t) const
-  {
-    vtkSmartPointer<vtkDataArray> array;
-    array.TakeReference(vtkDataArray::CreateDataArray(a.vtkType));
-    array->SetName(a.name.c_str());
-    array->SetNumberOfComponents(a.components);
-    const std::size_t tuples = a.association == DataArray::Association::Point
-      ? this->Seq.numPoints
-      : this->Seq.cells.numCells();
-    array->SetNumberOfTuples(static_cast<vtkIdType>(tuples));
-    const std::size_t n = a.frameBytes(tuples);
-    std::memcpy(array->GetVoidPointer(0), a.values.data() + (a.timeVarying ? t * n : 0), n);
-    return array;
-  }
-
-  void BuildPolyDataCells()
-  {
-    const CellArray& cells = this->Seq.cells;
-    std::array<std::size_t, 5> start{}; // first cell of each bucket, then the end
-    int current = 0;
-    for (std::size_t c = 0; c < cells.numCells(); ++c)
-    {
-      const int bucket = polyDataBucket(cells.types[c]);
-      if (bucket < 0)
-      {
-        throw Error("Cell " + std::to_string(c) + " is a " +
-          vtkCellTypes::GetClassNameFromTypeId(cells.types[c]) +
-          ", which vtkPolyData cannot hold; this sequence must be an unstructured grid.");
-      }
-      if (bucket < current)
-      {
-        throw Error("Cell " + std::to_string(c) +
-          " comes after cells of a later kind, but vtkPolyData numbers its vertices, then "
-          "lines, polygons and strips: a PolyData sequence must list its cells in that order.");
-      }
-      for (; current < bucket; ++current)
-      {
-        start[current + 1] = c;
-      }
-    }
-    for (; current < 4; ++current)
-    {
-      start[current + 1] = cells.numCells();
-    }
-    for (int b = 0; b < 4; ++b)
-    {
-      this->Buckets[b] = cellArrayOf(cells, start[b], start[b + 1]);
-    }
-  }
-
-  const Sequence& Seq;
-  std::array<vtkSmartPointer<vtkCellArray>, 4> Buckets; // verts, lines, polys, strips
-  vtkSmartPointer<vtkUnsignedCharArray> Types;
-  vtkSmartPointer<vtkCellArray> Cells;
-  std::vector<vtkSmartPointer<vtkDataArray>> StaticArrays; ///< null for time-varying ones
-};
-
-// --- Writing -----------------------------------------------------------------
-
-/// Writes `text` to `file` (a new file in a staging folder), checked: a full
-/// disk is an error, not a short file.
-void writeTextFile(const fs::path& file, const std::string& text)
-{
-  std::FILE* out = std::fopen(file.c_str(), "wb");
-  if (!out)
-  {
-    throw Error("Cannot write " + file.filename().string() + ": " + std::strerror(errno) + ".");
-  }
-  const bool written = std::fwrite(text.data(), 1, text.size(), out) == text.size();
-  const int error = errno;
-  if (std::fclose(out) != 0 || !written)
-  {
-    throw Error("Cannot write " + file.filename().string() + ": " +
-      std::strerror(written ? errno : error) + ".");
-  }
-}
-
-/// Writes one frame to `file` (in a staging folder) with VTK's XML writer,
-/// checking its error code as well as its error events: on a full disk the
-/// writer reports vtkErrorCode::OutOfDiskSpaceError and returns as if done.
-void writeDataset(vtkPointSet* dataset, const fs::path& file, const std::string& shownName)
-{
-  vtkSmartPointer<vtkXMLWriter> writer;
-  if (vtkPolyData::SafeDownCast(dataset))
-  {
-    writer = vtkSmartPointer<vtkXMLPolyDataWriter>::New();
-  }
-  else
-  {
-    writer = vtkSmartPointer<vtkXMLUnstructuredGridWriter>::New();
-  }
-  writer->SetInputDataObject(dataset);
-  writer->SetFileName(file.string().c_str());
-  // Raw appended binary: exact, the fastest to write and read back, and the
-  // coordinates are about to be compressed far better than zlib would.
-  writer->SetDataModeToAppended();
-  writer->EncodeAppendedDataOff();
-  writer->SetCompressorTypeToNone();
-  writer->SetHeaderTypeToUInt64();
-  ErrorCapture errors(writer);
-  const int ok = writer->Write();
-  const int error = errno;
-  const unsigned long code = writer->GetErrorCode();
-  if (!ok || code != vtkErrorCode::NoError || errors.HasErrors())
-  {
-    // The XML writers store errno (vtkErrorCode::GetLastSystemError) where
-    // the system failed, and their own codes above FirstVTKErrorCode.
-    const std::string reason =
-      code == vtkErrorCode::OutOfDiskSpaceError || code == ENOSPC ? ": the disk is full"
-      : code > 0 && code < vtkErrorCode::FirstVTKErrorCode
-      ? std::string(": ") + std::strerror(static_cast<int>(code))
-      : code == vtkErrorCode::CannotOpenFileError
-      ? std::string(": cannot create the file (") + std::strerror(error) + ")"
-      : code != vtkErrorCode::NoError ? ": VTK's writer failed with error code " + std::to_string(code)
-                                      : errors.Details();
-    throw Error("Cannot write " + shownName + reason + ".");
-  }
-}
-
-/// The names writePVD gives the frames of collection `stem`: stem_NNNNNN.vtp
-/// or .vtu (six digits or more), and the .tmp files earlier versions wrote
-/// beside them; anything else in the frames folder is somebody else's.
-bool isFrameFileName(const std::string& name, const std::string& stem)
-{
-  if (name.compare(0, stem.size() + 1, stem + "_") != 0)
-    return false;
-  std::size_t i = stem.size() + 1, digits = 0;
-  for (; i < name.size() && std::isdigit(static_cast<unsigned char>(name[i])); ++i)
-    ++digits;
-  const std::string rest = name.substr(i);
-  return digits >= 6 &&
-    (rest == ".vtp" || rest == ".vtu" || rest == ".vtp.tmp" || rest == ".vtu.tmp");
-}
-
-std::string xmlEscape(const std::string& text)
-{
-  std::string out;
-  for (char c : text)
-  {
-    switch (c)
-    {
-      case '&': out += "&amp;"; break;
-      case '<': out += "&lt;"; break;
-      case '>': out += "&gt;"; break;
-      case '"': out += "&quot;"; break;
-      default: out += c;
-    }
-  }
-  return out;
-}
-
 } // namespace
 
 Sequence readSequence(const std::string& input)
@@ -1405,18 +1031,6 @@ Sequence readSequence(const std::string& input)
     " files, and quoted patterns of these such as 'frames/*.obj'.");
 }
 
-std::vector<vtkSmartPointer<vtkPointSet>> toVTKDatasets(const Sequence& seq)
-{
-  const DatasetFactory factory(seq);
-  std::vector<vtkSmartPointer<vtkPointSet>> datasets;
-  datasets.reserve(seq.numFrames);
-  for (std::size_t t = 0; t < seq.numFrames; ++t)
-  {
-    datasets.push_back(factory.Frame(t));
-  }
-  return datasets;
-}
-
 Sequence fromVTKDatasets(const std::vector<vtkPointSet*>& frames, const std::vector<double>& times)
 {
   if (frames.empty())
@@ -1440,51 +1054,6 @@ Sequence fromVTKDatasets(const std::vector<vtkPointSet*>& frames, const std::vec
     builder.Add(frameOf(frames[k], where), times[k], "frame " + std::to_string(k));
   }
   return builder.Finish();
-}
-
-void writePVD(const Sequence& seq, const std::string& path)
-{
-  const fs::path collection(path);
-  const std::string stem = collection.stem().string();
-  if (stem.empty())
-  {
-    throw Error("Cannot write a PVD collection to " + path + ": the file name is empty.");
-  }
-  if (seq.times.size() != seq.numFrames)
-  {
-    throw Error("The sequence has " + std::to_string(seq.numFrames) + " frames but " +
-      std::to_string(seq.times.size()) + " time values.");
-  }
-  std::error_code ec;
-  if (fs::is_directory(collection, ec))
-  {
-    throw Error("Cannot write " + path + ": it is a folder.");
-  }
-  // Everything is written beside the target and swapped in at the end, so
-  // that an earlier decode stays whole through any failure or interruption
-  // and no frame of an earlier, longer decode is left beside the new ones.
-  StagingFolder staging(collection.parent_path() / stem,
-    [&stem](const std::string& name) { return isFrameFileName(name, stem); });
-  const DatasetFactory factory(seq);
-  const char* ext = seq.kind == DatasetKind::PolyData ? ".vtp" : ".vtu";
-  std::ostringstream xml;
-  xml << "<?xml version=\"1.0\"?>\n"
-      << "<VTKFile type=\"Collection\" version=\"0.1\">\n"
-      << "  <Collection>\n";
-  for (std::size_t t = 0; t < seq.numFrames; ++t)
-  {
-    throwIfInterrupted();
-    char number[32];
-    std::snprintf(number, sizeof(number), "_%06zu", t);
-    const std::string name = stem + number + ext;
-    writeDataset(factory.Frame(t), staging.folder() / name, (fs::path(stem) / name).string());
-    xml << "    <DataSet timestep=\"" << formatDouble(seq.times[t]) << "\" part=\"0\" file=\""
-        << xmlEscape((fs::path(stem) / name).generic_string()) << "\"/>\n";
-  }
-  xml << "  </Collection>\n"
-      << "</VTKFile>\n";
-  writeTextFile(staging.stageFile(collection), xml.str());
-  staging.commit();
 }
 
 } // namespace twc

@@ -2,6 +2,8 @@
 #include "twcSequence.h"
 
 #include <algorithm>
+#include <array>
+#include <charconv>
 #include <cmath>
 #include <cstdio>
 
@@ -13,6 +15,13 @@ std::string formatNumber(double value)
   char buf[32];
   std::snprintf(buf, sizeof buf, "%.4g", value);
   return buf;
+}
+
+std::string formatExactly(double value)
+{
+  std::array<char, 32> text{};
+  const auto result = std::to_chars(text.data(), text.data() + text.size(), value);
+  return std::string(text.data(), result.ptr);
 }
 
 void CellArray::validate(std::size_t numPoints) const

@@ -24,6 +24,9 @@ public:
 
 /// A number as a person writes it in a message (4, 0.25, 1.5e-06).
 std::string formatNumber(double value);
+/// The shortest text that reads back as exactly `value` (times written to a
+/// file must survive the round trip bit for bit).
+std::string formatExactly(double value);
 
 /// The VTK dataset type the sequence came from and is returned as.
 enum class DatasetKind : std::uint8_t
