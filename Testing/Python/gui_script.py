@@ -6,7 +6,9 @@ it by the Temporal Error against $TWC_GUI_PVD, renders one time step, saves the
 view to $TWC_GUI_OUT.png and what the checker needs to $TWC_GUI_OUT.json, and exits
 (os._exit: the GUI would otherwise stay open). With $TWC_GUI_SAVE it then saves
 the PVD there as .twc through the writer (SaveData) and keeps the text the GUI's
-output window (behind View > Output Messages) received meanwhile. With $TWC_GUI_GRAB it first lets the
+output window (behind View > Output Messages) received meanwhile. With
+$TWC_GUI_DIALOG (a folder, Xvfb's -fbdir) it opens File > Save Data's writer
+dialog with its Levels list and copies the screen to dialog.xwd there. With $TWC_GUI_GRAB it first lets the
 GUI paint and grabs the whole screen into that XWD file (xwd, for the docs).
 """
 import json
@@ -87,7 +89,25 @@ except Exception:
 
 with open(out + ".json", "w") as f:
     json.dump(result, f)
-if os.environ.get("TWC_GUI_GRAB") and result["status"] == "ok":
+if os.environ.get("TWC_GUI_DIALOG") and result["status"] == "ok":
+    # File > Save Data as a user does it, for the documentation: xdotool
+    # clicks File, Save Data..., types a .twc name, then opens the writer
+    # dialog's Levels list; the screen is read from Xvfb's frame buffer
+    # ($TWC_GUI_DIALOG/Xvfb_screen0, xvfb-run -s "-fbdir ..."), which holds
+    # menus and dialogs that xwd -root misses. Then this ParaView is ended.
+    folder = os.environ["TWC_GUI_DIALOG"]
+    script = r"""
+sleep 6
+xdotool mousemove 20 10 click 1; sleep 1.5
+xdotool mousemove 73 188 click 1; sleep 3
+xdotool type --delay 30 "$1"; sleep 1; xdotool key Return; sleep 4
+xdotool mousemove 605 290 click 1; sleep 2
+cp "$2/Xvfb_screen0" "$2/dialog.xwd"
+kill $3
+"""
+    subprocess.Popen(["sh", "-c", script, "sh", os.path.join(folder, "dialog.twc"), folder,
+                      str(os.getpid())], start_new_session=True)
+elif os.environ.get("TWC_GUI_GRAB") and result["status"] == "ok":
     # The whole screen, ParaView's window included (for the documentation),
     # once the GUI's event loop has painted the view: the GUI keeps Python's
     # lock while it runs, so a separate process waits, grabs, and then ends

@@ -14,6 +14,11 @@ span much of the map. Then the script saves the wave as .twc through the
 writer (SaveData, what File > Save Data runs) and the text the GUI's output
 window (Output Messages) received names the file's size, rate, KG error and
 maximum error, those of `twc compare` for the file.
+
+With --dialog-screenshot PNG (needs xdotool), a second run opens File > Save
+Data as a user does (clicks and typing), with the writer dialog's Levels list
+open, and saves that part of the screen to PNG (docs/images/
+paraview-save-data-levels.png comes from it); checks that the dialog is there.
 """
 import argparse
 import json
@@ -31,6 +36,7 @@ def main():
     parser = argparse.ArgumentParser()
     for option in ("--paraview", "--xvfb-run", "--plugin-dir", "--twc", "--examples", "--work"):
         parser.add_argument(option, required=True)
+    parser.add_argument("--dialog-screenshot")
     args = parser.parse_args()
     os.makedirs(args.work, exist_ok=True)
     pvd = os.path.join(args.examples, "wave.pvd")
@@ -119,11 +125,61 @@ def main():
               (kg, stats["kg_error_percent"]))
         check(same(max_error, stats["max_error"]), "its maximum error %g is twc compare's %g" %
               (max_error, stats["max_error"]))
+    if args.dialog_screenshot:
+        dialog_screenshot(args, env, script, check)
     if failures:
         print("%d check(s) failed" % len(failures))
         return 1
     print("all checks passed")
     return 0
+
+
+def dialog_screenshot(args, env, script, check):
+    """File > Save Data in the GUI, the writer dialog's Levels list open, to a PNG."""
+    import shutil
+    import tempfile
+
+    if not shutil.which("xdotool"):
+        check(False, "--dialog-screenshot needs xdotool")
+        return
+    folder = tempfile.mkdtemp(dir=args.work)
+    env = dict(env, TWC_GUI_DIALOG=folder, TWC_GUI_SAVE="")
+    command = [args.xvfb_run, "-a", "-s", "-screen 0 1280x900x24 -fbdir " + folder,
+               args.paraview, "--dr", "--script=" + script]
+    subprocess.run(command, env=env, capture_output=True, text=True, timeout=600)
+    grab = os.path.join(folder, "dialog.xwd")
+    check(os.path.exists(grab), "the GUI's screen grabbed with the Save Data dialog open")
+    if not os.path.exists(grab):
+        return
+    sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "..",
+                                    "docs", "images"))
+    from make_images import xwd_to_png
+    full = os.path.join(folder, "dialog.png")
+    xwd_to_png(grab, full)
+    reader = vtkPNGReader()
+    reader.SetFileName(full)
+    reader.Update()
+    width, height, _ = reader.GetOutput().GetDimensions()
+    pixels = vtk_to_numpy(reader.GetOutput().GetPointData().GetScalars())[:, :3]
+    pixels = pixels.reshape(height, width, 3)[::-1]  # rows from the top
+    # The dialog's form (Target .. Levels, the list open below Levels): light
+    # grey, where the view behind it is dark.
+    left, right, top, bottom = 282, 852, 155, 525
+    crop = pixels[top:bottom, left:right]
+    check(crop.mean() > 200, "the writer dialog is where it is expected (mean grey %.0f)" %
+          crop.mean())
+    from vtkmodules.util.numpy_support import numpy_to_vtk
+    from vtkmodules.vtkCommonDataModel import vtkImageData
+    from vtkmodules.vtkIOImage import vtkPNGWriter
+    image = vtkImageData()
+    image.SetDimensions(crop.shape[1], crop.shape[0], 1)
+    array = numpy_to_vtk(np.ascontiguousarray(crop[::-1]).reshape(-1, 3), deep=True)
+    image.GetPointData().SetScalars(array)
+    writer = vtkPNGWriter()
+    writer.SetInputData(image)
+    writer.SetFileName(args.dialog_screenshot)
+    writer.Write()
+    print("wrote %s" % args.dialog_screenshot)
 
 
 if __name__ == "__main__":
