@@ -5,6 +5,7 @@
 #include "vtkTWCTemporalGather.h"
 
 #include "twcCodec.h"
+#include "twcInputCheck.h"
 #include "twcMetrics.h"
 #include "twcVTKSequence.h"
 
@@ -125,6 +126,13 @@ int vtkTWCWriter::RequestData(
     }
     twc::Sequence seq = twc::fromVTKDatasets(twc::vtk::pointSets(frames), gather.GetTimeSteps());
     seq.keepArrays(static_cast<twc::ArraySelection>(std::clamp(this->Arrays, 0, 2)));
+    // A point far outside the others costs every other point its precision:
+    // said, as twc encode says it, and the file is still written.
+    const twc::OutlierReport outliers = twc::findOutliers(seq);
+    if (!outliers.empty())
+    {
+      vtkWarningMacro(<< outliers.describe());
+    }
     twc::EncoderOptions options;
     options.scheme = static_cast<twc::WaveletScheme>(this->Wavelet);
     options.levels = this->Levels < 0 ? -1 : this->Levels;

@@ -83,6 +83,7 @@ public:
 
   int NumberOfSteps = 37;
   int ChangeCellsAtStep = -1; // drop a triangle from this step on (a broken sequence)
+  int OutlierAtStep = -1;     // put point 5 at x = 1e30 in this step (a stray value)
   std::map<int, int> Requests;
 
   double Time(int k) const { return 0.5 * k + 0.01 * k * k; }
@@ -163,6 +164,10 @@ protected:
       {
         double x[3];
         Position(i, j, k, x);
+        if (k == this->OutlierAtStep && j * NX + i == 5)
+        {
+          x[0] = 1e30;
+        }
         points->InsertNextPoint(x);
         temperature->InsertNextValue(static_cast<float>(100 * k + i + 0.5 * j));
       }
@@ -538,6 +543,38 @@ int TestWriter(const std::string& work)
   return 0;
 }
 
+/// The writer warns, with the point and the step, about a coordinate far
+/// outside the other points, and still writes the file.
+int TestOutlier(const std::string& work)
+{
+  const std::string file = work + "/outlier.twc";
+  vtkNew<MockTemporalSource> source;
+  source->OutlierAtStep = 3;
+  vtkNew<vtkTWCWriter> writer;
+  writer->SetInputConnection(source->GetOutputPort());
+  writer->SetFileName(file.c_str());
+  writer->SetArrays(vtkTWCWriter::ARRAYS_NONE);
+  writer->SetTargetMode(vtkTWCWriter::TARGET_KG_ERROR);
+  std::string warnings;
+  vtkNew<vtkCallbackCommand> callback;
+  callback->SetClientData(&warnings);
+  callback->SetCallback([](vtkObject*, unsigned long, void* text, void* message) {
+    *static_cast<std::string*>(text) += static_cast<const char*>(message);
+  });
+  writer->AddObserver(vtkCommand::WarningEvent, callback);
+  CHECK(writer->Write() == 1);
+  std::printf("outlier: %s", warnings.c_str());
+  CHECK(warnings.find("Point 5 of time step 3 has x = 1e+30") != std::string::npos);
+  CHECK(warnings.find("1 coordinate lies that far out") != std::string::npos);
+  // No warning on the same sequence without it.
+  source->OutlierAtStep = -1;
+  source->Modified();
+  warnings.clear();
+  CHECK(writer->Write() == 1);
+  CHECK(warnings.empty());
+  return 0;
+}
+
 int TestErrors(const std::string& work)
 {
   {
@@ -799,6 +836,7 @@ int main(int argc, char* argv[])
     { "fanout", TestFanOut },
     { "writer", [&] { return TestWriter(work); } },
     { "errors", [&] { return TestErrors(work); } },
+    { "outlier", [&] { return TestOutlier(work); } },
     { "progress", [&] { return TestProgress(work); } },
   };
   const auto found = cases.find(which);
