@@ -749,6 +749,14 @@ int main(int argc, char** argv)
       std::fprintf(stderr, "twc: unknown command '%s' (see 'twc --help').\n", command.c_str());
       return 2;
     }
+    // A signal that came while an output was being completed was held:
+    // the output is whole, and the program now ends as the signal asks.
+    if (const int signal = twc::interruptRequested())
+    {
+      std::fflush(stdout);
+      std::signal(signal, SIG_DFL);
+      std::raise(signal);
+    }
     // The report is output too: `twc info x.twc --json > full-disk/info.json`
     // must not end with exit code 0.
     std::cout.flush();

@@ -153,7 +153,10 @@ void writeFileAtomically(const std::string& path, const std::vector<std::uint8_t
   }
   if (unnamed)
   {
-    // Name it (linkat cannot replace a file), then rename over the target.
+    // Name it (linkat cannot replace a file), then rename over the target;
+    // a signal in between is held until the rename is done, so that the
+    // hidden name never outlives the program.
+    active = std::make_unique<ActiveWrite>();
     const std::string self = "/proc/self/fd/" + std::to_string(fd);
     for (;;)
     {
@@ -193,6 +196,11 @@ bool requestInterrupt(int signal) noexcept
 {
   RequestedSignal = signal;
   return ActiveWrites.load() > 0;
+}
+
+int interruptRequested() noexcept
+{
+  return RequestedSignal;
 }
 
 void throwIfInterrupted()

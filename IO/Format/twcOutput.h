@@ -50,6 +50,9 @@ bool requestInterrupt(int signal) noexcept;
 
 /// Throws Interrupted if requestInterrupt was called.
 void throwIfInterrupted();
+/// The signal requestInterrupt was called with, or 0: a program whose writes
+/// held a signal until they were complete ends by it afterwards.
+int interruptRequested() noexcept;
 
 /// A folder of files (a decoded series) written under a hidden name beside
 /// its target and moved into place by commit(); destroyed without commit(),
