@@ -18,7 +18,7 @@ BUILD_DIR=${BUILD_DIR:-build}
 PACKAGES=(paraview paraview-dev python3-paraview python3-numpy libcgal-dev libeigen3-dev
   mpi-default-dev libutfcpp-dev libdouble-conversion-dev liblz4-dev libzstd-dev zlib1g-dev libhdf5-dev libnetcdf-dev
   xvfb xauth cmake ninja-build g++ libgtest-dev python3-dev python3-matplotlib python3-pybind11 python3-pytest
-  clang libclang-rt-14-dev)
+  clang libclang-rt-14-dev libzfp-dev libmeshoptimizer-dev libdraco-dev)
 
 install_packages() {
   local missing=()
