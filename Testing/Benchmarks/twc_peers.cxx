@@ -538,7 +538,10 @@ std::vector<Row> compare(const Bench& b, double rate)
     step = bisect(target, step16, extent, [&](double x) {
       return kgAt(b, MeshoptCodec{ b, x, {}, {}, {} });
     });
-  rows.push_back(measure<MeshoptCodec>(b, "meshopt", format("step %.4g", step), [&] {
+  // (16-bit floor: TWC's error is below what the finest 16-bit grid reaches)
+  const std::string meshoptParameter =
+    format("step %.4g", step) + (step == step16 ? " (16-bit floor)" : "");
+  rows.push_back(measure<MeshoptCodec>(b, "meshopt", meshoptParameter, [&] {
     return MeshoptCodec{ b, step, {}, {}, {} };
   }));
 
