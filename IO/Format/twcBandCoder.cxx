@@ -379,8 +379,7 @@ void encodeBand(const std::int32_t* q, const BandView& band, bool differential,
   io.rc.finish();
 }
 
-void decodeBand(const std::uint8_t* data, std::size_t size, const BandView& band, bool differential,
-  std::int32_t* q, const CodingOrder* mesh)
+std::array<bool, 3> checkBandStream(const std::uint8_t* data, std::size_t size, const BandView& band)
 {
   if (size < 3)
   {
@@ -405,6 +404,13 @@ void decodeBand(const std::uint8_t* data, std::size_t size, const BandView& band
     throw Error("A subband section is far too short for the values it should hold: the file is "
                 "truncated or corrupt.");
   }
+  return coded;
+}
+
+void decodeBand(const std::uint8_t* data, std::size_t size, const BandView& band, bool differential,
+  std::int32_t* q, const CodingOrder* mesh)
+{
+  const std::array<bool, 3> coded = checkBandStream(data, size, band);
   if (mesh && mesh->size() != band.points)
   {
     throw Error("The coding order does not match the band.");

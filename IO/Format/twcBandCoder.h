@@ -11,6 +11,7 @@
 
 #include "twcCodingOrder.h"
 
+#include <array>
 #include <cstddef>
 #include <cstdint>
 #include <vector>
@@ -37,6 +38,13 @@ struct BandView
 /// coordinate, with contexts from the neighbours ("differential" is unused).
 void encodeBand(const std::int32_t* q, const BandView& band, bool differential,
   std::vector<std::uint8_t>& out, const CodingOrder* mesh = nullptr);
+
+/// What decodeBand checks before it decodes: the coordinate flags, and that
+/// the stream is not far too short for the values they say it codes.
+/// Throws twc::Error if not; returns the flags. For a decoder to call on
+/// every band before it allocates the bands and builds their coding order,
+/// so that a short file declaring many points is refused at once.
+std::array<bool, 3> checkBandStream(const std::uint8_t* data, std::size_t size, const BandView& band);
 
 /// The inverse; q must hold band.size() values. Throws twc::Error if the
 /// data cannot be what encodeBand wrote for this band (too short for the

@@ -4,6 +4,8 @@
 // fuzz_decode_crcfix gets past them.
 #include "twcFuzz.h"
 
+TWC_FUZZ_WHOLE_FILE_BUDGET
+
 extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size)
 {
   twcfuzz::beginInput();

@@ -5,6 +5,8 @@
 
 #include "twcCodec.h"
 
+TWC_FUZZ_WHOLE_FILE_BUDGET
+
 extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size)
 {
   twcfuzz::beginInput();

@@ -58,6 +58,17 @@ void note(const char* name, const std::string& detail);
 /// results against each other and twc::Sequence::validate().
 void decodeAll(const std::uint8_t* data, std::size_t size);
 
+/// A whole-file target's memory budget. A valid file can make the decoder
+/// fill its budget (all-zero bands code nothing, so a few hundred bytes
+/// can stand for a sequence of any size), and under the sanitizers
+/// decoding 1 GiB takes seconds: the whole-file targets use 64 MiB, so that
+/// an input over -timeout=1 is slow work, not a big valid output.
+#define TWC_FUZZ_WHOLE_FILE_BUDGET                                                                   \
+  extern "C" const char* twc_fuzz_memory_limit()                                                   \
+  {                                                                                                \
+    return "67108864";                                                                             \
+  }
+
 /// The input with the preamble's CRC and every section's CRC recomputed, as
 /// far as the section sizes lie within the input (docs/FORMAT.md).
 std::vector<std::uint8_t> withFixedCrcs(const std::uint8_t* data, std::size_t size);

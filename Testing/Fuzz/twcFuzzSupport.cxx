@@ -235,14 +235,25 @@ std::uint8_t takeU8(const std::uint8_t*& data, std::size_t& size)
 
 } // namespace twcfuzz
 
+/// The decoders' memory budget (twc::checkAllocation), in bytes: 1 GiB,
+/// well under the runs' -malloc_limit_mb=2048, so that an allocation above
+/// that is a size a decoder did not check. The whole-file targets define
+/// their own, smaller one (twcFuzz.h).
+/// (A weak function, not a weak constant: the compiler may fold a constant's
+/// initializer into this file's code, never a weak function's result.)
+extern "C" __attribute__((weak, noinline)) const char* twc_fuzz_memory_limit()
+{
+  return "1073741824";
+}
+
 /// Before the first input: the decoders' memory budget, and the counters'
 /// report at exit (libFuzzer leaves through exit() when a run ends).
 extern "C" int LLVMFuzzerInitialize(int*, char***)
 {
-  // No decoder may plan more than 1 GiB (twc::checkAllocation), well under
-  // the runs' -malloc_limit_mb=2048: an allocation above that is a size a
-  // decoder did not check.
-  setenv("TWC_MAX_MEMORY", "1073741824", 1);
+  // TWC_FUZZ_MAX_MEMORY replaces the target's budget, to reproduce a
+  // finding under another one.
+  const char* limit = std::getenv("TWC_FUZZ_MAX_MEMORY");
+  setenv("TWC_MAX_MEMORY", limit && *limit ? limit : twc_fuzz_memory_limit(), 1);
   if (std::getenv("TWC_FUZZ_STATS") && *std::getenv("TWC_FUZZ_STATS"))
   {
     std::atexit(twcfuzz::printStats);
