@@ -21,9 +21,14 @@ if(zfp_FOUND AND meshoptimizer_FOUND AND draco_FOUND)
   add_test(NAME twc_peers_runs
     COMMAND twc_peers "${TWC_EXAMPLES_DIR}/wave.pvd" --rate 2 --repeat 1 --csv --check)
 else()
-  message(STATUS "twc_peers not built: needs zfp, meshoptimizer and draco "
-    "(apt-get install libzfp-dev libmeshoptimizer-dev libdraco-dev); "
-    "found zfp=${zfp_FOUND} meshoptimizer=${meshoptimizer_FOUND} draco=${draco_FOUND}")
+  set(_missing)
+  foreach(_peer zfp meshoptimizer draco)
+    if(NOT ${_peer}_FOUND)
+      list(APPEND _missing ${_peer})
+    endif()
+  endforeach()
+  message(STATUS "twc_peers not built: ${_missing} not found "
+    "(apt-get install libzfp-dev libmeshoptimizer-dev libdraco-dev)")
   # The smoke test stays registered and skips, so that its absence shows.
   add_test(NAME twc_peers_runs COMMAND sh -c "echo 'twc_peers: peer libraries absent, skipped'; exit 77")
   set_tests_properties(twc_peers_runs PROPERTIES SKIP_RETURN_CODE 77)

@@ -488,7 +488,6 @@ std::string format(const char* fmt, double v)
 std::vector<Row> compare(const Bench& b, double rate)
 {
   std::vector<Row> rows;
-  const std::size_t V = b.seq.numPoints, T = b.seq.numFrames;
 
   // TWC: the rate search is part of its encoding, as in `twc encode`.
   twc::EncoderOptions opt;
@@ -563,8 +562,6 @@ std::vector<Row> compare(const Bench& b, double rate)
   rows.push_back(measure<DracoCodec>(b, "draco", "bits " + std::to_string(bits), [&] {
     return DracoCodec(b, bits);
   }));
-  (void)V;
-  (void)T;
   return rows;
 }
 } // namespace
