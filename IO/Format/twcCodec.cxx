@@ -204,9 +204,17 @@ void decodeBands(const Header& h, const FileSections& f, const CellArray& cells,
       throw Error("Subband section " + std::to_string(b) +
         " is out of order or uses an unknown coding: the file is corrupt.");
     }
-    if (s.data[1] == static_cast<std::uint8_t>(format::BandCoding::Mesh) && mesh.size() == 0)
+    // A band whose bytes cannot hold the values it declares is refused
+    // here, before the coefficients of every point are allocated and the
+    // mesh coding order is built over them.
+    checkBandStream(s.data + 2, s.size - 2, BandView{ layout.count[b], h.numPoints });
+  }
+  for (int b = 0; b < keptBands; ++b)
+  {
+    if (f.bands[b]->data[1] == static_cast<std::uint8_t>(format::BandCoding::Mesh))
     {
       mesh = meshOrder(cells, h.numPoints, traversal);
+      break;
     }
   }
   std::vector<std::int32_t> q(layout.framesUpToBand(keptBands - 1) * fs);
