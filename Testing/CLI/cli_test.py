@@ -5,7 +5,6 @@
 usage: cli_test.py CASE --twc PATH --examples DIR --shared DIR --work DIR
 Exit 0 on success, 1 on failure, 77 when the data a case needs is absent.
 """
-import argparse
 import glob
 import json
 import os
@@ -14,7 +13,8 @@ import subprocess
 import sys
 import tarfile
 
-from twc_cli import SKIP, Cli, Failure, check  # noqa: E402
+import twc_cli
+from twc_cli import SKIP, check  # noqa: E402
 
 
 def round_trip(cli, source, rate, max_kg, extra=()):
@@ -377,22 +377,5 @@ def case_gltf(cli, a):
 CASES = {name[5:]: f for name, f in globals().items() if name.startswith("case_")}
 
 
-def main():
-    p = argparse.ArgumentParser()
-    p.add_argument("case", choices=sorted(CASES))
-    p.add_argument("--twc", required=True)
-    p.add_argument("--examples", required=True)
-    p.add_argument("--shared", required=True)
-    p.add_argument("--work", required=True)
-    a = p.parse_args()
-    a.work = os.path.join(a.work, a.case)
-    os.makedirs(a.work, exist_ok=True)
-    try:
-        return CASES[a.case](Cli(a.twc, a.work), a)
-    except Failure as e:
-        print(f"FAIL: {e}", file=sys.stderr)
-        return 1
-
-
 if __name__ == "__main__":
-    sys.exit(main())
+    sys.exit(twc_cli.main(CASES))

@@ -7,7 +7,6 @@ usage: faults_test.py CASE --twc PATH --examples DIR --work DIR
 Exit 0 on success, 1 on failure, 77 when the case cannot run here (no root
 for a tmpfs, the example missing).
 """
-import argparse
 import glob
 import hashlib
 import math
@@ -21,7 +20,8 @@ import sys
 import time
 import zlib
 
-from twc_cli import SKIP, Cli, Failure, check  # noqa: E402
+import twc_cli
+from twc_cli import SKIP, Failure, check  # noqa: E402
 
 
 # --- Inputs made here -----------------------------------------------------------
@@ -315,22 +315,5 @@ def case_coordinates(cli, a):
 CASES = {name[5:]: f for name, f in globals().items() if name.startswith("case_")}
 
 
-def main():
-    p = argparse.ArgumentParser()
-    p.add_argument("case", choices=sorted(CASES))
-    p.add_argument("--twc", required=True)
-    p.add_argument("--examples", required=True)
-    p.add_argument("--work", required=True)
-    a = p.parse_args()
-    a.work = os.path.join(os.path.abspath(a.work), a.case)
-    shutil.rmtree(a.work, ignore_errors=True)
-    os.makedirs(a.work)
-    try:
-        return CASES[a.case](Cli(os.path.abspath(a.twc), a.work), a)
-    except Failure as e:
-        print(f"FAIL: {e}", file=sys.stderr)
-        return 1
-
-
 if __name__ == "__main__":
-    sys.exit(main())
+    sys.exit(twc_cli.main(CASES, shared=False, fresh=True))
