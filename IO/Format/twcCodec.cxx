@@ -231,6 +231,17 @@ void decodeBands(const Header& h, const FileSections& f, const CellArray& cells,
     }
   });
   inverseTransform(out.data(), h.numFrames, fs, h.scheme, h.levels, keptBands);
+  // The encoder never writes steps that take a coordinate past its precision
+  // (checkTransformRange): a file whose reconstruction is not finite is
+  // damaged or forged, and its frames would poison every consumer.
+  const auto bad = std::find_if(out.begin(), out.end(), [](Real v) { return !std::isfinite(v); });
+  if (bad != out.end())
+  {
+    const std::size_t i = static_cast<std::size_t>(bad - out.begin());
+    throw Error("The file decodes to a coordinate that is not a finite number (point " +
+      std::to_string((i % fs) / 3) + ", frame " + std::to_string(i / fs) +
+      "): its quantization steps are corrupt.");
+  }
 }
 
 /// The coding order, the levels, and the file, with the cells coded.
