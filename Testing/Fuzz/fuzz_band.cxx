@@ -23,6 +23,8 @@
 namespace
 {
 
+constexpr std::size_t MaxReencodedValues = 4096;
+
 /// The grid's triangles: each square (x, y) split along the same diagonal
 /// (make_corpus.py writes the same cells).
 twc::CellArray gridCells(std::size_t w, std::size_t h)
@@ -96,7 +98,13 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
       return 0;
     }
   }
-  // What decodes encodes back to a stream that decodes to the same indices.
+  // What decodes encodes back to a stream that decodes to the same indices
+  // (small bands only: coding a large one again would halve the speed of
+  // the fuzzing, and small ones take the encoder through the same paths).
+  if (band.size() > MaxReencodedValues)
+  {
+    return 0;
+  }
   std::vector<std::uint8_t> again;
   twc::encodeBand(q.data(), band, differential, again, order);
   std::vector<std::int32_t> q2(band.size(), 0);

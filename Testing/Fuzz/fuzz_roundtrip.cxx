@@ -3,7 +3,8 @@
 // frames on a grid, torus, cylinder or random cells (triangles, quads,
 // polygons, lines, vertices, 3D cells), float32 or float64, with data
 // arrays, and random codec options (wavelet, levels, allocation, coding,
-// renumbering, rounding; --step, --rate, --kg-error or --max-error).
+// renumbering, rounding; --step, --rate, --kg-error or --max-error; not
+// --levels auto, too slow under the sanitizers).
 //
 // The decoded sequence must equal, bit for bit, what the encoder's own
 // reconstruction gives: the transform, the quantizers the encoder reports
@@ -363,8 +364,16 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
   twc::EncoderOptions opt;
   opt.scheme = static_cast<twc::WaveletScheme>(in.ConsumeIntegralInRange(0, twc::NumWaveletSchemes - 1));
   opt.levels = in.ConsumeBool() ? -1 : in.ConsumeIntegralInRange(0, twc::maxLevels(s.numFrames));
-  opt.autoLevels = in.ConsumeIntegralInRange(0, 15) == 0;
-  opt.allocation = static_cast<twc::Allocation>(in.ConsumeIntegralInRange(0, 2));
+  // Mostly the uniform allocation: the model's (the paper's generalized
+  // Gaussian curves) takes about 0.3 s a sequence under the sanitizers, and
+  // --levels auto, which fits it for every level count, seconds: over the
+  // runs' -timeout=1. The decoder reads all the same.
+  switch (in.ConsumeIntegralInRange(0, 7))
+  {
+    case 0: opt.allocation = twc::Allocation::Model; break;
+    case 1: opt.allocation = twc::Allocation::Operational; break;
+    default: opt.allocation = twc::Allocation::Uniform; break;
+  }
   opt.paperWeights = in.ConsumeBool();
   opt.paperCoding = in.ConsumeBool();
   opt.renumberPoints = in.ConsumeBool();
