@@ -27,9 +27,9 @@ set(CMAKE_POSITION_INDEPENDENT_CODE ON)
 set(CMAKE_BUILD_TYPE "" CACHE STRING "Unused: the sanitizer flags are fixed" FORCE)
 
 set(TWC_FUZZ_SECONDS 20 CACHE STRING "Seconds of fuzzing per target in each CTest short run")
+# (One docstring: set() takes a single one, and would make a list of more.)
 set(TWC_FUZZ_SEEDS "${CMAKE_CURRENT_SOURCE_DIR}/seeds" CACHE PATH
-  "Seed corpus (one folder per target) the CTest runs start from: the checked-in seeds, "
-  "or the output folder of make_corpus.py")
+  "Seed corpus (one folder per target) the CTest runs start from: the checked-in seeds, or the output folder of make_corpus.py")
 
 # Instrumentation for every object (the core libraries included); the
 # fuzzer's main() only at the link of the targets.
