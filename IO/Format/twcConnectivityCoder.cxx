@@ -243,7 +243,7 @@ CellArray decodeConnectivity(const std::uint8_t* data, std::size_t size, std::si
   {
     case format::ConnectivityCoder::Valence:
     {
-      ValenceDecoding d = decodeValence(data + 1, size - 1, numPoints);
+      ValenceDecoding d = decodeValence(data + 1, size - 1, numPoints, memoryLimit);
       cells = std::move(d.cells);
       if (traversal)
         *traversal = std::move(d.order);
@@ -252,7 +252,7 @@ CellArray decodeConnectivity(const std::uint8_t* data, std::size_t size, std::si
       break;
     }
     case format::ConnectivityCoder::Cells:
-      cells = decodeCells(data + 1, size - 1, numPoints);
+      cells = decodeCells(data + 1, size - 1, numPoints, memoryLimit);
       break;
     case format::ConnectivityCoder::Zstd:
       return decodeZstd(data + 1, size - 1, numPoints, memoryLimit);
