@@ -73,7 +73,9 @@ fuzz_tests() {
   local dir=${FUZZ_BUILD_DIR:-$BUILD_DIR-fuzz}
   cmake -S Testing/Fuzz -B "$dir" -G Ninja -DCMAKE_C_COMPILER=clang -DCMAKE_CXX_COMPILER=clang++
   cmake --build "$dir" -j "$(nproc)"
-  ctest --test-dir "$dir" --output-on-failure -j "$(nproc)"
+  # One fuzzer at a time: each takes a core, and a run squeezed for time
+  # could report a slow input (over -timeout=1 s) that is only slow here.
+  ctest --test-dir "$dir" --output-on-failure -j 1
 }
 
 # The whole suite again, built with AddressSanitizer and UndefinedBehaviorSanitizer
