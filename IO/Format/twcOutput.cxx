@@ -332,7 +332,6 @@ void StagingFolder::commit()
       throw Error("Cannot write '" + f.second.string() + "': " + why(errno) + ".");
     }
   }
-  Committed = true;
   // What is left under Root (the earlier frames) goes with the destructor.
 }
 

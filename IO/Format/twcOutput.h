@@ -86,7 +86,6 @@ private:
   std::filesystem::path Root;   ///< hidden, beside the target: .NAME.partial-PID
   std::filesystem::path Staged; ///< Root / NAME
   std::vector<std::pair<std::filesystem::path, std::filesystem::path>> Files; ///< staged, final
-  bool Committed = false;
 };
 
 } // namespace twc
