@@ -47,6 +47,7 @@
 #include <cstdio>
 #include <cstring>
 #include <filesystem>
+#include <functional>
 #include <fstream>
 #include <limits>
 #include <map>
@@ -1054,6 +1055,205 @@ Sequence fromVTKDatasets(const std::vector<vtkPointSet*>& frames, const std::vec
     builder.Add(frameOf(frames[k], where), times[k], "frame " + std::to_string(k));
   }
   return builder.Finish();
+}
+
+// --- Reading a few frames at a time -----------------------------------------
+
+struct FrameReader::Internal
+{
+  std::string Input;
+  std::vector<double> Times;
+  /// Reads step k (PVD through its reader, file lists file by file).
+  std::function<Frame(std::size_t, const std::string&)> Step;
+  vtkSmartPointer<vtkPVDReader> PVD;
+  std::vector<std::string> Files;
+  Sequence Whole; ///< the forms read whole (Exodus, single files)
+  bool Streamed = false;
+  // The mesh of the first part read, which every later part must have.
+  bool HaveFirst = false;
+  DatasetKind Kind = DatasetKind::PolyData;
+  ScalarKind Scalar = ScalarKind::Float32;
+  std::size_t Points = 0;
+  CellArray Cells;
+};
+
+FrameReader::FrameReader(const std::string& input)
+  : I(new Internal)
+{
+  I->Input = input;
+  std::error_code ec;
+  const bool exists = fs::exists(input, ec);
+  const std::string ext = exists ? lowerExtension(input) : "";
+  if (ext == ".pvd")
+  {
+    rejectRepeatedTimes(input);
+    I->PVD = vtkSmartPointer<vtkPVDReader>::New();
+    I->PVD->SetFileName(input.c_str());
+    updateInformation(I->PVD, input);
+    I->Times = timeSteps(I->PVD);
+    if (!I->Times.empty())
+    {
+      I->Streamed = true;
+      I->Step = [this](std::size_t k, const std::string& where) {
+        vtkSmartPointer<vtkDataObject> data = runReader(I->PVD, I->Input, &I->Times[k]);
+        return frameOf(asPointSet(data, where), where);
+      };
+      return;
+    }
+  }
+  else if (ext == ".series")
+  {
+    vtkNew<SeriesFileParser> parser;
+    {
+      ErrorCapture errors(parser);
+      if (!parser->Parse(input, I->Files, I->Times) || errors.HasErrors())
+      {
+        throw Error("Cannot read the file series " + input + errors.Details() + ".");
+      }
+    }
+    if (I->Files.empty())
+    {
+      throw Error("The file series " + input + " lists no files.");
+    }
+  }
+  else if (!exists && input.find_first_of("*?") != std::string::npos)
+  {
+    vtkNew<vtkGlobFileNames> glob;
+    if (!glob->AddFileNames(input.c_str()))
+    {
+      throw Error("The file pattern " + input + " is not valid.");
+    }
+    vtkNew<vtkSortFileNames> sort;
+    sort->NumericSortOn();
+    sort->SkipDirectoriesOn();
+    sort->SetInputFileNames(glob->GetFileNames());
+    sort->Update();
+    vtkStringArray* sorted = sort->GetFileNames();
+    if (sorted->GetNumberOfValues() == 0)
+    {
+      throw Error("No file matches " + input + ".");
+    }
+    for (vtkIdType i = 0; i < sorted->GetNumberOfValues(); ++i)
+    {
+      I->Files.push_back(sorted->GetValue(i));
+    }
+  }
+  if (!I->Files.empty())
+  {
+    if (I->Times.size() != I->Files.size())
+    {
+      I->Times.resize(I->Files.size());
+      for (std::size_t k = 0; k < I->Times.size(); ++k)
+        I->Times[k] = static_cast<double>(k);
+    }
+    I->Streamed = true;
+    I->Step = [this](std::size_t k, const std::string&) { return readFrameFile(I->Files[k]); };
+    return;
+  }
+  // Everything else is read whole, then served in parts.
+  I->Whole = readSequence(input);
+  I->Times = I->Whole.times;
+}
+
+FrameReader::~FrameReader() = default;
+
+std::size_t FrameReader::numFrames() const
+{
+  return I->Times.size();
+}
+
+const std::vector<double>& FrameReader::times() const
+{
+  return I->Times;
+}
+
+bool FrameReader::streamed() const
+{
+  return I->Streamed;
+}
+
+Sequence FrameReader::read(std::size_t first, std::size_t count)
+{
+  if (first >= I->Times.size() || count == 0 || count > I->Times.size() - first)
+  {
+    throw Error("The input has " + std::to_string(I->Times.size()) + " time steps; steps " +
+      std::to_string(first) + " to " + std::to_string(first + count) + " do not lie within them.");
+  }
+  Sequence part;
+  if (I->Streamed)
+  {
+    SequenceBuilder builder(I->Input, "time step");
+    builder.Reserve(count);
+    for (std::size_t k = first; k < first + count; ++k)
+    {
+      const std::string where = I->Input + ", " + stepName(k, I->Times[k]) + ",";
+      std::string name = stepName(k, I->Times[k]);
+      if (!I->Files.empty())
+        name += ", file " + fs::path(I->Files[k]).filename().string() + ",";
+      builder.Add(I->Step(k, where), I->Times[k], name);
+    }
+    part = builder.Finish();
+  }
+  else
+  {
+    const Sequence& w = I->Whole;
+    part.kind = w.kind;
+    part.scalar = w.scalar;
+    part.numPoints = w.numPoints;
+    part.numFrames = count;
+    part.cells = w.cells;
+    part.times.assign(w.times.begin() + first, w.times.begin() + first + count);
+    const std::size_t fs = 3 * w.numPoints;
+    visitPoints(part, [&](auto& p) {
+      using Real = typename std::decay_t<decltype(p)>::value_type;
+      const std::vector<Real>& src = pointsOf<Real>(w);
+      p.assign(src.begin() + first * fs, src.begin() + (first + count) * fs);
+    });
+    for (const DataArray& a : w.arrays)
+    {
+      DataArray b = a;
+      if (a.timeVarying)
+      {
+        const std::size_t fb = a.values.size() / w.numFrames;
+        b.values.assign(a.values.begin() + first * fb, a.values.begin() + (first + count) * fb);
+      }
+      part.arrays.push_back(std::move(b));
+    }
+  }
+  // Every array with its values for each frame of the part: whether an array
+  // changes over the whole sequence is for the caller to find out.
+  for (DataArray& a : part.arrays)
+  {
+    if (!a.timeVarying)
+    {
+      const std::vector<std::uint8_t> one = a.values;
+      a.values.clear();
+      for (std::size_t k = 0; k < count; ++k)
+        a.values.insert(a.values.end(), one.begin(), one.end());
+      a.timeVarying = true;
+    }
+  }
+  if (!I->HaveFirst)
+  {
+    I->HaveFirst = true;
+    I->Kind = part.kind;
+    I->Scalar = part.scalar;
+    I->Points = part.numPoints;
+    I->Cells = part.cells;
+  }
+  else if (part.numPoints != I->Points || part.kind != I->Kind || !(part.cells == I->Cells))
+  {
+    throw Error(I->Input + ": the points or cells change between time steps (at the latest by " +
+      stepName(first + count - 1, I->Times[first + count - 1]) +
+      "); TWC codes a fixed mesh whose points move.");
+  }
+  else if (part.scalar != I->Scalar)
+  {
+    throw Error(I->Input + ": the coordinates change precision (float and double) by " +
+      stepName(first + count - 1, I->Times[first + count - 1]) +
+      "; a file this long is read a part at a time and must keep one precision.");
+  }
+  return part;
 }
 
 } // namespace twc

@@ -10,6 +10,7 @@
 
 #include <vtkSmartPointer.h>
 
+#include <memory>
 #include <string>
 #include <vector>
 
@@ -65,6 +66,44 @@ Sequence fromVTKDatasets(const std::vector<vtkPointSet*>& frames, const std::vec
 /// renamed into place, so a failed run never leaves a truncated file behind
 /// under the final name. Throws twc::Error if a file cannot be written.
 void writePVD(const Sequence& seq, const std::string& path);
+
+/// readSequence a few frames at a time, for inputs longer than memory: a
+/// .pvd, a .series or a file pattern is read step by step (one file each);
+/// the other forms (Exodus, single files) are read whole and served in parts.
+/// Every part is checked to have the points and cells of the first.
+class FrameReader
+{
+public:
+  explicit FrameReader(const std::string& input);
+  ~FrameReader();
+  std::size_t numFrames() const;
+  const std::vector<double>& times() const;
+  /// False where the input was read whole.
+  bool streamed() const;
+  /// Steps [first, first + count), every data array with its values for each
+  /// of them (timeVarying set): whether one changes is for the caller to see.
+  Sequence read(std::size_t first, std::size_t count);
+
+private:
+  struct Internal;
+  std::unique_ptr<Internal> I;
+};
+
+/// writePVD a run of frames at a time (a decoder's segments): frames are
+/// numbered in the order they are added; nothing replaces an earlier
+/// collection at `path` until commit().
+class PVDWriter
+{
+public:
+  explicit PVDWriter(const std::string& path);
+  ~PVDWriter();
+  void add(const Sequence& frames);
+  void commit();
+
+private:
+  struct Internal;
+  std::unique_ptr<Internal> I;
+};
 
 } // namespace twc
 

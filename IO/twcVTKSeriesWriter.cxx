@@ -352,49 +352,77 @@ std::vector<vtkSmartPointer<vtkPointSet>> toVTKDatasets(const Sequence& seq)
   return datasets;
 }
 
-void writePVD(const Sequence& seq, const std::string& path)
+struct PVDWriter::Internal
 {
-  const fs::path collection(path);
-  const std::string stem = collection.stem().string();
-  if (stem.empty())
+  fs::path Collection;
+  std::string Stem;
+  std::unique_ptr<StagingFolder> Staging;
+  std::ostringstream Xml;
+  std::size_t Next = 0;
+  double LastTime = 0;
+};
+
+PVDWriter::PVDWriter(const std::string& path)
+  : I(new Internal)
+{
+  I->Collection = fs::path(path);
+  I->Stem = I->Collection.stem().string();
+  if (I->Stem.empty())
   {
     throw Error("Cannot write a PVD collection to " + path + ": the file name is empty.");
   }
-  if (seq.times.size() != seq.numFrames)
-  {
-    throw Error("The sequence has " + std::to_string(seq.numFrames) + " frames but " +
-      std::to_string(seq.times.size()) + " time values.");
-  }
   std::error_code ec;
-  if (fs::is_directory(collection, ec))
+  if (fs::is_directory(I->Collection, ec))
   {
     throw Error("Cannot write " + path + ": it is a folder.");
   }
   // Everything is written beside the target and swapped in at the end, so
   // that an earlier decode stays whole through any failure or interruption
   // and no frame of an earlier, longer decode is left beside the new ones.
-  StagingFolder staging(collection.parent_path() / stem,
-    [&stem](const std::string& name) { return isFrameFileName(name, stem); });
+  const std::string stem = I->Stem;
+  I->Staging = std::make_unique<StagingFolder>(I->Collection.parent_path() / stem,
+    [stem](const std::string& name) { return isFrameFileName(name, stem); });
+  I->Xml << "<?xml version=\"1.0\"?>\n"
+         << "<VTKFile type=\"Collection\" version=\"0.1\">\n"
+         << "  <Collection>\n";
+}
+
+PVDWriter::~PVDWriter() = default;
+
+void PVDWriter::add(const Sequence& seq)
+{
+  if (seq.times.size() != seq.numFrames)
+  {
+    throw Error("The sequence has " + std::to_string(seq.numFrames) + " frames but " +
+      std::to_string(seq.times.size()) + " time values.");
+  }
   const DatasetFactory factory(seq);
   const char* ext = seq.kind == DatasetKind::PolyData ? ".vtp" : ".vtu";
-  std::ostringstream xml;
-  xml << "<?xml version=\"1.0\"?>\n"
-      << "<VTKFile type=\"Collection\" version=\"0.1\">\n"
-      << "  <Collection>\n";
-  for (std::size_t t = 0; t < seq.numFrames; ++t)
+  for (std::size_t t = 0; t < seq.numFrames; ++t, ++I->Next)
   {
     throwIfInterrupted();
     char number[32];
-    std::snprintf(number, sizeof(number), "_%06zu", t);
-    const std::string name = stem + number + ext;
-    writeDataset(factory.Frame(t), staging.folder() / name, (fs::path(stem) / name).string());
-    xml << "    <DataSet timestep=\"" << formatExactly(seq.times[t]) << "\" part=\"0\" file=\""
-        << xmlEscape((fs::path(stem) / name).generic_string()) << "\"/>\n";
+    std::snprintf(number, sizeof(number), "_%06zu", I->Next);
+    const std::string name = I->Stem + number + ext;
+    writeDataset(factory.Frame(t), I->Staging->folder() / name, (fs::path(I->Stem) / name).string());
+    I->Xml << "    <DataSet timestep=\"" << formatExactly(seq.times[t]) << "\" part=\"0\" file=\""
+           << xmlEscape((fs::path(I->Stem) / name).generic_string()) << "\"/>\n";
   }
-  xml << "  </Collection>\n"
-      << "</VTKFile>\n";
-  writeTextFile(staging.stageFile(collection), xml.str());
-  staging.commit();
+}
+
+void PVDWriter::commit()
+{
+  I->Xml << "  </Collection>\n"
+         << "</VTKFile>\n";
+  writeTextFile(I->Staging->stageFile(I->Collection), I->Xml.str());
+  I->Staging->commit();
+}
+
+void writePVD(const Sequence& seq, const std::string& path)
+{
+  PVDWriter writer(path);
+  writer.add(seq);
+  writer.commit();
 }
 
 } // namespace twc

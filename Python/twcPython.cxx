@@ -5,6 +5,7 @@
 // (Sequence::validate, CellArray::validate), so its sentences reach Python
 // as twc.Error.
 #include "twcCodec.h"
+#include "twcDecoder.h"
 #include "twcInfo.h"
 #include "twcLifting.h"
 
@@ -70,7 +71,8 @@ py::bytes encode(py::array points, const py::array_t<double, py::array::c_style 
   const py::array_t<std::int64_t, py::array::c_style | py::array::forcecast>& offsets,
   const py::array_t<std::int64_t, py::array::c_style | py::array::forcecast>& connectivity,
   bool unstructured, const std::vector<ArrayTuple>& arrays, const std::string& control,
-  double target, const std::string& wavelet, int levels, bool autoLevels, bool renumber)
+  double target, const std::string& wavelet, int levels, bool autoLevels, bool renumber,
+  std::size_t segment)
 {
   twc::Sequence seq;
   seq.kind = unstructured ? twc::DatasetKind::UnstructuredGrid : twc::DatasetKind::PolyData;
@@ -129,6 +131,7 @@ py::bytes encode(py::array points, const py::array_t<double, py::array::c_style 
   opt.levels = levels;
   opt.autoLevels = autoLevels;
   opt.renumberPoints = renumber;
+  opt.segmentFrames = segment;
 
   twc::EncodeResult r;
   {
@@ -138,15 +141,35 @@ py::bytes encode(py::array points, const py::array_t<double, py::array::c_style 
   return py::bytes(reinterpret_cast<const char*>(r.bytes.data()), r.bytes.size());
 }
 
-py::dict decode(const py::buffer& data, int level)
+py::dict decode(const py::buffer& data, int level, std::int64_t first, std::int64_t last)
 {
   const Bytes b = bytesOf(data);
   twc::DecoderOptions opt;
   opt.detailLevels = level;
   twc::DecodeResult d;
   {
+    // Only the time segments that hold frames [first, last) are decoded.
     py::gil_scoped_release release;
-    d = twc::decode(b.data(), b.size(), opt);
+    const twc::FileDecoder file(b.data(), b.size());
+    const std::size_t T = file.header().numFrames;
+    const std::size_t f0 = first < 0 ? 0 : std::min<std::size_t>(static_cast<std::size_t>(first), T);
+    const std::size_t f1 = last < 0 ? T : std::min<std::size_t>(static_cast<std::size_t>(last), T);
+    if (f0 >= f1)
+    {
+      d.sequence.kind = file.header().kind;
+      d.sequence.scalar = file.header().scalar;
+      d.sequence.numPoints = file.header().numPoints;
+      d.sequence.cells = file.cells();
+      d.renumbered = file.renumbered();
+      for (const twc::DataArray& a : file.staticArrays())
+        d.sequence.arrays.push_back(a);
+      for (twc::DataArray a : file.timeVaryingArrays())
+        d.sequence.arrays.push_back(a);
+    }
+    else
+    {
+      d = file.decodeFrames(f0, f1, opt);
+    }
   }
   twc::Sequence& s = d.sequence;
   const std::vector<py::ssize_t> shape{ static_cast<py::ssize_t>(s.numFrames),
@@ -193,7 +216,8 @@ PYBIND11_MODULE(_twccore, m)
   m.def("encode", &encode, py::arg("points"), py::arg("times"), py::arg("types"), py::arg("offsets"),
     py::arg("connectivity"), py::arg("unstructured"), py::arg("arrays"), py::arg("control"),
     py::arg("target"), py::arg("wavelet"), py::arg("levels"), py::arg("auto_levels"),
-    py::arg("renumber"));
-  m.def("decode", &decode, py::arg("data"), py::arg("level") = -1);
+    py::arg("renumber"), py::arg("segment"));
+  m.def("decode", &decode, py::arg("data"), py::arg("level") = -1, py::arg("first") = -1,
+    py::arg("last") = -1);
   m.def("info_json", &infoJson, py::arg("data"));
 }

@@ -1,6 +1,9 @@
 // SPDX-License-Identifier: BSD-3-Clause
 // twc: the command-line tool for batch work. encode, decode, info, compare.
 #include "twcCodec.h"
+#include "twcDecoder.h"
+#include "twcParallel.h"
+#include "twcStreamEncoder.h"
 #include "twcConnectivityCoder.h"
 #include "twcFormat.h"
 #include "twcGLTFInput.h"
@@ -40,8 +43,9 @@ usage:
   twc encode INPUT -o OUT.twc [--rate BPVF | --kg-error PCT | --max-error ABS | --step Q]
              [--wavelet 4,2] [--levels N|auto] [--allocation model|uniform|operational]
              [--arrays all|static|none] [--renumber] [--paper-weights] [--paper]
-             [--animation NAME|INDEX] [--fps F]
-  twc decode IN.twc -o OUT.pvd [--level K] [--max-memory SIZE]
+             [--animation NAME|INDEX] [--fps F] [--segment L] [--stream]
+             [--threads N] [--max-memory SIZE]
+  twc decode IN.twc -o OUT.pvd [--level K] [--frames A:B] [--threads N] [--max-memory SIZE]
   twc info IN.twc [--json] [--max-memory SIZE]
   twc compare ORIGINAL OTHER [--json] [--animation A] [--fps F]
   twc check INPUT [--self-intersections] [--animation A] [--fps F]
@@ -69,7 +73,8 @@ const CommandHelp Commands[] = {
     "twc encode INPUT -o OUT.twc [--rate BPVF | --kg-error PCT | --max-error ABS | --step Q]\n"
     "           [--wavelet 4,2] [--levels N|auto] [--allocation model|uniform|operational]\n"
     "           [--arrays all|static|none] [--renumber] [--paper-weights] [--paper]\n"
-    "           [--animation NAME|INDEX] [--fps F]",
+    "           [--animation NAME|INDEX] [--fps F] [--segment L] [--stream]\n"
+    "           [--threads N] [--max-memory SIZE]",
     R"(compress INPUT into OUT.twc; prints the rate, the KG error and the maximum error reached
   --rate BPVF     target bits per vertex per frame, every byte counted (default 2)
   --kg-error PCT  target KG error in percent (met within 1%)
@@ -93,11 +98,26 @@ const CommandHelp Commands[] = {
   --animation A   glTF input (.glb, .gltf): the animation, by name or index (default 0)
   --fps F         glTF input: sample the animation at F frames per second (default:
                   at the animation's own keyframe times)
+  --segment L     code the time steps in segments of L (default 64), each
+                  decodable on its own: a reader seeks to any step, and long inputs
+                  are encoded with memory for a few segments; 0: one segment (a
+                  format 1.0 file, as before segments)
+  --stream        read the input a segment at a time even if it fits in memory
+                  (a .pvd, .series or file pattern; done anyway when holding it
+                  would take more than --max-memory): the target then holds for
+                  the whole file through a first pass over the input that fits
+                  the models of every segment (rate within about 1 %)
+  --threads N     threads (default: one per core); the output is the same for any N
+  --max-memory SZ the memory the input may take whole (default: TWC_MAX_MEMORY,
+                  else half of the memory available now)
 )" },
-  { "decode", "twc decode IN.twc -o OUT.pvd [--level K] [--max-memory SIZE]",
+  { "decode", "twc decode IN.twc -o OUT.pvd [--level K] [--frames A:B] [--threads N] [--max-memory SIZE]",
     R"(decompress IN.twc into a PVD collection, one .vtp or .vtu per time step in OUT/
   --level K          decode the approximation and K detail levels only: the sequence
                      at 1/2^(N-K) of its frame rate (default: all N levels)
+  --frames A:B       the time steps A to B-1 only (A: or :B leave one end open); only
+                     the time segments that hold them are read and decoded
+  --threads N        threads (default: one per core)
   --max-memory SIZE  refuse a file whose decoding needs more (e.g. 4G; default:
                      TWC_MAX_MEMORY, else half of the memory available now)
 The frames and the .pvd are written beside OUT.pvd and swapped in when all are
@@ -157,7 +177,7 @@ struct Args
 
 /// Options that take no value.
 const std::set<std::string> Flags = { "--json", "--paper-weights", "--paper",
-  "--self-intersections", "--renumber" };
+  "--self-intersections", "--renumber", "--stream" };
 
 Args parseArgs(int argc, char** argv, const std::vector<std::string>& valued)
 {
@@ -374,11 +394,184 @@ twc::ArraySelection arraySelection(const std::string& which)
   return twc::ArraySelection::All;
 }
 
+/// --threads N (default: one per core).
+void applyThreads(const Args& a)
+{
+  int n = 0;
+  if (a.options.count("--threads"))
+  {
+    n = toInteger(a.options.at("--threads"), "number of threads");
+    if (n < 1)
+      throw UsageError("The number of threads must be 1 or more.");
+  }
+  twc::setThreads(n);
+}
+
+/// Inputs that FrameReader reads step by step.
+bool isStreamable(const std::string& input)
+{
+  const std::string l = lowered(input);
+  return endsWith(l, ".pvd") || endsWith(l, ".series") || input.find_first_of("*?") != std::string::npos;
+}
+
+/// The report both encoders print.
+void printReport(const Args& a, const twc::Sequence& shape, std::size_t frames,
+  const std::vector<twc::DataArray>& arrays, const twc::Header& header, const twc::EncoderOptions& opt,
+  int passes, std::size_t segments, std::uint64_t fileBytes, const twc::ErrorStats& e, bool renumbered,
+  double arrayBytes)
+{
+  std::printf("input     %s: %zu points, %zu time steps, %zu cells (%s, %s)\n",
+    a.positional[0].c_str(), shape.numPoints, frames, shape.cells.numCells(),
+    kindName(shape.kind), shape.scalar == twc::ScalarKind::Float32 ? "float32" : "float64");
+  for (const twc::DataArray& d : arrays)
+  {
+    std::printf("array     %s, kept exactly\n", twc::describeArray(d).c_str());
+  }
+  std::printf("wavelet   %s, %d levels; %s allocation, %d passes of the rate control\n",
+    twc::schemeInfo(header.scheme).name, header.levels,
+    opt.control == twc::RateControl::Step ? "uniform"
+      : opt.allocation == twc::Allocation::Model ? "model-based"
+      : opt.allocation == twc::Allocation::Uniform ? "uniform" : "operational",
+    passes);
+  if (segments > 1)
+  {
+    std::printf("segments  %zu of %zu time steps (the last %zu)\n", segments,
+      static_cast<std::size_t>(header.segmentFrames),
+      frames - (segments - 1) * static_cast<std::size_t>(header.segmentFrames));
+  }
+  std::printf("output    %s: %llu bytes, %.4f bits per vertex per frame\n",
+    a.options.at("-o").c_str(), static_cast<unsigned long long>(fileBytes),
+    twc::bitsPerVertexPerFrame(static_cast<std::size_t>(fileBytes), shape.numPoints, frames));
+  std::printf("error     KG %.4f %%, max %.6g (%.3g of the bounding-box diagonal), RMSE %.6g%s\n",
+    e.kgError, e.maxError, e.maxErrorRelative(), e.rmse,
+    renumbered ? " (points renumbered in traversal order)" : "");
+  // The ratio against what the file holds, raw: the coordinates in their
+  // precision and the data arrays kept.
+  double raw = 3.0 * static_cast<double>(shape.numPoints) * static_cast<double>(frames) *
+    (shape.scalar == twc::ScalarKind::Float32 ? 4 : 8);
+  raw += arrayBytes;
+  std::printf("ratio     %.1f : 1 against the raw %s coordinates%s\n",
+    raw / static_cast<double>(fileBytes),
+    shape.scalar == twc::ScalarKind::Float32 ? "float32" : "float64",
+    arrays.empty() ? "" : " and data arrays");
+}
+
+/// `seq` with its points in the order the file numbers them.
+twc::Sequence renumbered(const twc::Sequence& seq, const std::vector<std::int64_t>& order)
+{
+  twc::Sequence original = seq;
+  visitPoints(original, [&](auto& p) {
+    const auto old = p;
+    for (std::size_t t = 0; t < seq.numFrames; ++t)
+      for (std::size_t i = 0; i < seq.numPoints; ++i)
+        for (int c = 0; c < 3; ++c)
+          p[(t * seq.numPoints + i) * 3 + c] = old[(t * seq.numPoints + order[i]) * 3 + c];
+  });
+  return original;
+}
+
+/// The encoder for inputs longer than memory: the input read a segment at a
+/// time, up to three times: a first pass finds the arrays that change and,
+/// for a rate or KG target, fits the models of every segment (RatePlan);
+/// the second codes and writes each segment as it fills; the third decodes
+/// the file segment by segment and measures its error against the input.
+int encodeStreamed(const Args& a, twc::EncoderOptions& opt, ProgressBar& bar)
+{
+  const std::string& input = a.positional[0];
+  const std::string& output = a.options.at("-o");
+  const std::string which = a.options.count("--arrays") ? a.options.at("--arrays") : "all";
+  const twc::ArraySelection selection = arraySelection(which);
+  twc::FrameReader in(input);
+  const std::size_t T = in.numFrames(), L = opt.segmentFrames;
+  const auto chunks = [&](const std::function<void(twc::Sequence&)>& f) {
+    for (std::size_t first = 0; first < T; first += L)
+    {
+      twc::Sequence part = in.read(first, std::min(L, T - first));
+      if (selection == twc::ArraySelection::None)
+        part.arrays.clear();
+      f(part);
+    }
+  };
+  const auto t0 = std::chrono::steady_clock::now();
+  // The layout: frame 0, its arrays; which of them change is seen in pass 1.
+  twc::Sequence layout = in.read(0, 1);
+  if (selection == twc::ArraySelection::None)
+    layout.arrays.clear();
+  std::vector<bool> changes(layout.arrays.size(), false);
+  twc::Sequence shape = layout;
+  shape.arrays.clear();
+  const bool planned = opt.control == twc::RateControl::Rate || opt.control == twc::RateControl::KGError;
+  std::unique_ptr<twc::RatePlan> plan;
+  if (planned)
+    plan = std::make_unique<twc::RatePlan>(shape, opt);
+  if (planned || !layout.arrays.empty())
+  {
+    bar.phase(planned ? "first pass: the models of every segment" : "first pass: the arrays that change");
+    chunks([&](twc::Sequence& part) {
+      for (std::size_t i = 0; i < layout.arrays.size(); ++i)
+      {
+        const std::vector<std::uint8_t>& one = layout.arrays[i].values;
+        const std::vector<std::uint8_t>& all = part.arrays[i].values;
+        for (std::size_t k = 0; k < part.numFrames && !changes[i]; ++k)
+          changes[i] = !std::equal(one.begin(), one.end(), all.begin() + k * one.size());
+      }
+      if (plan)
+        plan->addFrames(part);
+      bar.set(0.4 * static_cast<double>(part.times.back() == in.times().back() ? 1 : 0));
+    });
+    if (plan)
+      plan->finish();
+  }
+  std::vector<twc::DataArray> kept;
+  for (std::size_t i = 0; i < layout.arrays.size(); ++i)
+  {
+    twc::DataArray& d = layout.arrays[i];
+    d.timeVarying = changes[i];
+    if (d.timeVarying && selection == twc::ArraySelection::Static)
+      continue;
+    kept.push_back(d);
+    if (d.timeVarying)
+      kept.back().values.clear();
+  }
+  layout.arrays = kept;
+  bar.phase("coding and writing the segments");
+  twc::StreamEncoder encoder(output, layout, opt, plan.get());
+  chunks([&](twc::Sequence& part) { encoder.addFrames(part); });
+  const twc::StreamEncoder::Result r = encoder.finish();
+  const double encodeTime = seconds(t0);
+  bar.set(0.93);
+  bar.phase("measuring the error of the file written");
+  twc::ErrorAccumulator accumulated;
+  {
+    const twc::FileDecoder file(output, twc::NoMemoryLimit);
+    for (std::size_t k = 0; k < file.numSegments(); ++k)
+    {
+      const twc::SegmentSpan& g = file.segment(k);
+      const twc::DecodeResult d = file.decodeFrames(g.first, g.first + g.frames);
+      twc::Sequence original = in.read(g.first, g.frames);
+      accumulated.add(r.pointOrder.empty() ? original : renumbered(original, r.pointOrder), d.sequence);
+    }
+  }
+  bar.set(1.0);
+  double arrayBytes = 0;
+  for (const twc::DataArray& d : layout.arrays)
+  {
+    arrayBytes += static_cast<double>(d.frameBytes(d.association == twc::DataArray::Association::Point
+                    ? layout.numPoints : layout.cells.numCells())) * (d.timeVarying ? static_cast<double>(T) : 1.0);
+  }
+  printReport(a, shape, T, layout.arrays, r.header, opt, r.passes, r.segments, r.fileBytes,
+    accumulated.result(), !r.pointOrder.empty(), arrayBytes);
+  std::printf("time      encode %.3f s, reading the input %s (%s)\n", encodeTime,
+    plan || !layout.arrays.empty() ? "twice" : "once",
+    plan ? "a first pass fitted the models of every segment" : "each segment meets the target");
+  return 0;
+}
+
 int encodeCommand(int argc, char** argv)
 {
   const Args a = parseArgs(argc, argv,
     { "-o", "--rate", "--step", "--kg-error", "--max-error", "--wavelet", "--levels",
-      "--allocation", "--arrays", "--animation", "--fps" });
+      "--allocation", "--arrays", "--animation", "--fps", "--segment", "--threads", "--max-memory" });
   if (a.positional.size() != 1 || !a.options.count("-o"))
   {
     throw UsageError(std::string("usage: ") + findCommand("encode")->usage);
@@ -442,6 +635,15 @@ int encodeCommand(int argc, char** argv)
     else
       opt.levels = toInteger(a.options.at("--levels"), "number of levels");
   }
+  opt.segmentFrames = 64;
+  if (a.options.count("--segment"))
+  {
+    const int L = toInteger(a.options.at("--segment"), "segment length");
+    if (L < 0)
+      throw UsageError("The segment length must be 0 (one segment) or more time steps.");
+    opt.segmentFrames = static_cast<std::size_t>(L);
+  }
+  applyThreads(a);
   ProgressBar bar(opt, "encoding");
   if (!endsWith(lowered(a.options.at("-o")), ".twc"))
   {
@@ -450,6 +652,27 @@ int encodeCommand(int argc, char** argv)
       a.options.at("-o") + "'.");
   }
   twc::outputFolderOf(a.options.at("-o")); // before the work, not after
+  const std::uint64_t budget = maxMemory(a) ? maxMemory(a) : twc::defaultMemoryLimit();
+  if (opt.segmentFrames > 0 && isStreamable(a.positional[0]))
+  {
+    // Held whole, the encoder takes about five times the raw coordinates
+    // (the input, the coefficients, their indices, a reconstruction); a
+    // longer input is read a segment at a time.
+    twc::FrameReader probe(a.positional[0]);
+    if (probe.numFrames() > opt.segmentFrames)
+    {
+      const twc::Sequence first = probe.read(0, 1);
+      const double raw = 3.0 * static_cast<double>(first.numPoints) *
+        static_cast<double>(probe.numFrames()) * (first.scalar == twc::ScalarKind::Float32 ? 4 : 8);
+      if (a.flags.count("--stream") || 5 * raw > static_cast<double>(budget))
+        return encodeStreamed(a, opt, bar);
+    }
+  }
+  else if (a.flags.count("--stream"))
+  {
+    throw UsageError("--stream reads a .pvd, a .series or a file pattern a segment at a time; '" +
+      a.positional[0] + "' is read whole" + (opt.segmentFrames == 0 ? " (and --segment 0 keeps one segment)" : "") + ".");
+  }
 
   const auto t0 = std::chrono::steady_clock::now();
   opt.reportPhase("reading " + a.positional[0]);
@@ -483,47 +706,15 @@ int encodeCommand(int argc, char** argv)
   {
     // `twc compare` cannot match renumbered points to the original: the
     // original is renumbered here the same way.
-    twc::Sequence original = seq;
-    visitPoints(original, [&](auto& p) {
-      const auto old = p;
-      for (std::size_t t = 0; t < seq.numFrames; ++t)
-        for (std::size_t i = 0; i < seq.numPoints; ++i)
-          for (int c = 0; c < 3; ++c)
-            p[(t * seq.numPoints + i) * 3 + c] =
-              old[(t * seq.numPoints + r.pointOrder[i]) * 3 + c];
-    });
-    e = twc::compareSequences(original, d.sequence);
+    e = twc::compareSequences(renumbered(seq, r.pointOrder), d.sequence);
   }
   bar.set(1.0); // cleared: the report follows
-  std::printf("input     %s: %zu points, %zu time steps, %zu cells (%s, %s)\n",
-    a.positional[0].c_str(), seq.numPoints, seq.numFrames, seq.cells.numCells(),
-    kindName(seq.kind), seq.scalar == twc::ScalarKind::Float32 ? "float32" : "float64");
-  for (const twc::DataArray& d : seq.arrays)
-  {
-    std::printf("array     %s, kept exactly\n", twc::describeArray(d).c_str());
-  }
-  std::printf("wavelet   %s, %d levels; %s allocation, %d passes of the rate control\n",
-    twc::schemeInfo(r.header.scheme).name, r.header.levels,
-    opt.control == twc::RateControl::Step ? "uniform"
-      : opt.allocation == twc::Allocation::Model ? "model-based"
-      : opt.allocation == twc::Allocation::Uniform ? "uniform" : "operational",
-    r.iterations);
-  std::printf("output    %s: %zu bytes, %.4f bits per vertex per frame\n",
-    a.options.at("-o").c_str(), r.bytes.size(), r.bitsPerVertexPerFrame());
-  std::printf("error     KG %.4f %%, max %.6g (%.3g of the bounding-box diagonal), RMSE %.6g%s\n",
-    e.kgError, e.maxError, e.maxErrorRelative(), e.rmse,
-    r.pointOrder.empty() ? "" : " (points renumbered in traversal order)");
-  // The ratio against what the file holds, raw: the coordinates in their
-  // precision and the data arrays kept.
-  double raw = static_cast<double>(seq.numValues()) * (seq.scalar == twc::ScalarKind::Float32 ? 4 : 8);
+  const twc::FileDecoder written(r.bytes.data(), r.bytes.size(), twc::NoMemoryLimit);
+  double arrayBytes = 0;
   for (const twc::DataArray& array : seq.arrays)
-  {
-    raw += static_cast<double>(array.values.size());
-  }
-  std::printf("ratio     %.1f : 1 against the raw %s coordinates%s\n",
-    raw / static_cast<double>(r.bytes.size()),
-    seq.scalar == twc::ScalarKind::Float32 ? "float32" : "float64",
-    seq.arrays.empty() ? "" : " and data arrays");
+    arrayBytes += static_cast<double>(array.values.size());
+  printReport(a, seq, seq.numFrames, seq.arrays, r.header, opt, r.iterations, written.numSegments(),
+    r.bytes.size(), e, !r.pointOrder.empty(), arrayBytes);
   std::printf("time      read %.3f s, encode %.3f s (transform %.3f s, allocation %.3f s, the rest "
               "quantization and coding)\n",
     readTime, encodeTime, r.transformSeconds, r.allocationSeconds);
@@ -532,7 +723,7 @@ int encodeCommand(int argc, char** argv)
 
 int decodeCommand(int argc, char** argv)
 {
-  const Args a = parseArgs(argc, argv, { "-o", "--level", "--max-memory" });
+  const Args a = parseArgs(argc, argv, { "-o", "--level", "--max-memory", "--frames", "--threads" });
   if (a.positional.size() != 1 || !a.options.count("-o"))
   {
     throw UsageError(std::string("usage: ") + findCommand("decode")->usage);
@@ -552,14 +743,59 @@ int decodeCommand(int argc, char** argv)
     }
   }
   opt.maxMemory = maxMemory(a);
+  applyThreads(a);
   twc::outputFolderOf(a.options.at("-o")); // before the work, not after
   const auto t0 = std::chrono::steady_clock::now();
-  const std::vector<std::uint8_t> bytes = twc::readFileBytes(a.positional[0], opt.maxMemory);
-  const twc::DecodeResult d = twc::decode(bytes.data(), bytes.size(), opt);
-  const double decodeTime = seconds(t0);
-  twc::writePVD(d.sequence, a.options.at("-o"));
-  std::printf("decoded   %s: %zu points, %zu time steps in %.3f s\n", a.positional[0].c_str(),
-    d.sequence.numPoints, d.sequence.numFrames, decodeTime);
+  const twc::FileDecoder file(a.positional[0], opt.maxMemory);
+  const std::size_t T = file.header().numFrames;
+  std::size_t first = 0, last = T;
+  if (a.options.count("--frames"))
+  {
+    // A:B as Python slices it: A to B-1, either end left open.
+    const std::string& f = a.options.at("--frames");
+    const std::size_t colon = f.find(':');
+    if (colon == std::string::npos)
+      throw UsageError("--frames takes A:B (time steps A to B-1), A: or :B, not '" + f + "'.");
+    const std::string lo = f.substr(0, colon), hi = f.substr(colon + 1);
+    const int A = lo.empty() ? 0 : toInteger(lo, "first time step");
+    const int B = hi.empty() ? static_cast<int>(T) : toInteger(hi, "end of the time steps");
+    if (A < 0 || B <= A)
+      throw UsageError("--frames " + f + " names no time step: give A:B with 0 <= A < B.");
+    if (static_cast<std::size_t>(A) >= T)
+      throw twc::Error("The file has " + std::to_string(T) + " time steps (0 to " +
+        std::to_string(T - 1) + "); --frames " + f + " starts after them.");
+    first = static_cast<std::size_t>(A);
+    last = std::min(T, static_cast<std::size_t>(B));
+  }
+  // Segment by segment, as many at a time as there are threads (they are
+  // decoded in parallel), each written before the next are decoded: the
+  // memory is that of a few segments whatever the length of the file.
+  const std::size_t s0 = file.segmentOf(first), s1 = file.segmentOf(last - 1) + 1;
+  const std::size_t group = static_cast<std::size_t>(std::max(1, twc::threads()));
+  twc::PVDWriter writer(a.options.at("-o"));
+  std::size_t frames = 0;
+  double decodeTime = 0;
+  for (std::size_t k = s0; k < s1; k += group)
+  {
+    const twc::SegmentSpan& a0 = file.segment(k);
+    const twc::SegmentSpan& a1 = file.segment(std::min(s1, k + group) - 1);
+    const auto t1 = std::chrono::steady_clock::now();
+    const twc::DecodeResult d = file.decodeFrames(
+      std::max(first, a0.first), std::min(last, a1.first + a1.frames), opt);
+    decodeTime += seconds(t1);
+    writer.add(d.sequence);
+    frames += d.sequence.numFrames;
+  }
+  if (frames == 0)
+  {
+    throw twc::Error("At the frame rate of --level " + a.options.at("--level") +
+      " no decoded time step lies in --frames " + a.options.at("--frames") +
+      ": ask for a wider range or more levels.");
+  }
+  writer.commit();
+  std::printf("decoded   %s: %zu points, %zu time steps in %.3f s (%.3f s with writing)\n",
+    a.positional[0].c_str(), static_cast<std::size_t>(file.header().numPoints), frames, decodeTime,
+    seconds(t0));
   std::printf("output    %s\n", a.options.at("-o").c_str());
   return 0;
 }

@@ -8,7 +8,13 @@
 namespace twc
 {
 
-ErrorStats compareSequences(
+ErrorAccumulator::ErrorAccumulator()
+{
+  std::fill(Lo, Lo + 3, std::numeric_limits<double>::infinity());
+  std::fill(Hi, Hi + 3, -std::numeric_limits<double>::infinity());
+}
+
+void ErrorAccumulator::add(
   const Sequence& original, const Sequence& decoded, const std::vector<std::size_t>& frameMap)
 {
   if (original.numPoints != decoded.numPoints)
@@ -25,14 +31,13 @@ ErrorStats compareSequences(
   {
     throw Error("The frame map does not match the decoded sequence.");
   }
-  ErrorStats st;
-  st.frames = decoded.numFrames;
-  st.points = original.numPoints;
+  if (Points != 0 && Points != original.numPoints)
+  {
+    throw Error("The parts compared have different numbers of points.");
+  }
+  Points = original.numPoints;
+  Frames += decoded.numFrames;
   const std::size_t V = original.numPoints;
-
-  double lo[3], hi[3];
-  std::fill(lo, lo + 3, std::numeric_limits<double>::infinity());
-  std::fill(hi, hi + 3, -std::numeric_limits<double>::infinity());
   for (std::size_t t = 0; t < original.numFrames; ++t)
   {
     for (std::size_t v = 0; v < V; ++v)
@@ -40,15 +45,11 @@ ErrorStats compareSequences(
       for (int c = 0; c < 3; ++c)
       {
         const double x = original.coordinate(t, v, c);
-        lo[c] = std::min(lo[c], x);
-        hi[c] = std::max(hi[c], x);
+        Lo[c] = std::min(Lo[c], x);
+        Hi[c] = std::max(Hi[c], x);
       }
     }
   }
-  st.diagonal = std::sqrt((hi[0] - lo[0]) * (hi[0] - lo[0]) + (hi[1] - lo[1]) * (hi[1] - lo[1]) +
-    (hi[2] - lo[2]) * (hi[2] - lo[2]));
-
-  double errSq = 0, devSq = 0;
   for (std::size_t m = 0; m < decoded.numFrames; ++m)
   {
     const std::size_t t = frameMap.empty() ? m : frameMap[m];
@@ -74,15 +75,36 @@ ErrorStats compareSequences(
       {
         const double x = original.coordinate(t, v, c);
         const double e = x - decoded.coordinate(m, v, c);
-        errSq += e * e;
-        devSq += (x - mean[c]) * (x - mean[c]);
-        st.maxError = std::max(st.maxError, std::abs(e));
+        ErrSq += e * e;
+        DevSq += (x - mean[c]) * (x - mean[c]);
+        Max = std::max(Max, std::abs(e));
       }
     }
   }
-  st.kgError = devSq > 0 ? 100.0 * std::sqrt(errSq / devSq) : (errSq > 0 ? 100.0 : 0.0);
-  st.rmse = std::sqrt(errSq / (static_cast<double>(V) * decoded.numFrames));
+}
+
+ErrorStats ErrorAccumulator::result() const
+{
+  ErrorStats st;
+  st.frames = Frames;
+  st.points = Points;
+  st.maxError = Max;
+  if (Frames > 0)
+  {
+    st.diagonal = std::sqrt((Hi[0] - Lo[0]) * (Hi[0] - Lo[0]) + (Hi[1] - Lo[1]) * (Hi[1] - Lo[1]) +
+      (Hi[2] - Lo[2]) * (Hi[2] - Lo[2]));
+    st.rmse = std::sqrt(ErrSq / (static_cast<double>(Points) * static_cast<double>(Frames)));
+  }
+  st.kgError = DevSq > 0 ? 100.0 * std::sqrt(ErrSq / DevSq) : (ErrSq > 0 ? 100.0 : 0.0);
   return st;
+}
+
+ErrorStats compareSequences(
+  const Sequence& original, const Sequence& decoded, const std::vector<std::size_t>& frameMap)
+{
+  ErrorAccumulator a;
+  a.add(original, decoded, frameMap);
+  return a.result();
 }
 
 std::vector<std::size_t> matchFramesByTime(

@@ -30,6 +30,24 @@ struct ErrorStats
 ErrorStats compareSequences(const Sequence& original, const Sequence& decoded,
   const std::vector<std::size_t>& originalFrame = {});
 
+/// compareSequences over a sequence that comes in parts (the segments of a
+/// long file): the sums behind the KG error, the RMSE, the maximum error and
+/// the bounding box add up part by part, giving what one comparison of the
+/// whole would.
+class ErrorAccumulator
+{
+public:
+  ErrorAccumulator();
+  void add(const Sequence& original, const Sequence& decoded,
+    const std::vector<std::size_t>& originalFrame = {});
+  ErrorStats result() const;
+
+private:
+  double ErrSq = 0, DevSq = 0, Max = 0;
+  double Lo[3], Hi[3];
+  std::size_t Frames = 0, Points = 0;
+};
+
 /// For each decoded time value, the original frame with the nearest time.
 std::vector<std::size_t> matchFramesByTime(
   const std::vector<double>& originalTimes, const std::vector<double>& decodedTimes);

@@ -3,7 +3,9 @@
 
 #include <vtkSMPTools.h>
 
+#include <algorithm>
 #include <exception>
+#include <thread>
 #include <mutex>
 
 namespace twc
@@ -44,6 +46,22 @@ void parallelFor(std::size_t n, std::size_t grain,
   {
     std::rethrow_exception(failure);
   }
+}
+
+void setThreads(int n)
+{
+  const int cores = static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
+  const int wanted = n > 0 ? n : cores;
+  if (wanted > 1)
+  {
+    vtkSMPTools::SetBackend("STDThread");
+  }
+  vtkSMPTools::Initialize(wanted);
+}
+
+int threads()
+{
+  return vtkSMPTools::GetEstimatedNumberOfThreads();
 }
 
 } // namespace twc

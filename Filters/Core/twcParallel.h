@@ -16,6 +16,15 @@ namespace twc
 void parallelFor(std::size_t n, std::size_t grain,
   const std::function<void(std::size_t, std::size_t)>& body);
 
+/// Runs the codec on `n` threads (0: one per core), by selecting
+/// vtkSMPTools' STDThread backend: Debian's VTK starts on its Sequential one,
+/// which runs everything on the caller's thread. The output does not depend
+/// on the number of threads. For programs (the command-line tool); inside
+/// ParaView the application's own setting is left alone.
+void setThreads(int n);
+/// The threads parallelFor may use now.
+int threads();
+
 } // namespace twc
 
 #endif

@@ -7,11 +7,14 @@ add_library(twc_format STATIC
   twcCodingOrder.cxx
   twcConnectivityCoder.cxx
   twcContainer.cxx
+  twcDecoder.cxx
   twcHeader.cxx
   twcInfo.cxx
   twcMemory.cxx
   twcOutput.cxx
   twcRateControl.cxx
+  twcSegment.cxx
+  twcStreamEncoder.cxx
   twcValenceCoder.cxx)
 target_include_directories(twc_format PUBLIC "${CMAKE_CURRENT_SOURCE_DIR}")
 target_link_libraries(twc_format PUBLIC twc_core PRIVATE zstd::libzstd_shared ZLIB::ZLIB)

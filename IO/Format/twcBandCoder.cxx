@@ -39,7 +39,31 @@ struct CoordinateModels
   BitModel greater2[NumClasses];
   BitModel prefix[NumGroups][MaxPrefix];
   BitModel mantissaTop[MaxPrefix + 1];
+
+  /// Every model learns as a count does at first (BitModel::warm).
+  void warm()
+  {
+    for (BitModel* group : { zero, greater1, greater2 })
+      for (int k = 0; k < NumClasses; ++k)
+        group[k].warm();
+    for (BitModel& m : sign)
+      m.warm();
+    for (auto& g : prefix)
+      for (BitModel& m : g)
+        m.warm();
+    for (BitModel& m : mantissaTop)
+      m.warm();
+  }
 };
+
+std::vector<CoordinateModels> newModels(bool warm)
+{
+  std::vector<CoordinateModels> models(3);
+  if (warm)
+    for (CoordinateModels& m : models)
+      m.warm();
+  return models;
+}
 
 /// The two directions share one traversal, so that encoder and decoder
 /// cannot drift apart: Io::bit(model, b) codes b (encoder) or returns the
@@ -129,9 +153,10 @@ inline std::uint32_t magnitude(std::int32_t s)
 /// vertex by vertex, x y z. `sym` holds the symbols (encoder: input,
 /// decoder: output).
 template <class Io>
-void traverse(Io& io, std::int32_t* sym, const BandView& band, const std::array<bool, 3>& coded)
+void traverse(Io& io, std::int32_t* sym, const BandView& band, const std::array<bool, 3>& coded,
+  bool warm)
 {
-  std::vector<CoordinateModels> models(3);
+  std::vector<CoordinateModels> models = newModels(warm);
   const std::size_t V = band.points;
   for (std::size_t f = 0; f < band.frames; ++f)
   {
@@ -225,10 +250,16 @@ inline std::int64_t predict(int mode, const NeighbourSums& n, std::int64_t previ
 /// and coordinate (encoder: input; decoder: filled).
 template <class Io>
 void traverseMesh(Io& io, std::int32_t* q, const BandView& band, const std::array<bool, 3>& coded,
-  const CodingOrder& m, std::vector<std::uint8_t>& modes)
+  const CodingOrder& m, std::vector<std::uint8_t>& modes, bool warm)
 {
-  std::vector<CoordinateModels> models(3);
+  std::vector<CoordinateModels> models = newModels(warm);
   BitModel predicted[3], motion[3];
+  if (warm)
+    for (int c = 0; c < 3; ++c)
+    {
+      predicted[c].warm();
+      motion[c].warm();
+    }
   const std::size_t V = band.points, fs = 3 * V;
   std::vector<std::int32_t> sym(2 * fs, 0); // the symbols of this frame and the previous
   for (std::size_t f = 0; f < band.frames; ++f)
@@ -353,7 +384,7 @@ void fromSymbols(const std::int32_t* sym, const BandView& band, bool differentia
 } // namespace
 
 void encodeBand(const std::int32_t* q, const BandView& band, bool differential,
-  std::vector<std::uint8_t>& out, const CodingOrder* mesh)
+  std::vector<std::uint8_t>& out, const CodingOrder* mesh, bool warm)
 {
   std::array<bool, 3> coded{ false, false, false };
   for (std::size_t i = 0; i < band.size(); ++i)
@@ -369,12 +400,12 @@ void encodeBand(const std::int32_t* q, const BandView& band, bool differential,
   if (mesh)
   {
     std::vector<std::uint8_t> modes = choosePredictors(q, band, *mesh);
-    traverseMesh(io, sym.data(), band, coded, *mesh, modes);
+    traverseMesh(io, sym.data(), band, coded, *mesh, modes, warm);
   }
   else
   {
     toSymbols(q, band, differential, sym.data());
-    traverse(io, sym.data(), band, coded);
+    traverse(io, sym.data(), band, coded, warm);
   }
   io.rc.finish();
 }
@@ -408,7 +439,7 @@ std::array<bool, 3> checkBandStream(const std::uint8_t* data, std::size_t size, 
 }
 
 void decodeBand(const std::uint8_t* data, std::size_t size, const BandView& band, bool differential,
-  std::int32_t* q, const CodingOrder* mesh)
+  std::int32_t* q, const CodingOrder* mesh, bool warm)
 {
   const std::array<bool, 3> coded = checkBandStream(data, size, band);
   if (mesh && mesh->size() != band.points)
@@ -420,12 +451,12 @@ void decodeBand(const std::uint8_t* data, std::size_t size, const BandView& band
   {
     std::fill(q, q + band.size(), 0);
     std::vector<std::uint8_t> modes(3 * band.frames, 0);
-    traverseMesh(io, q, band, coded, *mesh, modes);
+    traverseMesh(io, q, band, coded, *mesh, modes, warm);
   }
   else
   {
     std::vector<std::int32_t> sym(band.size(), 0);
-    traverse(io, sym.data(), band, coded);
+    traverse(io, sym.data(), band, coded, warm);
     fromSymbols(sym.data(), band, differential, q);
   }
   if (io.rc.overrun())

@@ -6,6 +6,7 @@
 #include "twcByteIO.h"
 #include "twcCodingOrder.h"
 #include "twcConnectivityCoder.h"
+#include "twcDecoder.h"
 #include "twcFormat.h"
 #include "twcInputCheck.h"
 #include "twcMemory.h"
@@ -13,6 +14,7 @@
 #include "twcParallel.h"
 #include "twcQuantizer.h"
 #include "twcRateControl.h"
+#include "twcSegment.h"
 #include "twcValenceCoder.h"
 
 #include <algorithm>
@@ -48,6 +50,30 @@ CodingOrder meshOrder(const CellArray& cells, std::size_t numPoints,
                            : makeCodingOrder(cells, numPoints, traversal);
 }
 
+/// The frames [first, first + frames) of a time-varying array.
+DataArray sliceFrames(const DataArray& a, std::size_t tuples, std::size_t first, std::size_t frames)
+{
+  DataArray s = a;
+  const std::size_t fb = a.frameBytes(tuples);
+  s.values.assign(a.values.begin() + first * fb, a.values.begin() + (first + frames) * fb);
+  return s;
+}
+
+/// The bytes a 2.x file spends around the band payloads of its segments:
+/// each SEGM's section header, span, quantizers and piece sizes (varints
+/// counted at their largest likely size, 4 bytes), and the TIME and INDX
+/// sections at the end.
+std::size_t segmentedOverhead(const std::vector<SegmentSpan>& segments, std::size_t numFrames)
+{
+  std::size_t bytes = 2 * format::SectionHeaderSize + 8 * numFrames + 8 + 4 +
+    segments.size() * format::IndexEntrySize + format::EndPayloadSize;
+  for (const SegmentSpan& g : segments)
+  {
+    bytes += format::SectionHeaderSize + 17 + (g.levels + 1) * (3 * format::HeaderPerQuantizer + 4) + 4;
+  }
+  return bytes;
+}
+
 EncodeResult encodeWithLevels(const Sequence& seq, const EncoderOptions& opt, int levels,
   const std::vector<std::uint8_t>& conn, const CodingOrder* mesh)
 {
@@ -59,31 +85,50 @@ EncodeResult encodeWithLevels(const Sequence& seq, const EncoderOptions& opt, in
   h.levels = levels;
   h.numPoints = seq.numPoints;
   h.numFrames = seq.numFrames;
-  h.quantizers.resize(levels + 1);
+  // One segment is a 1.x file, byte for byte what the codec wrote before
+  // segments existed; several make a 2.x file.
+  const bool segmented = opt.segmentFrames > 0 && opt.segmentFrames < seq.numFrames;
+  const std::vector<SegmentSpan> segments =
+    splitSegments(seq.numFrames, segmented ? opt.segmentFrames : 0, levels);
+  h.segmentFrames = segmented ? opt.segmentFrames : 0;
+  h.quantizers.resize(segmented ? 0 : levels + 1);
 
   std::vector<std::uint8_t> head, times;
   writeHeader(h, head); // its size does not depend on the steps
   writeTimes(seq.times, times);
-  std::vector<std::vector<std::uint8_t>> arrays(seq.arrays.size());
-  std::size_t fixed = containerOverhead(3 + h.numBands() + arrays.size()) + head.size() +
-    times.size() + conn.size();
-  for (std::size_t i = 0; i < arrays.size(); ++i)
+  // Static arrays once; time-varying ones once in a 1.x file, a slice in
+  // every segment of a 2.x one.
+  std::vector<std::vector<std::uint8_t>> arrays;
+  std::vector<std::vector<std::vector<std::uint8_t>>> segmentArrays(segments.size());
+  std::size_t arrayBytes = 0;
+  for (const DataArray& a : seq.arrays)
   {
-    const DataArray& a = seq.arrays[i];
-    encodeArray(a,
-      a.association == DataArray::Association::Point ? seq.numPoints : seq.cells.numCells(),
-      seq.numFrames, arrays[i]);
-    fixed += arrays[i].size();
+    const std::size_t tuples =
+      a.association == DataArray::Association::Point ? seq.numPoints : seq.cells.numCells();
+    if (segmented && a.timeVarying)
+    {
+      for (std::size_t k = 0; k < segments.size(); ++k)
+      {
+        segmentArrays[k].emplace_back();
+        encodeArray(sliceFrames(a, tuples, segments[k].first, segments[k].frames), tuples,
+          segments[k].frames, segmentArrays[k].back());
+        arrayBytes += segmentArrays[k].back().size() + 4;
+      }
+      continue;
+    }
+    arrays.emplace_back();
+    encodeArray(a, tuples, seq.numFrames, arrays.back());
+    arrayBytes += arrays.back().size();
   }
+  std::size_t fixed = head.size() + conn.size() + arrayBytes +
+    (segmented ? containerOverhead(2 + arrays.size()) + segmentedOverhead(segments, seq.numFrames)
+               : containerOverhead(3 + h.numBands() + arrays.size()) + times.size());
 
   // A rate target below what the file takes whatever the quantization is
   // refused before any coding, with the parts named and what would shrink them.
   const auto bpvf = [&](std::size_t bytes) {
     return formatNumber(bitsPerVertexPerFrame(bytes, seq.numPoints, seq.numFrames));
   };
-  std::size_t arrayBytes = 0;
-  for (const auto& a : arrays)
-    arrayBytes += a.size();
   const double target = opt.rate * static_cast<double>(seq.numPoints * seq.numFrames) / 8.0;
   // Only the suggestions that would matter: a part worth a tenth of the target.
   const std::string shrink = std::string(static_cast<double>(arrayBytes) > 0.1 * target
@@ -99,7 +144,7 @@ EncodeResult encodeWithLevels(const Sequence& seq, const EncoderOptions& opt, in
       " bits per vertex per frame cannot be met: the header, time values, connectivity and data "
       "arrays alone take " + bpvf(fixed) + ". Ask for more than that" + shrink + ".");
   }
-  CodedBands bands = codeBands(seq, opt, levels, fixed, mesh);
+  CodedBands bands = codeBands(seq, opt, segments, fixed, mesh, segmented);
   result.step = bands.parameter;
   result.iterations = bands.passes;
   result.transformSeconds = bands.transformSeconds;
@@ -111,137 +156,65 @@ EncodeResult encodeWithLevels(const Sequence& seq, const EncoderOptions& opt, in
       bpvf(fixed + bands.bytes) + ". Ask for at least that" + shrink + ".");
   }
 
-  h.quantizers = bands.quantizers;
-  head.clear();
-  writeHeader(h, head);
   std::vector<std::uint8_t>& out = result.bytes;
   out.reserve(fixed + bands.bytes);
-  writePreamble(out);
-  appendSection(out, format::TagHeader, head.data(), head.size());
-  appendSection(out, format::TagTimes, times.data(), times.size());
-  appendSection(out, format::TagConnectivity, conn.data(), conn.size());
-  for (const auto& p : bands.payloads)
+  if (!segmented)
   {
-    appendSection(out, format::TagBand, p.data(), p.size());
+    h.quantizers = bands.quantizers;
+    head.clear();
+    writeHeader(h, head);
+    writePreamble(out);
+    appendSection(out, format::TagHeader, head.data(), head.size());
+    appendSection(out, format::TagTimes, times.data(), times.size());
+    appendSection(out, format::TagConnectivity, conn.data(), conn.size());
+    for (const auto& p : bands.payloads)
+    {
+      appendSection(out, format::TagBand, p.data(), p.size());
+    }
+    for (const auto& p : arrays)
+    {
+      appendSection(out, format::TagArray, p.data(), p.size());
+    }
+    appendEnd(out);
+    opt.reportProgress(1.0);
+    return result;
   }
+  writePreamble(out, 2, 0);
+  appendSection(out, format::TagHeader, head.data(), head.size());
+  appendSection(out, format::TagConnectivity, conn.data(), conn.size());
   for (const auto& p : arrays)
   {
     appendSection(out, format::TagArray, p.data(), p.size());
   }
-  appendEnd(out);
+  FileIndex index;
+  std::size_t band = 0;
+  std::vector<std::uint8_t> payload;
+  for (std::size_t k = 0; k < segments.size(); ++k)
+  {
+    const SegmentSpan& g = segments[k];
+    std::vector<std::array<QuantizerParams, 3>> quantizers;
+    std::vector<const std::vector<std::uint8_t>*> bandPayloads, arrayPayloads;
+    for (int b = 0; b <= g.levels; ++b, ++band)
+    {
+      quantizers.push_back(bands.quantizers[band]);
+      bandPayloads.push_back(&bands.payloads[band]);
+    }
+    for (const auto& a : segmentArrays[k])
+      arrayPayloads.push_back(&a);
+    payload.clear();
+    writeSegment(g, quantizers, bandPayloads, arrayPayloads, payload);
+    index.segments.push_back(SegmentEntry{ out.size(), payload.size(), g.first, g.frames });
+    appendSection(out, format::TagSegment, payload.data(), payload.size());
+  }
+  index.timeOffset = out.size();
+  appendSection(out, format::TagTimes, times.data(), times.size());
+  const std::uint64_t indexOffset = out.size();
+  payload.clear();
+  writeIndex(index, payload);
+  appendSection(out, format::TagIndex, payload.data(), payload.size());
+  appendEnd(out, indexOffset);
   opt.reportProgress(1.0);
   return result;
-}
-
-/// The sections of a parsed file, by role, checked for order and count.
-struct FileSections
-{
-  const Section* head = nullptr;
-  const Section* times = nullptr;
-  const Section* conn = nullptr;
-  std::vector<const Section*> bands;
-  std::vector<const Section*> arrays;
-};
-
-FileSections classify(const std::vector<Section>& sections)
-{
-  FileSections f;
-  if (sections.empty() || sections[0].tag != format::TagHeader)
-  {
-    throw Error("The file does not start with a header section: it is corrupt.");
-  }
-  for (const Section& s : sections)
-  {
-    const Section** slot = nullptr;
-    if (s.tag == format::TagHeader)
-      slot = &f.head;
-    else if (s.tag == format::TagTimes)
-      slot = &f.times;
-    else if (s.tag == format::TagConnectivity)
-      slot = &f.conn;
-    else if (s.tag == format::TagBand)
-    {
-      f.bands.push_back(&s);
-      continue;
-    }
-    else if (s.tag == format::TagArray)
-    {
-      f.arrays.push_back(&s);
-      continue;
-    }
-    else
-    {
-      continue; // a section of a later minor version: skipped
-    }
-    if (*slot)
-    {
-      throw Error("The file has two " + tagName(s.tag) + " sections: it is corrupt.");
-    }
-    *slot = &s;
-  }
-  if (!f.times || !f.conn)
-  {
-    throw Error(std::string("The file has no ") + (f.times ? "connectivity" : "time") +
-      " section: it is corrupt.");
-  }
-  return f;
-}
-
-template <class Real>
-void decodeBands(const Header& h, const FileSections& f, const CellArray& cells,
-  const std::vector<std::int64_t>& traversal, int keptBands, std::vector<Real>& out)
-{
-  const SubbandLayout layout(h.numFrames, h.levels);
-  const std::size_t fs = 3 * h.numPoints;
-  // The mesh coding order, built once from the cells if any band needs it.
-  CodingOrder mesh;
-  for (int b = 0; b < keptBands; ++b)
-  {
-    const Section& s = *f.bands[b];
-    if (s.size < format::BandPreambleSize || s.data[0] != b ||
-      s.data[1] > static_cast<std::uint8_t>(format::BandCoding::Mesh))
-    {
-      throw Error("Subband section " + std::to_string(b) +
-        " is out of order or uses an unknown coding: the file is corrupt.");
-    }
-    // A band whose bytes cannot hold the values it declares is refused
-    // here, before the coefficients of every point are allocated and the
-    // mesh coding order is built over them.
-    checkBandStream(s.data + 2, s.size - 2, BandView{ layout.count[b], h.numPoints });
-  }
-  for (int b = 0; b < keptBands; ++b)
-  {
-    if (f.bands[b]->data[1] == static_cast<std::uint8_t>(format::BandCoding::Mesh))
-    {
-      mesh = meshOrder(cells, h.numPoints, traversal);
-      break;
-    }
-  }
-  std::vector<std::int32_t> q(layout.framesUpToBand(keptBands - 1) * fs);
-  out.assign(q.size(), Real(0));
-  parallelFor(keptBands, 1, [&](std::size_t b0, std::size_t b1) {
-    for (std::size_t b = b0; b < b1; ++b)
-    {
-      const Section& s = *f.bands[b];
-      const bool meshCoded = s.data[1] == static_cast<std::uint8_t>(format::BandCoding::Mesh);
-      const std::size_t first = layout.begin[b] * fs;
-      decodeBand(s.data + 2, s.size - 2, BandView{ layout.count[b], h.numPoints }, b == 0,
-        q.data() + first, meshCoded ? &mesh : nullptr);
-      dequantize(q.data() + first, layout.count[b] * fs, h.quantizers[b].data(), out.data() + first);
-    }
-  });
-  inverseTransform(out.data(), h.numFrames, fs, h.scheme, h.levels, keptBands);
-  // The encoder never writes steps that take a coordinate past its precision
-  // (checkTransformRange): a file whose reconstruction is not finite is
-  // damaged or forged, and its frames would poison every consumer.
-  const auto bad = std::find_if(out.begin(), out.end(), [](Real v) { return !std::isfinite(v); });
-  if (bad != out.end())
-  {
-    const std::size_t i = static_cast<std::size_t>(bad - out.begin());
-    throw Error("The file decodes to a coordinate that is not a finite number (point " +
-      std::to_string((i % fs) / 3) + ", frame " + std::to_string(i / fs) +
-      "): its quantization steps are corrupt.");
-  }
 }
 
 /// The coding order, the levels, and the file, with the cells coded.
@@ -257,6 +230,8 @@ EncodeResult encodeCoded(const Sequence& seq, const EncoderOptions& opt, int lev
   return encodeWithLevels(
     seq, opt, opt.autoLevels ? chooseLevels(seq, opt, mesh) : levels, conn, mesh);
 }
+
+} // namespace
 
 /// `seq` with its points renumbered: new point i is old point order[i];
 /// `cells` are the cells in the new numbering.
@@ -284,8 +259,6 @@ Sequence renumberedSequence(const Sequence& seq, const std::vector<std::int64_t>
   }
   return r;
 }
-
-} // namespace
 
 EncodeResult encode(const Sequence& seq, const EncoderOptions& opt)
 {
@@ -333,81 +306,8 @@ EncodeResult encode(const Sequence& seq, const EncoderOptions& opt)
 
 DecodeResult decode(const std::uint8_t* data, std::size_t size, const DecoderOptions& opt)
 {
-  const std::vector<Section> sections = parseContainer(data, size);
-  const FileSections f = classify(sections);
-  const Header h = readHeader(f.head->data, f.head->size);
-  if (f.bands.size() != static_cast<std::size_t>(h.numBands()))
-  {
-    throw Error("The file should hold " + std::to_string(h.numBands()) + " subbands but holds " +
-      std::to_string(f.bands.size()) + ": it is corrupt.");
-  }
-  if (opt.detailLevels > h.levels)
-  {
-    throw Error("The file has " + std::to_string(h.levels) + " detail levels; " +
-      std::to_string(opt.detailLevels) + " cannot be decoded.");
-  }
-  const int keptBands = opt.detailLevels < 0 ? h.numBands() : opt.detailLevels + 1;
-  const SubbandLayout layout(h.numFrames, h.levels);
-  const std::size_t outFrames = layout.framesUpToBand(keptBands - 1);
-  const std::size_t realSize = h.scalar == ScalarKind::Float32 ? 4 : 8;
-  // Coefficients, indices and the transform's scratch copy, checked against
-  // the budget before anything is allocated; the cells and the arrays then
-  // get what is left of it.
-  std::uint64_t limit = opt.maxMemory ? opt.maxMemory : defaultMemoryLimit();
-  if (limit == 0)
-  {
-    limit = NoMemoryLimit; // the machine would not say what it has
-  }
-  const double pointBytes =
-    3.0 * static_cast<double>(h.numPoints) * static_cast<double>(outFrames) * (2 * realSize + 4);
-  checkAllocation(pointBytes, "Decoding this file", limit,
-    std::to_string(h.numPoints) + " points and " + std::to_string(h.numFrames) +
-      (h.numFrames == 1 ? " time step" : " time steps"));
-  std::uint64_t left = limit - static_cast<std::uint64_t>(pointBytes);
-  const auto spend = [&left](std::uint64_t bytes) { left -= std::min(left, bytes); };
-
-  DecodeResult result;
-  Sequence& seq = result.sequence;
-  const std::vector<double> times = readTimes(f.times->data, f.times->size, h.numFrames);
-  std::vector<std::int64_t> traversal;
-  seq.cells = decodeConnectivity(
-    f.conn->data, f.conn->size, h.numPoints, &traversal, &result.renumbered, std::max<std::uint64_t>(left, 1));
-  spend(8 * (2 * seq.cells.numCells() + seq.cells.connectivity.size()));
-  seq.kind = h.kind;
-  seq.scalar = h.scalar;
-  seq.numPoints = h.numPoints;
-  seq.numFrames = outFrames;
-  if (h.scalar == ScalarKind::Float32)
-  {
-    decodeBands(h, f, seq.cells, traversal, keptBands, seq.points32);
-  }
-  else
-  {
-    decodeBands(h, f, seq.cells, traversal, keptBands, seq.points64);
-  }
-  const int skipped = h.levels - (keptBands - 1); // frame m stands for frame m * 2^skipped
-  for (std::size_t m = 0; m < outFrames; ++m)
-  {
-    result.originalFrames.push_back(m << skipped);
-    seq.times.push_back(times[m << skipped]);
-  }
-  for (const Section* s : f.arrays)
-  {
-    DataArray a = decodeArray(s->data, s->size, h.numPoints, seq.cells.numCells(), h.numFrames,
-      std::max<std::uint64_t>(left, 1));
-    spend(a.values.size());
-    if (a.timeVarying && skipped > 0)
-    {
-      // The frames of the reduced frame rate only.
-      const std::size_t fb = a.values.size() / h.numFrames;
-      std::vector<std::uint8_t> kept(fb * outFrames);
-      for (std::size_t m = 0; m < outFrames; ++m)
-        std::copy_n(a.values.begin() + (m << skipped) * fb, fb, kept.begin() + m * fb);
-      a.values = std::move(kept);
-    }
-    seq.arrays.push_back(std::move(a));
-  }
-  return result;
+  const FileDecoder file(data, size, opt.maxMemory);
+  return file.decodeFrames(0, file.header().numFrames, opt);
 }
 
 FileInfo inspect(const std::uint8_t* data, std::size_t size, std::uint64_t maxMemory)
@@ -416,16 +316,27 @@ FileInfo inspect(const std::uint8_t* data, std::size_t size, std::uint64_t maxMe
   info.sections = parseContainer(data, size);
   info.versionMajor = data[8] | data[9] << 8; // the preamble parseContainer checked
   info.versionMinor = data[10] | data[11] << 8;
-  const FileSections f = classify(info.sections);
-  info.header = readHeader(f.head->data, f.head->size);
-  info.times = readTimes(f.times->data, f.times->size, info.header.numFrames);
-  const CellArray cells =
-    decodeConnectivity(f.conn->data, f.conn->size, info.header.numPoints, nullptr, &info.renumbered, maxMemory);
+  const FileDecoder file(data, size, maxMemory);
+  info.header = file.header();
+  info.times = file.times();
+  info.renumbered = file.renumbered();
+  const CellArray& cells = file.cells();
   info.numCells = cells.numCells();
   info.mesh = analyzeForValence(cells, info.header.numPoints).describe();
-  for (const Section* s : f.arrays)
+  for (std::size_t k = 0; k < file.numSegments(); ++k)
   {
-    info.arrays.push_back(describeArray(s->data, s->size));
+    info.segments.push_back(file.segment(k));
+  }
+  for (const Section& s : info.sections)
+  {
+    if (s.tag == format::TagArray)
+      info.arrays.push_back(describeArray(s.data, s.size));
+  }
+  if (info.versionMajor > 1)
+  {
+    // The time-varying arrays live in the segments.
+    for (const DataArray& a : file.timeVaryingArrays())
+      info.arrays.push_back(a);
   }
   info.fileBytes = size;
   return info;

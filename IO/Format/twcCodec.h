@@ -8,6 +8,7 @@
 #include "twcHeader.h"
 #include "twcLifting.h"
 #include "twcOutput.h" // writeFileAtomically
+#include "twcSegment.h"
 #include "twcSequence.h"
 
 #include <cmath>
@@ -37,6 +38,10 @@ enum class Allocation
   Operational, ///< each band coded at many steps and the best measured mix taken (slower)
 };
 
+/// The segment length `twc encode`, the writer and the Python API use unless
+/// told otherwise (docs/BENCHMARKS.md, "Time segments", has the measurement).
+constexpr std::size_t DefaultSegmentFrames = 0;
+
 /// The codec settings, apart from the data (twc::Sequence).
 struct EncoderOptions
 {
@@ -56,6 +61,11 @@ struct EncoderOptions
   /// the valence coder's traversal order. Saves the permutation's bits
   /// (EncodeResult::pointOrder says how the points were renumbered).
   bool renumberPoints = false;
+  /// Frames per time segment: the sequence is coded in runs of this many
+  /// frames, each decodable on its own (random access, bounded memory); the
+  /// last run takes what is left. 0, or a length of at least T, keeps one
+  /// segment and writes a format 1.0 file, exactly as before segments.
+  std::size_t segmentFrames = DefaultSegmentFrames;
   RateControl control = RateControl::Rate;
   double step = 0;  ///< for RateControl::Step, in coordinate units
   double rate = 2;  ///< for RateControl::Rate, bits per vertex per frame, all bytes counted
@@ -117,6 +127,10 @@ struct EncodeResult
 
 EncodeResult encode(const Sequence& seq, const EncoderOptions& options);
 
+/// `seq` with its points renumbered: new point i is old point order[i], and
+/// `cells` are the cells in the new numbering (EncoderOptions::renumberPoints).
+Sequence renumberedSequence(const Sequence& seq, const std::vector<std::int64_t>& order, CellArray cells);
+
 struct DecoderOptions
 {
   /// Decode the approximation and this many detail levels (coarse first);
@@ -153,6 +167,7 @@ struct FileInfo
   bool renumbered = false;       ///< the points were renumbered (renumberPoints)
   std::string mesh;              ///< the cells as the valence coder sees them, in words
   std::vector<double> times;
+  std::vector<SegmentSpan> segments; ///< one for a 1.x file
 };
 /// `maxMemory` as in DecoderOptions: the cells are decoded to describe them.
 FileInfo inspect(const std::uint8_t* data, std::size_t size, std::uint64_t maxMemory = 0);

@@ -39,12 +39,12 @@ std::string tagName(std::uint32_t tag)
   return s;
 }
 
-void writePreamble(std::vector<std::uint8_t>& out)
+void writePreamble(std::vector<std::uint8_t>& out, std::uint16_t major, std::uint16_t minor)
 {
   ByteWriter w(out);
   w.bytes(format::Magic, sizeof(format::Magic));
-  w.u16(format::VersionMajor);
-  w.u16(format::VersionMinor);
+  w.u16(major);
+  w.u16(minor);
   w.u32(crc32Of(out.data() + out.size() - 12, 12));
 }
 
@@ -79,12 +79,14 @@ void appendEnd(std::vector<std::uint8_t>& out)
   appendSection(out, format::TagEnd, nullptr, 0);
 }
 
-std::size_t containerOverhead(std::size_t numSections)
+void appendEnd(std::vector<std::uint8_t>& out, std::uint64_t indexOffset)
 {
-  return format::PreambleSize + (numSections + 1) * format::SectionHeaderSize;
+  std::vector<std::uint8_t> payload;
+  ByteWriter(payload).u64(indexOffset);
+  appendSection(out, format::TagEnd, payload.data(), payload.size());
 }
 
-std::vector<Section> parseContainer(const std::uint8_t* data, std::size_t size)
+std::uint16_t readPreamble(const std::uint8_t* data, std::size_t size, std::uint16_t* minorOut)
 {
   if (size < format::PreambleSize ||
     !std::equal(format::Magic, format::Magic + sizeof(format::Magic), data))
@@ -99,12 +101,37 @@ std::vector<Section> parseContainer(const std::uint8_t* data, std::size_t size)
   {
     throw Error("The first bytes of this .twc file are damaged (their checksum does not match).");
   }
-  if (major != format::VersionMajor)
+  if (major < format::OldestMajor || major > format::VersionMajor)
   {
     throw Error("This .twc file has format version " + std::to_string(major) + "." +
-      std::to_string(minor) + "; this reader reads version " +
-      std::to_string(format::VersionMajor) + ".x.");
+      std::to_string(minor) + "; this reader reads versions " + std::to_string(format::OldestMajor) +
+      ".x to " + std::to_string(format::VersionMajor) + ".x.");
   }
+  if (minorOut)
+    *minorOut = minor;
+  return major;
+}
+
+SectionHeader readSectionHeader(const std::uint8_t* header)
+{
+  ByteReader r(header, format::SectionHeaderSize, "section header");
+  SectionHeader h;
+  h.tag = r.u32();
+  h.size = r.u64();
+  h.crc = r.u32();
+  return h;
+}
+
+std::size_t containerOverhead(std::size_t numSections)
+{
+  return format::PreambleSize + (numSections + 1) * format::SectionHeaderSize;
+}
+
+std::vector<Section> parseContainer(const std::uint8_t* data, std::size_t size)
+{
+  const std::uint16_t major = readPreamble(data, size);
+  ByteReader r(data, size, "file");
+  r.take(format::PreambleSize);
   std::vector<Section> sections;
   for (;;)
   {
@@ -131,9 +158,13 @@ std::vector<Section> parseContainer(const std::uint8_t* data, std::size_t size)
       throw Error("Section " + tagName(s.tag) + " at byte " + std::to_string(s.offset) +
         " is damaged (its checksum does not match).");
     }
+    if (s.tag == format::TagEnd && major > 1)
+    {
+      sections.push_back(s); // its payload locates the index
+    }
     if (s.tag == format::TagEnd)
     {
-      if (s.size != 0 || r.remaining() != 0)
+      if (s.size != (major == 1 ? 0 : format::EndPayloadSize) || r.remaining() != 0)
       {
         throw Error("There are " + std::to_string(r.remaining()) +
           " unexpected bytes after the end of the .twc data.");
@@ -141,6 +172,17 @@ std::vector<Section> parseContainer(const std::uint8_t* data, std::size_t size)
       return sections;
     }
     sections.push_back(s);
+  }
+}
+
+void checkSection(const std::uint8_t* header, const std::uint8_t* payload, std::size_t size,
+  std::uint64_t offset)
+{
+  const SectionHeader h = readSectionHeader(header);
+  if (h.size != size || sectionCrc(header, payload, size) != h.crc)
+  {
+    throw Error("Section " + tagName(h.tag) + " at byte " + std::to_string(offset) +
+      " is damaged (its checksum does not match).");
   }
 }
 

@@ -18,17 +18,40 @@ void writeHeader(const Header& h, std::vector<std::uint8_t>& out)
   w.u8(static_cast<std::uint8_t>(h.levels));
   w.u64(h.numPoints);
   w.u64(h.numFrames);
+  if (h.segmentFrames > 0)
+  {
+    w.u64(h.segmentFrames);
+    return;
+  }
   for (const auto& band : h.quantizers)
   {
-    for (const QuantizerParams& q : band)
+    writeQuantizers(w, band);
+  }
+}
+
+void writeQuantizers(ByteWriter& w, const std::array<QuantizerParams, 3>& band)
+{
+  for (const QuantizerParams& q : band)
+  {
+    w.f64(q.step);
+    w.f64(q.offset);
+  }
+}
+
+void readQuantizers(ByteReader& r, std::array<QuantizerParams, 3>& band)
+{
+  for (QuantizerParams& q : band)
+  {
+    q.step = r.f64();
+    q.offset = r.f64();
+    if (!(std::isfinite(q.step) && q.step > 0) || !(q.offset >= -0.5 && q.offset <= 0.5))
     {
-      w.f64(q.step);
-      w.f64(q.offset);
+      throw Error("The file holds an invalid quantizer: it is corrupt.");
     }
   }
 }
 
-Header readHeader(const std::uint8_t* data, std::size_t size)
+Header readHeader(const std::uint8_t* data, std::size_t size, int major)
 {
   ByteReader r(data, size, "header");
   Header h;
@@ -58,6 +81,18 @@ Header readHeader(const std::uint8_t* data, std::size_t size)
       std::to_string(h.numFrames) + " time steps, which this format does not allow: the file is "
                                     "corrupt.");
   }
+  if (major > 1)
+  {
+    h.segmentFrames = r.u64();
+    if (h.segmentFrames == 0 || h.segmentFrames > h.numFrames || h.levels > format::MaxLevels ||
+      h.levels > maxLevels(h.segmentFrames) || r.remaining() != 0)
+    {
+      throw Error("The header declares " + std::to_string(h.levels) + " wavelet levels over time "
+        "segments of " + std::to_string(h.segmentFrames) + " of " + std::to_string(h.numFrames) +
+        " time steps: the file is corrupt.");
+    }
+    return h;
+  }
   if (h.levels > format::MaxLevels || h.levels > maxLevels(h.numFrames))
   {
     throw Error("The header declares " + std::to_string(h.levels) + " wavelet levels for " +
@@ -70,15 +105,7 @@ Header readHeader(const std::uint8_t* data, std::size_t size)
   h.quantizers.resize(h.numBands());
   for (auto& band : h.quantizers)
   {
-    for (QuantizerParams& q : band)
-    {
-      q.step = r.f64();
-      q.offset = r.f64();
-      if (!(std::isfinite(q.step) && q.step > 0) || !(q.offset >= -0.5 && q.offset <= 0.5))
-      {
-        throw Error("The header holds an invalid quantizer: the file is corrupt.");
-      }
-    }
+    readQuantizers(r, band);
   }
   return h;
 }

@@ -85,7 +85,7 @@ std::vector<InfoRow> infoRows(const FileInfo& info)
   std::vector<InfoRow> rows;
   std::size_t payload = 0;
   int band = 0;
-  std::size_t array = 0;
+  std::size_t array = 0, segment = 0;
   for (const Section& s : info.sections)
   {
     std::string name = tagName(s.tag);
@@ -103,6 +103,12 @@ std::vector<InfoRow> infoRows(const FileInfo& info)
                        : "BAND " + std::to_string(band) + " (detail, level " +
           std::to_string(layout.levelOfBand(band)) + ")";
       ++band;
+    }
+    if (name == "SEGM" && segment < info.segments.size())
+    {
+      const SegmentSpan& g = info.segments[segment++];
+      name = "SEGM " + std::to_string(segment - 1) + " (time steps " + std::to_string(g.first) +
+        " to " + std::to_string(g.first + g.frames - 1) + ", " + std::to_string(g.levels) + " levels)";
     }
     rows.push_back({ name, s.size });
     payload += s.size;
@@ -133,12 +139,14 @@ std::string infoJson(const FileInfo& info, const std::string& file)
     << ",\n  \"wavelet\": " << jsonString(schemeInfo(h.scheme).name)
     << ",\n  \"levels\": " << h.levels << ",\n  \"time_range\": [" << number(info.times.front())
     << ", " << number(info.times.back()) << "],\n  \"steps\": [";
-  for (int b = 0; b < h.numBands(); ++b)
+  for (std::size_t b = 0; b < h.quantizers.size(); ++b)
   {
     o << (b ? ", " : "") << "[" << number(h.quantizers[b][0].step) << ", "
       << number(h.quantizers[b][1].step) << ", " << number(h.quantizers[b][2].step) << "]";
   }
-  o << "],\n  \"sections\": [";
+  o << "],\n  \"segments\": " << info.segments.size()
+    << ",\n  \"segment_frames\": " << (h.segmentFrames ? h.segmentFrames : h.numFrames);
+  o << ",\n  \"sections\": [";
   for (std::size_t i = 0; i < rows.size(); ++i)
   {
     o << (i ? ",\n" : "\n") << "    {\"name\": " << jsonString(rows[i].name)

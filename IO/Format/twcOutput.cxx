@@ -40,26 +40,6 @@ std::string why(int error)
   return error == ENOSPC ? "the disk is full" : std::strerror(error);
 }
 
-/// Writes all of `bytes` to `fd`, through short writes and signals.
-bool writeAll(int fd, const std::vector<std::uint8_t>& bytes, int& error)
-{
-  std::size_t done = 0;
-  while (done < bytes.size())
-  {
-    const ssize_t n = ::write(fd, bytes.data() + done, bytes.size() - done);
-    if (n < 0 && errno == EINTR)
-    {
-      continue;
-    }
-    if (n <= 0)
-    {
-      error = n < 0 ? errno : ENOSPC;
-      return false;
-    }
-    done += static_cast<std::size_t>(n);
-  }
-  return true;
-}
 
 mode_t currentUmask()
 {
@@ -104,83 +84,160 @@ fs::path outputFolderOf(const std::string& path)
   return dir;
 }
 
-void writeFileAtomically(const std::string& path, const std::vector<std::uint8_t>& bytes)
+struct AtomicFile::Internal
 {
-  const fs::path target(path);
+  std::string Path;
+  fs::path Target;
+  int Fd = -1;
+  bool Unnamed = false;
+  std::string Temporary;
+  std::unique_ptr<ActiveWrite> Active;
+  std::uint64_t Size = 0;
+
+  /// Closes and removes what was written; the error to throw.
+  Error fail(const std::string& reason)
+  {
+    if (Fd >= 0)
+      ::close(Fd);
+    Fd = -1;
+    if (!Temporary.empty())
+      ::unlink(Temporary.c_str());
+    Temporary.clear();
+    return Error("Cannot write '" + Path + "': " + reason + "; the file was left as it was.");
+  }
+};
+
+AtomicFile::AtomicFile(const std::string& path)
+  : I(new Internal)
+{
+  I->Path = path;
+  I->Target = fs::path(path);
   const fs::path dir = outputFolderOf(path);
   std::error_code ec;
-  if (fs::is_directory(target, ec))
+  if (fs::is_directory(I->Target, ec))
   {
     throw Error("Cannot write '" + path + "': it is a folder.");
   }
   // An unnamed file vanishes with the process that made it: a kill at any
   // point before it is named leaves nothing. mkstemp where the file system
   // has no O_TMPFILE.
-  int fd = ::open(dir.c_str(), O_TMPFILE | O_WRONLY | O_CLOEXEC, 0644);
-  const bool unnamed = fd >= 0;
-  std::string temporary;
-  std::unique_ptr<ActiveWrite> active;
-  if (!unnamed)
+  I->Fd = ::open(dir.c_str(), O_TMPFILE | O_RDWR | O_CLOEXEC, 0644);
+  I->Unnamed = I->Fd >= 0;
+  if (!I->Unnamed)
   {
-    active = std::make_unique<ActiveWrite>();
-    temporary = (dir / ("." + target.filename().string() + ".XXXXXX")).string();
-    fd = ::mkstemp(temporary.data());
-    if (fd < 0)
+    I->Active = std::make_unique<ActiveWrite>();
+    I->Temporary = (dir / ("." + I->Target.filename().string() + ".XXXXXX")).string();
+    I->Fd = ::mkstemp(I->Temporary.data());
+    if (I->Fd < 0)
     {
+      I->Temporary.clear();
       throw Error("Cannot create a file in '" + dir.string() + "': " + why(errno) + ".");
     }
-    ::fchmod(fd, 0644 & ~currentUmask()); // mkstemp makes 0600; O_TMPFILE got 0644 less umask
+    ::fchmod(I->Fd, 0644 & ~currentUmask()); // mkstemp makes 0600; O_TMPFILE got 0644 less umask
   }
-  const auto fail = [&](const std::string& reason) {
-    if (fd >= 0)
-      ::close(fd);
-    if (!temporary.empty())
-      ::unlink(temporary.c_str());
-    return Error("Cannot write '" + path + "': " + reason + "; the file was left as it was.");
-  };
-  int error = 0;
-  if (!writeAll(fd, bytes, error))
+}
+
+AtomicFile::~AtomicFile()
+{
+  if (I->Fd >= 0)
+    I->fail("abandoned");
+}
+
+void AtomicFile::write(const std::uint8_t* data, std::size_t size)
+{
+  if (I->Fd < 0)
+    throw Error("Cannot write '" + I->Path + "': the file was closed.");
+  std::size_t done = 0;
+  while (done < size)
   {
-    throw fail(why(error));
+    const ssize_t n = ::write(I->Fd, data + done, size - done);
+    if (n < 0 && errno == EINTR)
+      continue;
+    if (n <= 0)
+      throw I->fail(why(n < 0 ? errno : ENOSPC));
+    done += static_cast<std::size_t>(n);
   }
-  if (::fsync(fd) != 0)
+  I->Size += size;
+}
+
+void AtomicFile::write(const std::vector<std::uint8_t>& bytes)
+{
+  write(bytes.data(), bytes.size());
+}
+
+void AtomicFile::writeAt(std::uint64_t offset, const std::uint8_t* data, std::size_t size)
+{
+  if (I->Fd < 0)
+    throw Error("Cannot write '" + I->Path + "': the file was closed.");
+  std::size_t done = 0;
+  while (done < size)
   {
-    throw fail(why(errno));
+    const ssize_t n = ::pwrite(I->Fd, data + done, size - done, static_cast<off_t>(offset + done));
+    if (n < 0 && errno == EINTR)
+      continue;
+    if (n <= 0)
+      throw I->fail(why(n < 0 ? errno : ENOSPC));
+    done += static_cast<std::size_t>(n);
+  }
+}
+
+std::uint64_t AtomicFile::size() const
+{
+  return I->Size;
+}
+
+void AtomicFile::commit()
+{
+  if (I->Fd < 0)
+    throw Error("Cannot write '" + I->Path + "': the file was closed.");
+  if (::fsync(I->Fd) != 0)
+  {
+    throw I->fail(why(errno));
   }
   if (RequestedSignal)
   {
-    throw fail("interrupted");
+    throw I->fail("interrupted");
   }
-  if (unnamed)
+  if (I->Unnamed)
   {
     // Name it (linkat cannot replace a file), then rename over the target;
     // a signal in between is held until the rename is done, so that the
     // hidden name never outlives the program.
-    active = std::make_unique<ActiveWrite>();
-    const std::string self = "/proc/self/fd/" + std::to_string(fd);
+    I->Active = std::make_unique<ActiveWrite>();
+    const std::string self = "/proc/self/fd/" + std::to_string(I->Fd);
     for (;;)
     {
-      temporary = hiddenNameBeside(target, "new");
-      if (::linkat(AT_FDCWD, self.c_str(), AT_FDCWD, temporary.c_str(), AT_SYMLINK_FOLLOW) == 0)
+      I->Temporary = hiddenNameBeside(I->Target, "new");
+      if (::linkat(AT_FDCWD, self.c_str(), AT_FDCWD, I->Temporary.c_str(), AT_SYMLINK_FOLLOW) == 0)
         break;
       if (errno != EEXIST)
       {
         const int e = errno;
-        temporary.clear();
-        throw fail(why(e));
+        I->Temporary.clear();
+        throw I->fail(why(e));
       }
     }
   }
-  if (::close(fd) != 0)
+  if (::close(I->Fd) != 0)
   {
-    fd = -1;
-    throw fail(why(errno));
+    I->Fd = -1;
+    throw I->fail(why(errno));
   }
-  fd = -1;
-  if (::rename(temporary.c_str(), target.c_str()) != 0)
+  I->Fd = -1;
+  if (::rename(I->Temporary.c_str(), I->Target.c_str()) != 0)
   {
-    throw fail(why(errno));
+    const int e = errno;
+    throw I->fail(why(e));
   }
+  I->Temporary.clear();
+  I->Active.reset();
+}
+
+void writeFileAtomically(const std::string& path, const std::vector<std::uint8_t>& bytes)
+{
+  AtomicFile file(path);
+  file.write(bytes);
+  file.commit();
 }
 
 // --- Interruption ------------------------------------------------------------

@@ -11,6 +11,7 @@
 #include <cstdint>
 #include <filesystem>
 #include <functional>
+#include <memory>
 #include <string>
 #include <vector>
 
@@ -23,6 +24,29 @@ namespace twc
 /// unnamed files, a hidden temporary name is used and removed on failure.
 /// Throws twc::Error in words (the folder missing, the disk full...).
 void writeFileAtomically(const std::string& path, const std::vector<std::uint8_t>& bytes);
+
+/// The same, written a piece at a time (a streaming encoder's segments):
+/// nothing shows under `path` until commit(); destroyed without commit(),
+/// it leaves nothing behind. Every write is checked.
+class AtomicFile
+{
+public:
+  explicit AtomicFile(const std::string& path);
+  ~AtomicFile();
+  AtomicFile(const AtomicFile&) = delete;
+  AtomicFile& operator=(const AtomicFile&) = delete;
+  void write(const std::uint8_t* data, std::size_t size);
+  void write(const std::vector<std::uint8_t>& bytes);
+  /// Overwrites bytes already written (a header completed at the end).
+  void writeAt(std::uint64_t offset, const std::uint8_t* data, std::size_t size);
+  /// The bytes written so far.
+  std::uint64_t size() const;
+  void commit();
+
+private:
+  struct Internal;
+  std::unique_ptr<Internal> I;
+};
 
 /// The folder that `path` is to be written into, which must exist: TWC, like
 /// cp and VTK's writers, does not create folders that were not asked for.

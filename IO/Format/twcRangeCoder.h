@@ -20,12 +20,27 @@ struct BitModel
 {
   static constexpr int Bits = 15;
   static constexpr std::uint32_t One = 1u << Bits;
+  /// Updates seen while warming up; Settled once the rates are 1/16 and 1/128.
+  static constexpr std::uint8_t Settled = 255;
   std::uint16_t fast = One / 2;
   std::uint16_t slow = One / 2;
+  std::uint8_t seen = Settled;
 
   std::uint32_t p0() const { return (std::uint32_t(fast) + slow) >> 1; }
+  /// Starts the model learning as a count would (format 2.x bands): the
+  /// n-th update moves both estimates by 1/(n+1) of the way (the fast one
+  /// never by less than 1/16), so that a model knows its statistics after a
+  /// few dozen bits instead of a few hundred. A file of many time segments
+  /// restarts every model in every segment, and the fixed rates alone would
+  /// spend the first hundred bits of each relearning what it knew.
+  void warm() { seen = 0; }
   void update(int bit)
   {
+    if (seen != Settled)
+    {
+      warmUpdate(bit);
+      return;
+    }
     if (bit)
     {
       fast -= fast >> 4;
@@ -36,6 +51,21 @@ struct BitModel
       fast += (One - fast) >> 4;
       slow += (One - slow) >> 7;
     }
+  }
+  void warmUpdate(int bit)
+  {
+    const std::uint32_t ds = std::uint32_t(seen) + 2, df = ds < 16 ? ds : 16;
+    if (bit)
+    {
+      fast = static_cast<std::uint16_t>(fast - fast / df);
+      slow = static_cast<std::uint16_t>(slow - slow / ds);
+    }
+    else
+    {
+      fast = static_cast<std::uint16_t>(fast + (One - fast) / df);
+      slow = static_cast<std::uint16_t>(slow + (One - slow) / ds);
+    }
+    seen = ds + 1 >= 128 ? Settled : static_cast<std::uint8_t>(seen + 1);
   }
   /// The smallest and largest probability a model reaches: each decision
   /// costs at least -log2(1 - MinP) bits, which bounds how many decisions a

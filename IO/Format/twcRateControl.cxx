@@ -37,44 +37,80 @@ std::vector<double> paperGains(WaveletScheme scheme, int levels)
 }
 
 /// The transformed sequence and everything needed to quantize, code and
-/// reconstruct it for any set of steps.
+/// reconstruct it for any set of steps. The sequence may be split into time
+/// segments, each transformed on its own in place (its bands lie within its
+/// frames); every band of every segment is then one entry of `Refs`, and the
+/// allocation and the search treat them all as one set of subbands, so that
+/// one lambda serves the whole file.
 template <class Real>
 class Bands
 {
 public:
-  Bands(const Sequence& seq, const EncoderOptions& opt, int levels, const CodingOrder* mesh)
+  /// One subband of one segment.
+  struct BandRef
+  {
+    int segment = 0;
+    int local = 0;          ///< its index within the segment (0: approximation)
+    std::size_t begin = 0;  ///< first frame in the buffer
+    std::size_t count = 0;  ///< frames
+    double gain = 1;        ///< synthesis gain
+    double paperGain = 1;   ///< the paper's Table 1 weight as a gain
+  };
+
+  /// `counted`: the bands of a 2.x file, whose models start as counts.
+  Bands(const Sequence& seq, const EncoderOptions& opt, const std::vector<SegmentSpan>& segments,
+    const CodingOrder* mesh, bool counted)
     : Seq(seq)
     , Opt(opt)
-    , Layout(seq.numFrames, levels)
+    , Segments(segments)
     , FrameSize(seq.valuesPerFrame())
     , Mesh(mesh)
+    , Counted(counted)
   {
     Coefficients = pointsOf<Real>(seq);
-    forwardTransform(Coefficients.data(), seq.numFrames, FrameSize, opt.scheme, levels);
-    Gains = synthesisGains(seq.numFrames, opt.scheme, levels);
+    parallelFor(segments.size(), 1, [&](std::size_t s0, std::size_t s1) {
+      for (std::size_t s = s0; s < s1; ++s)
+      {
+        const SegmentSpan& g = segments[s];
+        forwardTransform(Coefficients.data() + g.first * FrameSize, g.frames, FrameSize,
+          opt.scheme, g.levels);
+      }
+    });
+    for (std::size_t s = 0; s < segments.size(); ++s)
+    {
+      const SegmentSpan& g = segments[s];
+      const SubbandLayout layout(g.frames, g.levels);
+      const std::vector<double> gains = synthesisGains(g.frames, opt.scheme, g.levels);
+      const std::vector<double> paper = paperGains(opt.scheme, g.levels);
+      for (int b = 0; b < layout.numBands(); ++b)
+      {
+        Refs.push_back(BandRef{ static_cast<int>(s), b, g.first + layout.begin[b], layout.count[b],
+          gains[b], paper[b] });
+      }
+    }
     Indices.resize(Coefficients.size());
-    Payloads.resize(Layout.numBands());
-    Quantizers.resize(Layout.numBands());
+    Payloads.resize(Refs.size());
+    Quantizers.resize(Refs.size());
   }
 
-  int numSubbands() const { return 3 * Layout.numBands(); }
+  int numBands() const { return static_cast<int>(Refs.size()); }
+  int numSubbands() const { return 3 * numBands(); }
 
   /// The models the allocator works from, one per coordinate subband.
   std::vector<SubbandModel> models() const
   {
-    const std::vector<double> gains =
-      Opt.paperWeights ? paperGains(Opt.scheme, Layout.levels) : Gains;
     std::vector<SubbandModel> m(numSubbands());
     parallelFor(m.size(), 1, [&](std::size_t i0, std::size_t i1) {
       for (std::size_t i = i0; i < i1; ++i)
       {
-        const int b = static_cast<int>(i / 3), c = static_cast<int>(i % 3);
-        const Real* first = Coefficients.data() + Layout.begin[b] * FrameSize;
-        const std::size_t n = Layout.count[b] * FrameSize;
+        const BandRef& ref = Refs[i / 3];
+        const int c = static_cast<int>(i % 3);
+        const Real* first = Coefficients.data() + ref.begin * FrameSize;
+        const std::size_t n = ref.count * FrameSize;
         SubbandModel& s = m[i];
-        s.gain = gains[b];
-        s.share = static_cast<double>(Layout.count[b]) / (3.0 * Layout.numFrames);
-        if (b == 0)
+        s.gain = Opt.paperWeights ? ref.paperGain : ref.gain;
+        s.share = static_cast<double>(ref.count) / (3.0 * Seq.numFrames);
+        if (ref.local == 0)
         {
           // The approximation is coded as differences: along the points in
           // the paper's coding, from the mean of the neighbours coded before
@@ -132,7 +168,7 @@ public:
     std::vector<double> steps(numSubbands());
     for (int i = 0; i < numSubbands(); ++i)
     {
-      steps[i] = q / std::sqrt(Gains[i / 3]);
+      steps[i] = q / std::sqrt(Refs[i / 3].gain);
     }
     return steps;
   }
@@ -141,7 +177,7 @@ public:
   bool quantizeAll(const std::vector<double>& steps)
   {
     CodedSteps.clear(); // the payloads no longer match the indices
-    const int nb = Layout.numBands();
+    const int nb = numBands();
     std::vector<char> ok(nb, 1);
     parallelFor(nb, 1, [&](std::size_t b0, std::size_t b1) {
       for (std::size_t b = b0; b < b1; ++b)
@@ -150,7 +186,7 @@ public:
         {
           Quantizers[b][c] = QuantizerParams{ steps[3 * b + c], Opt.rounding, 0.0 };
         }
-        const std::size_t first = Layout.begin[b] * FrameSize, n = Layout.count[b] * FrameSize;
+        const std::size_t first = Refs[b].begin * FrameSize, n = Refs[b].count * FrameSize;
         ok[b] = quantize(Coefficients.data() + first, n, Quantizers[b].data(), Indices.data() + first);
       }
     });
@@ -160,20 +196,20 @@ public:
   /// Codes the quantized bands; returns the bytes of all payloads.
   std::size_t codeAll()
   {
-    parallelFor(Layout.numBands(), 1, [&](std::size_t b0, std::size_t b1) {
+    parallelFor(numBands(), 1, [&](std::size_t b0, std::size_t b1) {
       for (std::size_t b = b0; b < b1; ++b)
       {
         std::vector<std::uint8_t>& out = Payloads[b];
         out.clear();
-        out.push_back(static_cast<std::uint8_t>(b));
-        out.push_back(static_cast<std::uint8_t>(
-          Mesh ? format::BandCoding::Mesh : format::BandCoding::Contextual));
-        const std::size_t first = Layout.begin[b] * FrameSize;
-        encodeBand(Indices.data() + first, BandView{ Layout.count[b], FrameSize / 3 }, b == 0, out,
-          Mesh);
+        out.push_back(static_cast<std::uint8_t>(Refs[b].local));
+        out.push_back(static_cast<std::uint8_t>((Mesh ? format::BandCodingMeshBit : 0) |
+          (Counted ? format::BandCodingCountedBit : 0)));
+        const std::size_t first = Refs[b].begin * FrameSize;
+        encodeBand(Indices.data() + first, BandView{ Refs[b].count, FrameSize / 3 },
+          Refs[b].local == 0, out, Mesh, Counted);
       }
     });
-    for (int b = 0; b < Layout.numBands(); ++b)
+    for (int b = 0; b < numBands(); ++b)
       for (int c = 0; c < 3; ++c)
         CodedSteps.push_back(Quantizers[b][c].step);
     return payloadBytes();
@@ -198,14 +234,20 @@ public:
   void measureError(double& squaredError, double& maxError)
   {
     std::vector<Real> r(Coefficients.size());
-    parallelFor(Layout.numBands(), 1, [&](std::size_t b0, std::size_t b1) {
+    parallelFor(numBands(), 1, [&](std::size_t b0, std::size_t b1) {
       for (std::size_t b = b0; b < b1; ++b)
       {
-        const std::size_t first = Layout.begin[b] * FrameSize, n = Layout.count[b] * FrameSize;
+        const std::size_t first = Refs[b].begin * FrameSize, n = Refs[b].count * FrameSize;
         dequantize(Indices.data() + first, n, Quantizers[b].data(), r.data() + first);
       }
     });
-    inverseTransform(r.data(), Layout.numFrames, FrameSize, Opt.scheme, Layout.levels);
+    parallelFor(Segments.size(), 1, [&](std::size_t s0, std::size_t s1) {
+      for (std::size_t s = s0; s < s1; ++s)
+      {
+        const SegmentSpan& g = Segments[s];
+        inverseTransform(r.data() + g.first * FrameSize, g.frames, FrameSize, Opt.scheme, g.levels);
+      }
+    });
     const std::vector<Real>& x = pointsOf<Real>(Seq);
     double sse = 0, mx = 0;
     for (std::size_t i = 0; i < r.size(); ++i)
@@ -221,11 +263,11 @@ public:
   /// Per band, the squared error of the quantized coefficients.
   std::vector<double> bandSquaredErrors() const
   {
-    std::vector<double> sse(Layout.numBands(), 0.0);
-    parallelFor(Layout.numBands(), 1, [&](std::size_t b0, std::size_t b1) {
+    std::vector<double> sse(numBands(), 0.0);
+    parallelFor(numBands(), 1, [&](std::size_t b0, std::size_t b1) {
       for (std::size_t b = b0; b < b1; ++b)
       {
-        const std::size_t first = Layout.begin[b] * FrameSize, n = Layout.count[b] * FrameSize;
+        const std::size_t first = Refs[b].begin * FrameSize, n = Refs[b].count * FrameSize;
         std::vector<Real> r(n);
         dequantize(Indices.data() + first, n, Quantizers[b].data(), r.data());
         for (std::size_t i = 0; i < n; ++i)
@@ -243,7 +285,7 @@ public:
   {
     double dev = 0;
     const std::vector<Real>& x = pointsOf<Real>(Seq);
-    for (std::size_t t = 0; t < Layout.numFrames; ++t)
+    for (std::size_t t = 0; t < Seq.numFrames; ++t)
     {
       const Real* f = x.data() + t * FrameSize;
       for (int c = 0; c < 3; ++c)
@@ -260,11 +302,12 @@ public:
   }
 
   /// A first global step for the uniform allocation: 1/1000 of the spread
-  /// of the approximation coefficients.
+  /// of the approximation coefficients (of the first segment: they all
+  /// cover the same shape).
   double spread() const
   {
     double lo = std::numeric_limits<double>::infinity(), hi = -lo;
-    for (std::size_t i = 0; i < Layout.count[0] * FrameSize; ++i)
+    for (std::size_t i = 0; i < Refs[0].count * FrameSize; ++i)
     {
       lo = std::min(lo, double(Coefficients[i]));
       hi = std::max(hi, double(Coefficients[i]));
@@ -274,14 +317,15 @@ public:
 
   const Sequence& Seq;
   const EncoderOptions& Opt;
-  SubbandLayout Layout;
+  std::vector<SegmentSpan> Segments;
+  std::vector<BandRef> Refs;
   std::size_t FrameSize;
   std::vector<Real> Coefficients;
-  std::vector<double> Gains;
   std::vector<std::int32_t> Indices;
   std::vector<std::vector<std::uint8_t>> Payloads;
   std::vector<std::array<QuantizerParams, 3>> Quantizers;
   const CodingOrder* Mesh; ///< null: the paper's coding
+  bool Counted;            ///< the models start as counts (2.x)
 };
 
 /// One measurement of the search: at log-parameter u, the measured value
@@ -540,20 +584,20 @@ bool calibrateAt(Bands<Real>& bands, Allocator& allocator, double lambda, int& p
   // empty tells nothing about its curve, and its overhead would read as a
   // huge factor that keeps it empty: it takes the median of the other
   // detail bands' factors instead.
-  const int nb = bands.Layout.numBands();
+  const int nb = bands.numBands();
   std::vector<double> bandFactor(nb, 0.0), known;
   for (int b = 0; b < nb; ++b)
   {
     double predicted = 0;
     for (int c = 0; c < 3; ++c)
       predicted += allocator.rateAt(3 * b + c, s[3 * b + c]);
-    predicted *= static_cast<double>(bands.Layout.count[b] * bands.Seq.numPoints);
+    predicted *= static_cast<double>(bands.Refs[b].count * bands.Seq.numPoints);
     const double overhead = 8.0 * (format::BandPreambleSize + 5);
     const double actual = std::max(0.0, 8.0 * static_cast<double>(bands.Payloads[b].size()) - overhead);
     if (predicted >= 256)
     {
       bandFactor[b] = std::clamp(actual / predicted, 0.05, 2.0);
-      if (b > 0)
+      if (bands.Refs[b].local > 0)
         known.push_back(bandFactor[b]);
     }
   }
@@ -600,7 +644,7 @@ std::vector<double> operationalSteps(Bands<Real>& bands, const std::vector<doubl
   double bandBits, double squaredError, int& passes)
 {
   constexpr int Half = 16, PointsPerOctave = 8;
-  const int nb = bands.Layout.numBands();
+  const int nb = bands.numBands();
   std::vector<std::vector<double>> bits(nb), dist(nb);
   for (int k = -Half; k <= Half; ++k)
   {
@@ -622,7 +666,7 @@ std::vector<double> operationalSteps(Bands<Real>& bands, const std::vector<doubl
     for (int b = 0; b < nb; ++b)
     {
       bits[b].push_back(8.0 * static_cast<double>(bands.Payloads[b].size()));
-      dist[b].push_back(bands.Gains[b] * sse[b]);
+      dist[b].push_back(bands.Refs[b].gain * sse[b]);
     }
   }
   auto choose = [&](double lambda, double& totalBits, double& totalDist) {
@@ -658,13 +702,16 @@ std::vector<double> operationalSteps(Bands<Real>& bands, const std::vector<doubl
 }
 
 template <class Real>
-CodedBands codeBandsTyped(const Sequence& seq, const EncoderOptions& opt, int levels,
-  std::size_t fixedBytes, const CodingOrder* mesh)
+CodedBands codeBandsTyped(const Sequence& seq, const EncoderOptions& opt,
+  const std::vector<SegmentSpan>& segments, std::size_t fixedBytes, const CodingOrder* mesh,
+  bool counted)
 {
   CodedBands out;
+  out.segments = segments;
   auto t0 = std::chrono::steady_clock::now();
-  opt.reportPhase("forward transform, " + std::to_string(levels) + " levels");
-  Bands<Real> bands(seq, opt, levels, mesh);
+  opt.reportPhase("forward transform, " + std::to_string(segments.front().levels) + " levels" +
+    (segments.size() > 1 ? ", " + std::to_string(segments.size()) + " time segments" : ""));
+  Bands<Real> bands(seq, opt, segments, mesh, counted);
   out.transformSeconds = since(t0);
   opt.reportProgress(0.05);
   if (opt.control != RateControl::Step && opt.allocation == Allocation::Model)
@@ -694,7 +741,19 @@ CodedBands codeBandsTyped(const Sequence& seq, const EncoderOptions& opt, int le
           lambda = calibrateModel(bands, allocator, solver.bandBits() / solver.numCoefficients(),
             2, out.passes, coding);
         else
+        {
+          // Calibrated too: the trade between subbands rests on their rate
+          // curves, which the raw models put off by a factor that differs
+          // from band to band (uncalibrated, a KG target took 1-6 % more
+          // bytes than a rate target reaching the same error).
           allocator.forDistortion(solver.targetMSE(), &lambda);
+          for (int round = 0; round < 2; ++round)
+          {
+            if (!calibrateAt(bands, allocator, lambda, out.passes, coding))
+              break;
+            allocator.forDistortion(solver.targetMSE(), &lambda);
+          }
+        }
         out.allocationSeconds = since(t0) - coding;
         const StepFamily model = [&](double l) {
           const auto t1 = std::chrono::steady_clock::now();
@@ -755,7 +814,9 @@ template <class Real>
 double predictedCost(
   const Sequence& seq, const EncoderOptions& opt, int levels, const CodingOrder* mesh)
 {
-  Bands<Real> bands(seq, opt, levels, mesh);
+  const std::vector<SegmentSpan> spans = splitSegments(seq.numFrames,
+    opt.segmentFrames < seq.numFrames ? opt.segmentFrames : 0, levels);
+  Bands<Real> bands(seq, opt, spans, mesh, spans.size() > 1);
   Allocator allocator(bands.models());
   const double numCoefficients = 3.0 * seq.numPoints * seq.numFrames;
   int passes = 0;
@@ -775,21 +836,90 @@ double predictedCost(
   return allocator.forDistortion(mse).rate;
 }
 
+template <class Real>
+SegmentModel modelSegmentTyped(const Sequence& seq, const EncoderOptions& opt, int levels,
+  const CodingOrder* mesh, double bitsPerCoefficient)
+{
+  Bands<Real> bands(seq, opt, { SegmentSpan{ 0, seq.numFrames, levels } }, mesh, true);
+  SegmentModel m;
+  m.allocator = std::make_unique<Allocator>(bands.models());
+  m.coefficients = 3.0 * static_cast<double>(seq.numPoints) * static_cast<double>(seq.numFrames);
+  m.deviation = bands.deviation();
+  int passes = 0;
+  double coding = 0;
+  if (bitsPerCoefficient > 0)
+  {
+    m.lambda = calibrateModel(bands, *m.allocator, bitsPerCoefficient, 1, passes, coding);
+  }
+  else
+  {
+    const double mse = opt.control == RateControl::KGError
+      ? std::pow(opt.kgError / 100, 2) * m.deviation / m.coefficients
+      : opt.control == RateControl::MaxError ? opt.maxError * opt.maxError / 12
+                                             : opt.step * opt.step / 12;
+    m.allocator->forDistortion(mse, &m.lambda);
+    calibrateAt(bands, *m.allocator, m.lambda, passes, coding);
+  }
+  return m;
+}
+
+template <class Real>
+CodedBands codeSegmentTyped(const Sequence& seq, const EncoderOptions& opt, int levels,
+  const CodingOrder* mesh, const std::vector<double>& steps, double* squaredError)
+{
+  CodedBands out;
+  out.segments = { SegmentSpan{ 0, seq.numFrames, levels } };
+  Bands<Real> bands(seq, opt, out.segments, mesh, true);
+  if (!bands.quantizeAll(steps))
+  {
+    throw Error("The quantization steps are too small for these coordinates: choose a larger "
+                "step or a lower rate.");
+  }
+  out.bytes = bands.codeAll();
+  out.passes = 1;
+  if (squaredError)
+  {
+    double mx;
+    bands.measureError(*squaredError, mx);
+  }
+  out.quantizers = bands.Quantizers;
+  out.payloads = std::move(bands.Payloads);
+  return out;
+}
+
 } // namespace
 
-CodedBands codeBands(const Sequence& seq, const EncoderOptions& opt, int levels,
-  std::size_t fixedBytes, const CodingOrder* mesh)
+SegmentModel modelSegment(const Sequence& segment, const EncoderOptions& opt, int levels,
+  const CodingOrder* mesh, double bitsPerCoefficient)
+{
+  return segment.scalar == ScalarKind::Float32
+    ? modelSegmentTyped<float>(segment, opt, levels, mesh, bitsPerCoefficient)
+    : modelSegmentTyped<double>(segment, opt, levels, mesh, bitsPerCoefficient);
+}
+
+CodedBands codeSegmentWithSteps(const Sequence& segment, const EncoderOptions& opt, int levels,
+  const CodingOrder* mesh, const std::vector<double>& steps, double* squaredError)
+{
+  return segment.scalar == ScalarKind::Float32
+    ? codeSegmentTyped<float>(segment, opt, levels, mesh, steps, squaredError)
+    : codeSegmentTyped<double>(segment, opt, levels, mesh, steps, squaredError);
+}
+
+CodedBands codeBands(const Sequence& seq, const EncoderOptions& opt,
+  const std::vector<SegmentSpan>& segments, std::size_t fixedBytes, const CodingOrder* mesh,
+  bool counted)
 {
   return seq.scalar == ScalarKind::Float32
-    ? codeBandsTyped<float>(seq, opt, levels, fixedBytes, mesh)
-    : codeBandsTyped<double>(seq, opt, levels, fixedBytes, mesh);
+    ? codeBandsTyped<float>(seq, opt, segments, fixedBytes, mesh, counted)
+    : codeBandsTyped<double>(seq, opt, segments, fixedBytes, mesh, counted);
 }
 
 int chooseLevels(const Sequence& seq, const EncoderOptions& opt, const CodingOrder* mesh)
 {
   // The paper found 4 levels best for short sequences and 7 for a long one;
-  // the models decide between 1 and min(8, floor(log2 T)).
-  const int top = std::min(8, maxLevels(seq.numFrames));
+  // the models decide between 1 and min(8, floor(log2 T)) (T of a segment).
+  const std::size_t span = opt.segmentFrames ? std::min(opt.segmentFrames, seq.numFrames) : seq.numFrames;
+  const int top = std::min(8, maxLevels(span));
   int best = 0;
   double bestCost = std::numeric_limits<double>::infinity();
   for (int n = 1; n <= top; ++n)

@@ -10,16 +10,22 @@
 
 #include "twcCodec.h"
 #include "twcCodingOrder.h"
+#include "twcSegment.h"
+
+#include "twcAllocator.h"
 
 #include <cstdint>
+#include <memory>
 #include <vector>
 
 namespace twc
 {
 
-/// The coded subbands and how they were obtained.
+/// The coded subbands and how they were obtained. With time segments the
+/// bands of segment 0 come first (coarse to fine), then those of segment 1...
 struct CodedBands
 {
+  std::vector<SegmentSpan> segments;
   std::vector<std::array<QuantizerParams, 3>> quantizers;
   std::vector<std::vector<std::uint8_t>> payloads; ///< BAND section payloads
   std::size_t bytes = 0;                           ///< of all payloads
@@ -30,11 +36,33 @@ struct CodedBands
 };
 
 /// Transforms, allocates, quantizes and codes the bands of `seq` for the
-/// target in `opt`; `fixedBytes` is what the rest of the file takes (the
-/// rate target counts every byte). With `mesh` the bands get the mesh
-/// coding in that order, else the paper's.
-CodedBands codeBands(const Sequence& seq, const EncoderOptions& opt, int levels,
-  std::size_t fixedBytes, const CodingOrder* mesh);
+/// target in `opt`, each segment of `segments` on its own but under one
+/// lambda; `fixedBytes` is what the rest of the file takes (the rate target
+/// counts every byte). With `mesh` the bands get the mesh coding in that
+/// order, else the paper's; `counted` (the bands of a 2.x file) starts
+/// their models as counts (BitModel::warm).
+CodedBands codeBands(const Sequence& seq, const EncoderOptions& opt,
+  const std::vector<SegmentSpan>& segments, std::size_t fixedBytes, const CodingOrder* mesh,
+  bool counted);
+
+/// For a two-pass encoding of a stream (twcStreamEncoder): one segment's
+/// allocation, its models calibrated on the real coder near the target, and
+/// what the rest of its bytes and its deviation from the frame means are.
+struct SegmentModel
+{
+  std::unique_ptr<Allocator> allocator;
+  double coefficients = 0; ///< 3 V frames
+  double deviation = 0;    ///< the KG error's denominator over the segment
+  double lambda = 0;       ///< where it was calibrated
+};
+/// `bitsPerCoefficient` is the target rate of the bands (Rate targets), or
+/// 0 to calibrate at the lambda of the target distortion.
+SegmentModel modelSegment(const Sequence& segment, const EncoderOptions& opt, int levels,
+  const CodingOrder* mesh, double bitsPerCoefficient);
+/// Codes one segment with `steps` (3 per band); `squaredError`, if given,
+/// receives the reconstruction's squared error.
+CodedBands codeSegmentWithSteps(const Sequence& segment, const EncoderOptions& opt, int levels,
+  const CodingOrder* mesh, const std::vector<double>& steps, double* squaredError);
 
 /// The number of levels the model predicts to be best for this target.
 int chooseLevels(const Sequence& seq, const EncoderOptions& opt, const CodingOrder* mesh);

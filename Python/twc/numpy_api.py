@@ -24,6 +24,9 @@ import numpy as np
 from . import _twccore
 from ._twccore import Error
 
+#: Frames per time segment, as `twc encode --segment` (docs/BENCHMARKS.md measures it).
+DEFAULT_SEGMENT = 64
+
 Error.__module__ = "twc"  # shown as twc.Error, the name users catch
 
 __all__ = ["compress", "decompress", "info", "Decoded", "Error"]
@@ -186,7 +189,7 @@ def _data_arrays(data, association, frames, tuples, what):
 
 def compress(positions, cells=None, times=None, *, rate=None, kg_error=None, max_error=None,
              step=None, wavelet="4,2", levels=None, point_data=None, cell_data=None,
-             cell_type=None, dataset=None, renumber=False):
+             cell_type=None, dataset=None, renumber=False, segment=DEFAULT_SEGMENT):
     """Compress an animated mesh to the bytes of a .twc file.
 
     positions  (T, V, 3) array: V points in each of T frames. float32 stays float32
@@ -219,6 +222,10 @@ def compress(positions, cells=None, times=None, *, rate=None, kg_error=None, max
                equal is stored once, as `twc encode` stores it.
     renumber   drop the point ids (as `twc encode --renumber`): the decoded points
                come in the connectivity coder's traversal order.
+    segment    code the frames in time segments of this many frames (default 64,
+               as `twc encode --segment`), each decodable on its own, so that
+               decompress(frames=...) decodes only the segments it needs; 0 keeps
+               one segment (a format 1.0 file). The target holds for the whole.
 
     Raises ValueError for bad arguments and shapes, and twc.Error (a ValueError)
     with the codec's own sentence for data it cannot code: NaN or infinite
@@ -283,7 +290,8 @@ def compress(positions, cells=None, times=None, *, rate=None, kg_error=None, max
     arrays = (_data_arrays(point_data, 0, frames, points, "point_data")
               + _data_arrays(cell_data, 1, frames, types.size, "cell_data"))
     return _twccore.encode(p, t, types, offsets, connectivity, unstructured, arrays, control,
-                           target, wavelet, n_levels, auto_levels, bool(renumber))
+                           target, wavelet, n_levels, auto_levels, bool(renumber),
+                           _segment_length(segment))
 
 
 class Decoded:
@@ -311,6 +319,14 @@ class Decoded:
                                    sorted(self.cell_data)))
 
 
+def _segment_length(segment):
+    if isinstance(segment, (bool, np.bool_)) or not isinstance(segment, (int, np.integer)) \
+            or segment < 0:
+        raise ValueError("segment must be a whole number of frames, 0 for one segment, not %r."
+                         % (segment,))
+    return int(segment)
+
+
 def _frame_range(frames, count):
     if frames is None:
         return slice(None)
@@ -328,9 +344,10 @@ def decompress(data, level=None, frames=None):
 
     level   decode the approximation and this many detail levels only (coarse
             first): the sequence at 1/2^(N-level) of its frame rate; None for all.
-    frames  a slice or (start, stop) of the decoded frames to return. Today every
-            frame is decoded and then sliced; decoding only a time segment comes
-            with time segments in the format (a later issue).
+    frames  a slice or (start, stop) of the decoded frames to return. At the full
+            frame rate only the time segments that hold them are decoded (a
+            slice with a step, negative bounds or a level decodes everything
+            and slices it).
 
     Returns a Decoded (positions, times, cells, cell_types, dataset, point_data,
     cell_data, original_frames, renumbered). Raises twc.Error on a damaged or
@@ -349,8 +366,16 @@ def decompress(data, level=None, frames=None):
         if isinstance(level, (bool, np.bool_)) or not isinstance(level, (int, np.integer)) \
                 or level < 0:
             raise ValueError("level must be a whole number 0 or more, or None, not %r." % (level,))
-    d = _twccore.decode(data, -1 if level is None else int(level))
-    keep = _frame_range(frames, d["positions"].shape[0])
+    keep = _frame_range(frames, None)
+    if level is None and keep.step in (None, 1) and all(
+            x is None or (isinstance(x, (int, np.integer)) and x >= 0)
+            for x in (keep.start, keep.stop)):
+        # Only the segments that hold the frames are decoded.
+        d = _twccore.decode(data, -1, -1 if keep.start is None else int(keep.start),
+                            -1 if keep.stop is None else int(keep.stop))
+        keep = slice(None)
+    else:
+        d = _twccore.decode(data, -1 if level is None else int(level))
     out = Decoded()
     out.positions = d["positions"][keep]
     out.times = d["times"][keep]

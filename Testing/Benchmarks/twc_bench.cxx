@@ -110,7 +110,7 @@ int main(int argc, char** argv)
         continue;
       const twc::BandView view{ layout.count[band], seq.numPoints };
       std::vector<std::int32_t> q(view.size());
-      const bool mesh = s.data[1] == static_cast<std::uint8_t>(twc::format::BandCoding::Mesh);
+      const bool mesh = (s.data[1] & twc::format::BandCodingMeshBit) != 0;
       twc::decodeBand(s.data + 2, s.size - 2, view, band == 0, q.data(), mesh ? &order : nullptr);
       const int cls = band == 0 ? 0 : 1;
       coded[cls] += 8.0 * (s.size - 2);

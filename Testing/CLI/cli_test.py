@@ -289,7 +289,7 @@ def case_conventions(cli, a):
     # Phase lines when standard error is not a terminal, in order, with times.
     phases = re.findall(r"^encoding: (.+) \(([0-9.]+) s\)$", p.stderr, re.M)
     names = [n for n, _ in phases]
-    check(names and names[0].startswith("reading") and "forward transform, 4 levels" in names and
+    check(names and names[0].startswith("reading") and any(n.startswith("forward transform, 4 levels") for n in names) and
           any(n.startswith("rate control, pass") for n in names) and names[-1].startswith("measuring"),
           f"phase lines: {names}")
     times = [float(t) for _, t in phases]

@@ -1,0 +1,659 @@
+// SPDX-License-Identifier: BSD-3-Clause
+#include "twcDecoder.h"
+
+#include "twcArrayCoder.h"
+#include "twcBandCoder.h"
+#include "twcByteIO.h"
+#include "twcCodingOrder.h"
+#include "twcConnectivityCoder.h"
+#include "twcContainer.h"
+#include "twcFormat.h"
+#include "twcMemory.h"
+#include "twcParallel.h"
+#include "twcQuantizer.h"
+
+#include <algorithm>
+#include <cerrno>
+#include <cmath>
+#include <cstring>
+#include <mutex>
+
+#include <fcntl.h>
+#include <sys/stat.h>
+#include <unistd.h>
+
+namespace twc
+{
+
+namespace
+{
+
+using Piece = SegmentData::Piece;
+
+/// The bands of one segment (1.x: of the file) decoded, dequantized and
+/// inverse transformed into `out` (span.frames reduced to the kept bands).
+template <class Real>
+void decodeBands(const Header& file, const SegmentSpan& span,
+  const std::vector<std::array<QuantizerParams, 3>>& quantizers, const std::vector<Piece>& bands,
+  const CodingOrder* mesh, int keptBands, std::vector<Real>& out)
+{
+  const SubbandLayout layout(span.frames, span.levels);
+  const std::size_t fs = 3 * file.numPoints;
+  std::vector<std::int32_t> q(layout.framesUpToBand(keptBands - 1) * fs);
+  out.assign(q.size(), Real(0));
+  parallelFor(keptBands, 1, [&](std::size_t b0, std::size_t b1) {
+    for (std::size_t b = b0; b < b1; ++b)
+    {
+      const Piece& s = bands[b];
+      const bool meshCoded = (s.data[1] & format::BandCodingMeshBit) != 0;
+      const bool counted = (s.data[1] & format::BandCodingCountedBit) != 0;
+      const std::size_t first = layout.begin[b] * fs;
+      decodeBand(s.data + 2, s.size - 2, BandView{ layout.count[b], file.numPoints }, b == 0,
+        q.data() + first, meshCoded ? mesh : nullptr, counted);
+      dequantize(q.data() + first, layout.count[b] * fs, quantizers[b].data(), out.data() + first);
+    }
+  });
+  inverseTransform(out.data(), span.frames, fs, file.scheme, span.levels, keptBands);
+  // The encoder never writes steps that take a coordinate past its precision
+  // (checkTransformRange): a file whose reconstruction is not finite is
+  // damaged or forged, and its frames would poison every consumer.
+  const auto bad = std::find_if(out.begin(), out.end(), [](Real v) { return !std::isfinite(v); });
+  if (bad != out.end())
+  {
+    const std::size_t i = static_cast<std::size_t>(bad - out.begin());
+    throw Error("The file decodes to a coordinate that is not a finite number (point " +
+      std::to_string((i % fs) / 3) + ", frame " + std::to_string(span.first + i / fs) +
+      "): its quantization steps are corrupt.");
+  }
+}
+
+/// Checks that band b's payload names its index and a known coding, and that
+/// its bytes can hold the values it declares, before anything is allocated.
+void checkBands(const Header& file, const SegmentSpan& span, const std::vector<Piece>& bands, int keptBands)
+{
+  const SubbandLayout layout(span.frames, span.levels);
+  for (int b = 0; b < keptBands; ++b)
+  {
+    const Piece& s = bands[b];
+    if (s.size < format::BandPreambleSize || s.data[0] != b ||
+      s.data[1] > static_cast<std::uint8_t>(format::BandCoding::MeshCounted))
+    {
+      throw Error("Subband section " + std::to_string(b) +
+        " is out of order or uses an unknown coding: the file is corrupt.");
+    }
+    checkBandStream(s.data + 2, s.size - 2, BandView{ layout.count[b], file.numPoints });
+  }
+}
+
+/// The coding order of the mesh coding: the valence coder's traversal when
+/// it codes the cells, else breadth first over the mesh edges.
+CodingOrder meshOrder(const CellArray& cells, std::size_t numPoints,
+  const std::vector<std::int64_t>& traversal)
+{
+  return traversal.empty() ? makeCodingOrder(cells, numPoints)
+                           : makeCodingOrder(cells, numPoints, traversal);
+}
+
+} // namespace
+
+struct FileDecoder::Internal
+{
+  // Where the bytes come from: memory (Memory, Size), or a file read with
+  // pread (Fd) section by section.
+  const std::uint8_t* Memory = nullptr;
+  std::vector<std::uint8_t> Owned; ///< a 1.x file read whole
+  int Fd = -1;
+  std::string Path;
+  std::uint64_t Size = 0;
+  std::uint64_t Limit = 0;
+
+  int Major = 1;
+  Header Head;
+  std::vector<double> Times;
+  CellArray Cells;
+  std::vector<std::int64_t> Traversal;
+  bool Renumbered = false;
+  std::vector<DataArray> Static;
+  std::vector<DataArray> VaryingDescriptions;
+  /// The arrays in the file's order: (time-varying, index in Static or the
+  /// time-varying ones). A 2.x file holds the static ones first.
+  std::vector<std::pair<bool, std::size_t>> ArrayOrder;
+  std::vector<SegmentSpan> Spans;
+  FileIndex Index;
+  // 1.x: the bands and the time-varying arrays as pieces of Memory.
+  std::vector<Piece> Bands1, Arrays1;
+
+  mutable std::once_flag MeshOnce;
+  mutable CodingOrder Mesh;
+
+  ~Internal()
+  {
+    if (Fd >= 0)
+      ::close(Fd);
+  }
+
+  /// n bytes at `offset`: a pointer into memory, or read into `buffer`.
+  const std::uint8_t* read(std::uint64_t offset, std::uint64_t n, std::vector<std::uint8_t>& buffer) const
+  {
+    if (offset > Size || n > Size - offset)
+    {
+      throw Error("The file ends before the " + std::to_string(n) + " bytes at byte " +
+        std::to_string(offset) + " that its index points to: it is truncated or corrupt.");
+    }
+    if (Memory)
+      return Memory + offset;
+    checkAllocation(static_cast<double>(n), "Reading a section of '" + Path + "'", Limit);
+    buffer.resize(static_cast<std::size_t>(n));
+    std::size_t done = 0;
+    while (done < n)
+    {
+      const ssize_t got = ::pread(Fd, buffer.data() + done, n - done, static_cast<off_t>(offset + done));
+      if (got < 0 && errno == EINTR)
+        continue;
+      if (got <= 0)
+      {
+        throw Error("Cannot read '" + Path + "' at byte " + std::to_string(offset + done) + ": " +
+          (got < 0 ? std::strerror(errno) : "the file became shorter while it was read") + ".");
+      }
+      done += static_cast<std::size_t>(got);
+    }
+    return buffer.data();
+  }
+
+  /// The section whose header starts at `offset`, its CRC checked; its tag
+  /// must be `tag`. Returns the payload (pointer into memory or `buffer`).
+  Piece section(std::uint64_t offset, std::uint32_t tag, std::vector<std::uint8_t>& buffer) const
+  {
+    std::vector<std::uint8_t> head;
+    const std::uint8_t* h = read(offset, format::SectionHeaderSize, head);
+    std::uint8_t header[format::SectionHeaderSize];
+    std::copy_n(h, format::SectionHeaderSize, header);
+    const SectionHeader sh = readSectionHeader(header);
+    if (sh.tag != tag)
+    {
+      throw Error("The file's index points to a " + tagName(sh.tag) + " section at byte " +
+        std::to_string(offset) + " where a " + tagName(tag) + " section should be: it is corrupt.");
+    }
+    Piece p;
+    p.size = static_cast<std::size_t>(sh.size);
+    p.data = read(offset + format::SectionHeaderSize, sh.size, buffer);
+    checkSection(header, p.data, p.size, offset);
+    return p;
+  }
+
+  void openSegmented();
+  void openWhole();
+  void decodeGlobals(const Piece& conn);
+  const CodingOrder& mesh() const
+  {
+    std::call_once(MeshOnce, [this] { Mesh = meshOrder(Cells, Head.numPoints, Traversal); });
+    return Mesh;
+  }
+  template <class Real>
+  void decodeSegment(std::size_t k, int detailLevels, Sequence& seq, std::vector<std::size_t>& frames) const;
+};
+
+void FileDecoder::Internal::decodeGlobals(const Piece& conn)
+{
+  Cells = decodeConnectivity(conn.data, conn.size, Head.numPoints, &Traversal, &Renumbered, Limit);
+}
+
+/// 1.x: the whole file in memory, parsed as before segments existed.
+void FileDecoder::Internal::openWhole()
+{
+  const std::vector<Section> sections = parseContainer(Memory, static_cast<std::size_t>(Size));
+  const Section *head = nullptr, *times = nullptr, *conn = nullptr;
+  std::vector<const Section*> arrays;
+  if (sections.empty() || sections[0].tag != format::TagHeader)
+  {
+    throw Error("The file does not start with a header section: it is corrupt.");
+  }
+  for (const Section& s : sections)
+  {
+    const Section** slot = nullptr;
+    if (s.tag == format::TagHeader)
+      slot = &head;
+    else if (s.tag == format::TagTimes)
+      slot = &times;
+    else if (s.tag == format::TagConnectivity)
+      slot = &conn;
+    else if (s.tag == format::TagBand)
+    {
+      Bands1.push_back(Piece{ s.data, s.size });
+      continue;
+    }
+    else if (s.tag == format::TagArray)
+    {
+      arrays.push_back(&s);
+      continue;
+    }
+    else
+      continue; // a section of a later minor version: skipped
+    if (*slot)
+    {
+      throw Error("The file has two " + tagName(s.tag) + " sections: it is corrupt.");
+    }
+    *slot = &s;
+  }
+  if (!times || !conn)
+  {
+    throw Error(std::string("The file has no ") + (times ? "connectivity" : "time") +
+      " section: it is corrupt.");
+  }
+  Head = readHeader(head->data, head->size, 1);
+  if (Bands1.size() != static_cast<std::size_t>(Head.numBands()))
+  {
+    throw Error("The file should hold " + std::to_string(Head.numBands()) + " subbands but holds " +
+      std::to_string(Bands1.size()) + ": it is corrupt.");
+  }
+  Times = readTimes(times->data, times->size, Head.numFrames);
+  Spans = { SegmentSpan{ 0, static_cast<std::size_t>(Head.numFrames), Head.levels } };
+  Head.segmentFrames = 0;
+  // What the smallest decode (the approximation alone) needs is checked
+  // before the cells are decoded: a header that claims absurd sizes is
+  // refused before anything is allocated for it. decodeFrames checks again
+  // for the frames it decodes.
+  const SubbandLayout layout(Head.numFrames, Head.levels);
+  const std::size_t realSize = Head.scalar == ScalarKind::Float32 ? 4 : 8;
+  checkAllocation(3.0 * static_cast<double>(Head.numPoints) * static_cast<double>(layout.count[0]) *
+      (2 * realSize + 4),
+    "Decoding this file", Limit,
+    std::to_string(Head.numPoints) + " points and " + std::to_string(Head.numFrames) +
+      (Head.numFrames == 1 ? " time step" : " time steps"));
+  decodeGlobals(Piece{ conn->data, conn->size });
+  for (const Section* s : arrays)
+  {
+    // Described now (cheap); decoded with the frames, as before.
+    DataArray a = describeArray(s->data, s->size);
+    ArrayOrder.emplace_back(a.timeVarying, a.timeVarying ? Arrays1.size() : Static.size());
+    if (a.timeVarying)
+    {
+      Arrays1.push_back(Piece{ s->data, s->size });
+      VaryingDescriptions.push_back(a);
+    }
+    else
+    {
+      Static.push_back(decodeArray(s->data, s->size, Head.numPoints, Cells.numCells(),
+        Head.numFrames, Limit));
+    }
+  }
+}
+
+/// 2.x: the preamble, the sections before the first segment, the end marker,
+/// the index and the time values; no segment is read.
+void FileDecoder::Internal::openSegmented()
+{
+  std::vector<std::uint8_t> buffer, endBuffer;
+  const std::uint64_t endSize = format::SectionHeaderSize + format::EndPayloadSize;
+  if (Size < format::PreambleSize + endSize)
+  {
+    throw Error("The file is too short to hold its end marker: it is truncated.");
+  }
+  {
+    std::vector<std::uint8_t> hb;
+    if (readSectionHeader(read(Size - endSize, format::SectionHeaderSize, hb)).tag != format::TagEnd)
+    {
+      throw Error("The file does not end with its end marker: it is truncated (or corrupt).");
+    }
+  }
+  const Piece end = section(Size - endSize, format::TagEnd, endBuffer);
+  ByteReader er(end.data, end.size, "end marker");
+  const std::uint64_t indexOffset = er.u64();
+  if (end.size != format::EndPayloadSize || indexOffset < format::PreambleSize ||
+    indexOffset > Size - endSize)
+  {
+    throw Error("The end marker points outside the file: it is truncated or corrupt.");
+  }
+
+  // HEAD, CONN and the static ARRY sections come first, then the segments.
+  std::uint64_t offset = format::PreambleSize;
+  bool haveHead = false, haveConn = false;
+  std::vector<std::uint8_t> head;
+  for (;;)
+  {
+    std::vector<std::uint8_t> hb;
+    if (offset + format::SectionHeaderSize > indexOffset)
+    {
+      throw Error("The file has no time segment before its index: it is corrupt.");
+    }
+    const std::uint8_t* h = read(offset, format::SectionHeaderSize, hb);
+    const SectionHeader sh = readSectionHeader(h);
+    if (sh.tag == format::TagSegment)
+      break;
+    if (sh.size > indexOffset - offset - format::SectionHeaderSize)
+    {
+      throw Error("Section " + tagName(sh.tag) + " at byte " + std::to_string(offset) +
+        " runs past the file's index: the file is truncated or corrupt.");
+    }
+    if (sh.tag == format::TagHeader || sh.tag == format::TagConnectivity || sh.tag == format::TagArray)
+    {
+      const Piece p = section(offset, sh.tag, buffer);
+      if (sh.tag == format::TagHeader)
+      {
+        if (haveHead || offset != format::PreambleSize)
+          throw Error("The file does not start with one header section: it is corrupt.");
+        Head = readHeader(p.data, p.size, Major);
+        haveHead = true;
+      }
+      else if (!haveHead)
+      {
+        throw Error("The file does not start with a header section: it is corrupt.");
+      }
+      else if (sh.tag == format::TagConnectivity)
+      {
+        if (haveConn)
+          throw Error("The file has two CONN sections: it is corrupt.");
+        decodeGlobals(p);
+        haveConn = true;
+      }
+      else
+      {
+        if (!haveConn)
+          throw Error("A data array comes before the cells: the file is corrupt.");
+        DataArray a = decodeArray(p.data, p.size, Head.numPoints, Cells.numCells(), 1, Limit);
+        if (a.timeVarying)
+          throw Error("A time-varying array lies outside the time segments: the file is corrupt.");
+        ArrayOrder.emplace_back(false, Static.size());
+        Static.push_back(std::move(a));
+      }
+    }
+    // Any other section is of a later minor version: skipped.
+    offset += format::SectionHeaderSize + sh.size;
+  }
+  if (!haveHead || !haveConn)
+  {
+    throw Error(std::string("The file has no ") + (haveHead ? "connectivity" : "header") +
+      " section before its segments: it is corrupt.");
+  }
+  const Piece index = section(indexOffset, format::TagIndex, buffer);
+  Index = readIndex(index.data, index.size, Head, indexOffset);
+  if (Index.segments.front().offset != offset)
+  {
+    throw Error("The file's index does not start at its first segment: it is corrupt.");
+  }
+  const Piece times = section(Index.timeOffset, format::TagTimes, buffer);
+  Times = readTimes(times.data, times.size, Head.numFrames);
+  for (const SegmentEntry& e : Index.segments)
+  {
+    Spans.push_back(SegmentSpan{ static_cast<std::size_t>(e.first), static_cast<std::size_t>(e.frames),
+      std::min(Head.levels, maxLevels(static_cast<std::size_t>(e.frames))) });
+  }
+  // The time-varying arrays are described by the first segment's.
+  std::vector<std::uint8_t> first;
+  const SegmentEntry& e = Index.segments.front();
+  const Piece seg = section(e.offset, format::TagSegment, first);
+  const SegmentData d = readSegment(seg.data, seg.size, Head, Spans.front());
+  for (const Piece& a : d.arrays)
+  {
+    ArrayOrder.emplace_back(true, VaryingDescriptions.size());
+    VaryingDescriptions.push_back(describeArray(a.data, a.size));
+  }
+}
+
+template <class Real>
+void FileDecoder::Internal::decodeSegment(
+  std::size_t k, int detailLevels, Sequence& seq, std::vector<std::size_t>& frames) const
+{
+  const SegmentSpan& span = Spans[k];
+  std::vector<std::uint8_t> buffer;
+  SegmentData d;
+  if (Major == 1)
+  {
+    d.span = span;
+    d.quantizers = Head.quantizers;
+    d.bands = Bands1;
+    d.arrays = Arrays1;
+  }
+  else
+  {
+    const SegmentEntry& e = Index.segments[k];
+    const Piece p = section(e.offset, format::TagSegment, buffer);
+    d = readSegment(p.data, p.size, Head, span);
+    if (d.arrays.size() != VaryingDescriptions.size())
+    {
+      throw Error("Time segment " + std::to_string(k) + " holds " + std::to_string(d.arrays.size()) +
+        " data arrays where the first holds " + std::to_string(VaryingDescriptions.size()) +
+        ": the file is corrupt.");
+    }
+  }
+  // Levels dropped: the same number in every segment, as far as each has them.
+  const int dropped = detailLevels < 0 ? 0 : Head.levels - detailLevels;
+  const int kept = std::max(0, span.levels - dropped);
+  const int skipped = span.levels - kept;
+  checkBands(Head, span, d.bands, kept + 1);
+  const bool meshCoded = std::any_of(d.bands.begin(), d.bands.begin() + kept + 1,
+    [](const Piece& b) { return (b.data[1] & format::BandCodingMeshBit) != 0; });
+  decodeBands<Real>(Head, span, d.quantizers, d.bands, meshCoded ? &mesh() : nullptr, kept + 1,
+    pointsOf<Real>(seq));
+  seq.numFrames = pointsOf<Real>(seq).size() / (3 * Head.numPoints);
+  for (std::size_t m = 0; m < seq.numFrames; ++m)
+  {
+    frames.push_back(span.first + (m << skipped));
+    seq.times.push_back(Times[span.first + (m << skipped)]);
+  }
+  for (std::size_t i = 0; i < d.arrays.size(); ++i)
+  {
+    DataArray a = decodeArray(d.arrays[i].data, d.arrays[i].size, Head.numPoints, Cells.numCells(),
+      span.frames, Limit);
+    const DataArray& ref = VaryingDescriptions[i];
+    if (!a.timeVarying || a.name != ref.name || a.association != ref.association ||
+      a.vtkType != ref.vtkType || a.components != ref.components)
+    {
+      throw Error("Time segment " + std::to_string(k) + " holds data array '" + a.name +
+        "', which differs from the first segment's: the file is corrupt.");
+    }
+    if (skipped > 0)
+    {
+      // The frames of the reduced frame rate only.
+      const std::size_t fb = a.values.size() / span.frames;
+      std::vector<std::uint8_t> keptValues(fb * seq.numFrames);
+      for (std::size_t m = 0; m < seq.numFrames; ++m)
+        std::copy_n(a.values.begin() + (m << skipped) * fb, fb, keptValues.begin() + m * fb);
+      a.values = std::move(keptValues);
+    }
+    seq.arrays.push_back(std::move(a));
+  }
+}
+
+FileDecoder::FileDecoder(const std::string& path, std::uint64_t maxMemory)
+  : I(new Internal)
+{
+  I->Path = path;
+  I->Limit = maxMemory ? maxMemory : defaultMemoryLimit();
+  if (I->Limit == 0)
+    I->Limit = NoMemoryLimit;
+  struct stat st;
+  if (::stat(path.c_str(), &st) != 0)
+  {
+    throw Error("Cannot open '" + path + "': " + std::strerror(errno) + ".");
+  }
+  if (S_ISDIR(st.st_mode))
+  {
+    throw Error("'" + path + "' is a folder, not a .twc file.");
+  }
+  if (!S_ISREG(st.st_mode))
+  {
+    throw Error("'" + path + "' is not a regular file (a device, a pipe or a socket): give a .twc file.");
+  }
+  I->Fd = ::open(path.c_str(), O_RDONLY | O_CLOEXEC);
+  if (I->Fd < 0)
+  {
+    throw Error("Cannot open '" + path + "': " + std::strerror(errno) + ".");
+  }
+  I->Size = static_cast<std::uint64_t>(st.st_size);
+  std::vector<std::uint8_t> pre;
+  const std::uint8_t* p = I->read(0, std::min<std::uint64_t>(I->Size, format::PreambleSize), pre);
+  I->Major = readPreamble(p, static_cast<std::size_t>(std::min<std::uint64_t>(I->Size, format::PreambleSize)));
+  if (I->Major == 1)
+  {
+    // One segment: the file is read whole, as it always was.
+    ::close(I->Fd);
+    I->Fd = -1;
+    I->Owned = readFileBytes(path, I->Limit);
+    I->Memory = I->Owned.data();
+    I->Size = I->Owned.size();
+    I->openWhole();
+  }
+  else
+  {
+    I->openSegmented();
+  }
+}
+
+FileDecoder::FileDecoder(const std::uint8_t* data, std::size_t size, std::uint64_t maxMemory)
+  : I(new Internal)
+{
+  I->Path = "the .twc data";
+  I->Memory = data;
+  I->Size = size;
+  I->Limit = maxMemory ? maxMemory : defaultMemoryLimit();
+  if (I->Limit == 0)
+    I->Limit = NoMemoryLimit;
+  I->Major = readPreamble(data, size);
+  if (I->Major == 1)
+    I->openWhole();
+  else
+  {
+    // Every section checked once, as a whole-file decode always did.
+    parseContainer(data, size);
+    I->openSegmented();
+  }
+}
+
+FileDecoder::~FileDecoder() = default;
+
+int FileDecoder::versionMajor() const { return I->Major; }
+const Header& FileDecoder::header() const { return I->Head; }
+const std::vector<double>& FileDecoder::times() const { return I->Times; }
+const CellArray& FileDecoder::cells() const { return I->Cells; }
+const std::vector<DataArray>& FileDecoder::staticArrays() const { return I->Static; }
+std::vector<DataArray> FileDecoder::timeVaryingArrays() const { return I->VaryingDescriptions; }
+bool FileDecoder::renumbered() const { return I->Renumbered; }
+std::size_t FileDecoder::fileBytes() const { return static_cast<std::size_t>(I->Size); }
+std::size_t FileDecoder::numSegments() const { return I->Spans.size(); }
+const SegmentSpan& FileDecoder::segment(std::size_t k) const { return I->Spans.at(k); }
+
+std::size_t FileDecoder::segmentOf(std::size_t frame) const
+{
+  if (frame >= I->Head.numFrames)
+  {
+    throw Error("The file has " + std::to_string(I->Head.numFrames) + " time steps; there is no step " +
+      std::to_string(frame) + ".");
+  }
+  return I->Head.segmentFrames ? frame / I->Head.segmentFrames : 0;
+}
+
+std::uint64_t FileDecoder::segmentBytes(std::size_t k) const
+{
+  if (I->Major == 1)
+  {
+    std::uint64_t bytes = 0;
+    for (const Piece& p : I->Bands1)
+      bytes += p.size + format::SectionHeaderSize;
+    for (const Piece& p : I->Arrays1)
+      bytes += p.size + format::SectionHeaderSize;
+    return bytes;
+  }
+  return I->Index.segments.at(k).size + format::SectionHeaderSize;
+}
+
+DecodeResult FileDecoder::decodeFrames(std::size_t first, std::size_t last, const DecoderOptions& opt) const
+{
+  const Header& h = I->Head;
+  if (opt.detailLevels > h.levels)
+  {
+    throw Error("The file has " + std::to_string(h.levels) + " detail levels; " +
+      std::to_string(opt.detailLevels) + " cannot be decoded.");
+  }
+  if (first >= last || last > h.numFrames)
+  {
+    throw Error("Frames " + std::to_string(first) + " to " + std::to_string(last) +
+      " do not lie within the file's " + std::to_string(h.numFrames) + " time steps (0 to " +
+      std::to_string(h.numFrames) + ", the last excluded).");
+  }
+  const std::size_t s0 = segmentOf(first), s1 = segmentOf(last - 1) + 1;
+  // Coefficients, indices and the transform's copy of the segments decoded,
+  // checked against the budget before anything is allocated.
+  std::uint64_t limit = opt.maxMemory ? opt.maxMemory : I->Limit;
+  const std::size_t realSize = h.scalar == ScalarKind::Float32 ? 4 : 8;
+  double frames = 0;
+  for (std::size_t k = s0; k < s1; ++k)
+    frames += static_cast<double>(I->Spans[k].frames);
+  const double pointBytes = 3.0 * static_cast<double>(h.numPoints) * frames * (2 * realSize + 4);
+  checkAllocation(pointBytes, "Decoding this file", limit,
+    std::to_string(h.numPoints) + " points and " + std::to_string(static_cast<std::size_t>(frames)) +
+      (frames == 1 ? " time step" : " time steps"));
+
+  std::vector<Sequence> parts(s1 - s0);
+  std::vector<std::vector<std::size_t>> partFrames(s1 - s0);
+  parallelFor(parts.size(), 1, [&](std::size_t a, std::size_t b) {
+    for (std::size_t k = a; k < b; ++k)
+    {
+      Sequence& part = parts[k];
+      part.scalar = h.scalar;
+      if (h.scalar == ScalarKind::Float32)
+        I->decodeSegment<float>(s0 + k, opt.detailLevels, part, partFrames[k]);
+      else
+        I->decodeSegment<double>(s0 + k, opt.detailLevels, part, partFrames[k]);
+    }
+  });
+
+  DecodeResult result;
+  result.renumbered = I->Renumbered;
+  Sequence& seq = result.sequence;
+  seq.kind = h.kind;
+  seq.scalar = h.scalar;
+  seq.numPoints = h.numPoints;
+  seq.cells = I->Cells;
+  // The frames asked for, in order, from the segments decoded.
+  std::vector<std::pair<std::size_t, std::size_t>> keep; // (part, frame within it)
+  for (std::size_t k = 0; k < parts.size(); ++k)
+    for (std::size_t m = 0; m < partFrames[k].size(); ++m)
+      if (partFrames[k][m] >= first && partFrames[k][m] < last)
+        keep.emplace_back(k, m);
+  // At a reduced frame rate the range may hold no decoded frame: the result
+  // then has none (callers that asked for one say so).
+  const std::size_t fs = 3 * h.numPoints;
+  seq.numFrames = keep.size();
+  visitPoints(seq, [&](auto& points) {
+    using Real = typename std::decay_t<decltype(points)>::value_type;
+    if (parts.size() == 1 && keep.size() == parts[0].numFrames)
+    {
+      points = std::move(pointsOf<Real>(parts[0]));
+      return;
+    }
+    points.resize(keep.size() * fs);
+    for (std::size_t i = 0; i < keep.size(); ++i)
+    {
+      const std::vector<Real>& src = pointsOf<Real>(parts[keep[i].first]);
+      std::copy_n(src.begin() + keep[i].second * fs, fs, points.begin() + i * fs);
+    }
+  });
+  for (const auto& [k, m] : keep)
+  {
+    result.originalFrames.push_back(partFrames[k][m]);
+    seq.times.push_back(parts[k].times[m]);
+  }
+  // The arrays in the file's order.
+  for (const auto& [varying, index] : I->ArrayOrder)
+  {
+    if (!varying)
+    {
+      seq.arrays.push_back(I->Static[index]);
+      continue;
+    }
+    DataArray a = I->VaryingDescriptions[index];
+    const std::size_t fb = a.frameBytes(
+      a.association == DataArray::Association::Point ? h.numPoints : I->Cells.numCells());
+    a.values.resize(keep.size() * fb);
+    for (std::size_t i = 0; i < keep.size(); ++i)
+    {
+      const DataArray& src = parts[keep[i].first].arrays[index];
+      std::copy_n(src.values.begin() + keep[i].second * fb, fb, a.values.begin() + i * fb);
+    }
+    seq.arrays.push_back(std::move(a));
+  }
+  return result;
+}
+
+} // namespace twc

@@ -1,0 +1,66 @@
+// SPDX-License-Identifier: BSD-3-Clause
+// Random access to a .twc file: the header, time values, cells and static
+// arrays are read when it opens; frames are decoded on request, and only the
+// time segments that hold them are read from the disk and decoded. A 1.x
+// file is one segment: asking for any of its frames decodes all of them.
+#ifndef twcDecoder_h
+#define twcDecoder_h
+
+#include "twcCodec.h"
+#include "twcSegment.h"
+
+#include <memory>
+#include <string>
+#include <vector>
+
+namespace twc
+{
+
+class FileDecoder
+{
+public:
+  /// Opens a file on disk. A 2.x file is read a section at a time (the
+  /// segments when they are decoded); a 1.x file is read whole. `maxMemory`
+  /// as in DecoderOptions bounds what opening it may allocate.
+  explicit FileDecoder(const std::string& path, std::uint64_t maxMemory = 0);
+  /// A file already in memory; the bytes must outlive the decoder.
+  FileDecoder(const std::uint8_t* data, std::size_t size, std::uint64_t maxMemory = 0);
+  ~FileDecoder();
+  FileDecoder(const FileDecoder&) = delete;
+  FileDecoder& operator=(const FileDecoder&) = delete;
+
+  int versionMajor() const;
+  /// For a 2.x file `quantizers` is empty (each segment has its own).
+  const Header& header() const;
+  const std::vector<double>& times() const;
+  const CellArray& cells() const;
+  /// The static data arrays (described and with their values).
+  const std::vector<DataArray>& staticArrays() const;
+  /// The time-varying arrays, described (values empty).
+  std::vector<DataArray> timeVaryingArrays() const;
+  bool renumbered() const;
+  std::size_t fileBytes() const;
+
+  std::size_t numSegments() const;
+  const SegmentSpan& segment(std::size_t k) const;
+  /// The segment that holds frame t.
+  std::size_t segmentOf(std::size_t frame) const;
+  /// The bytes of segment k's section (for `twc info`); for a 1.x file, of
+  /// its bands and arrays.
+  std::uint64_t segmentBytes(std::size_t k) const;
+
+  /// The frames [first, last) of the sequence (original numbering), with
+  /// every array; with opt.detailLevels < the levels, those of them that the
+  /// reduced frame rate keeps. Only the segments that hold them are read and
+  /// decoded, in parallel (twc::parallelFor); the memory they need is checked
+  /// against opt.maxMemory before any is allocated.
+  DecodeResult decodeFrames(std::size_t first, std::size_t last, const DecoderOptions& opt = {}) const;
+
+private:
+  struct Internal;
+  std::unique_ptr<Internal> I;
+};
+
+} // namespace twc
+
+#endif
