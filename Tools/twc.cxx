@@ -98,7 +98,7 @@ const CommandHelp Commands[] = {
   --animation A   glTF input (.glb, .gltf): the animation, by name or index (default 0)
   --fps F         glTF input: sample the animation at F frames per second (default:
                   at the animation's own keyframe times)
-  --segment L     code the time steps in segments of L (default 64), each
+  --segment L     code the time steps in segments of L (default 128), each
                   decodable on its own: a reader seeks to any step, and long inputs
                   are encoded with memory for a few segments; 0: one segment (a
                   format 1.0 file, as before segments)
@@ -437,7 +437,8 @@ void printReport(const Args& a, const twc::Sequence& shape, std::size_t frames,
   {
     std::printf("segments  %zu of %zu time steps (the last %zu)\n", segments,
       static_cast<std::size_t>(header.segmentFrames),
-      frames - (segments - 1) * static_cast<std::size_t>(header.segmentFrames));
+      twc::splitSegments(frames, static_cast<std::size_t>(header.segmentFrames), header.levels)
+        .back().frames);
   }
   std::printf("output    %s: %llu bytes, %.4f bits per vertex per frame\n",
     a.options.at("-o").c_str(), static_cast<unsigned long long>(fileBytes),
@@ -635,7 +636,7 @@ int encodeCommand(int argc, char** argv)
     else
       opt.levels = toInteger(a.options.at("--levels"), "number of levels");
   }
-  opt.segmentFrames = 64;
+  opt.segmentFrames = twc::DefaultSegmentFrames;
   if (a.options.count("--segment"))
   {
     const int L = toInteger(a.options.at("--segment"), "segment length");

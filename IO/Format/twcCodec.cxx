@@ -87,9 +87,10 @@ EncodeResult encodeWithLevels(const Sequence& seq, const EncoderOptions& opt, in
   h.numFrames = seq.numFrames;
   // One segment is a 1.x file, byte for byte what the codec wrote before
   // segments existed; several make a 2.x file.
-  const bool segmented = opt.segmentFrames > 0 && opt.segmentFrames < seq.numFrames;
-  const std::vector<SegmentSpan> segments =
-    splitSegments(seq.numFrames, segmented ? opt.segmentFrames : 0, levels);
+  std::vector<SegmentSpan> segments = splitSegments(seq.numFrames, opt.segmentFrames, levels);
+  const bool segmented = segments.size() > 1;
+  if (!segmented)
+    segments = splitSegments(seq.numFrames, 0, levels);
   h.segmentFrames = segmented ? opt.segmentFrames : 0;
   h.quantizers.resize(segmented ? 0 : levels + 1);
 

@@ -38,9 +38,12 @@ enum class Allocation
   Operational, ///< each band coded at many steps and the best measured mix taken (slower)
 };
 
-/// The segment length `twc encode`, the writer and the Python API use unless
-/// told otherwise (docs/BENCHMARKS.md, "Time segments", has the measurement).
-constexpr std::size_t DefaultSegmentFrames = 0;
+/// The segment length `twc encode`, the VTK writer and the Python API use
+/// unless told otherwise: at equal KG error, segments of 128 frames cost 1-3 %
+/// more bytes than one segment on the shared sequences, 64 frames 4-9 %
+/// (docs/BENCHMARKS.md, "Time segments"). EncoderOptions keeps one segment
+/// by default, so that a program that asks for nothing gets a 1.0 file.
+constexpr std::size_t DefaultSegmentFrames = 128;
 
 /// The codec settings, apart from the data (twc::Sequence).
 struct EncoderOptions
@@ -65,7 +68,7 @@ struct EncoderOptions
   /// frames, each decodable on its own (random access, bounded memory); the
   /// last run takes what is left. 0, or a length of at least T, keeps one
   /// segment and writes a format 1.0 file, exactly as before segments.
-  std::size_t segmentFrames = DefaultSegmentFrames;
+  std::size_t segmentFrames = 0;
   RateControl control = RateControl::Rate;
   double step = 0;  ///< for RateControl::Step, in coordinate units
   double rate = 2;  ///< for RateControl::Rate, bits per vertex per frame, all bytes counted

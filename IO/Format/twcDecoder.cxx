@@ -540,7 +540,9 @@ std::size_t FileDecoder::segmentOf(std::size_t frame) const
     throw Error("The file has " + std::to_string(I->Head.numFrames) + " time steps; there is no step " +
       std::to_string(frame) + ".");
   }
-  return I->Head.segmentFrames ? frame / I->Head.segmentFrames : 0;
+  return I->Head.segmentFrames
+    ? std::min<std::size_t>(frame / I->Head.segmentFrames, I->Spans.size() - 1)
+    : 0;
 }
 
 std::uint64_t FileDecoder::segmentBytes(std::size_t k) const

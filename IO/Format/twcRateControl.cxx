@@ -838,7 +838,7 @@ double predictedCost(
 
 template <class Real>
 SegmentModel modelSegmentTyped(const Sequence& seq, const EncoderOptions& opt, int levels,
-  const CodingOrder* mesh, double bitsPerCoefficient)
+  const CodingOrder* mesh, double bitsPerCoefficient, double anchorLambda)
 {
   Bands<Real> bands(seq, opt, { SegmentSpan{ 0, seq.numFrames, levels } }, mesh, true);
   SegmentModel m;
@@ -847,18 +847,34 @@ SegmentModel modelSegmentTyped(const Sequence& seq, const EncoderOptions& opt, i
   m.deviation = bands.deviation();
   int passes = 0;
   double coding = 0;
-  if (bitsPerCoefficient > 0)
-  {
-    m.lambda = calibrateModel(bands, *m.allocator, bitsPerCoefficient, 1, passes, coding);
-  }
+  // One calibration near the target, then one pass coded with the
+  // calibrated family at the lambda it gives for the target: that pass is
+  // the anchor of the predictions (predictedBytes), measured in the very
+  // family of steps the second pass takes its steps from.
+  const double mse = opt.control == RateControl::KGError
+    ? std::pow(opt.kgError / 100, 2) * m.deviation / m.coefficients
+    : opt.control == RateControl::MaxError ? opt.maxError * opt.maxError / 12
+                                           : opt.step * opt.step / 12;
+  double lambda = anchorLambda;
+  if (anchorLambda > 0)
+    calibrateAt(bands, *m.allocator, lambda, passes, coding);
+  else if (bitsPerCoefficient > 0)
+    m.allocator->forRate(bitsPerCoefficient / 0.6, &lambda);
   else
+    m.allocator->forDistortion(mse, &lambda);
+  if (anchorLambda <= 0 && calibrateAt(bands, *m.allocator, lambda, passes, coding))
   {
-    const double mse = opt.control == RateControl::KGError
-      ? std::pow(opt.kgError / 100, 2) * m.deviation / m.coefficients
-      : opt.control == RateControl::MaxError ? opt.maxError * opt.maxError / 12
-                                             : opt.step * opt.step / 12;
-    m.allocator->forDistortion(mse, &m.lambda);
-    calibrateAt(bands, *m.allocator, m.lambda, passes, coding);
+    if (bitsPerCoefficient > 0)
+      m.allocator->forRate(bitsPerCoefficient, &lambda);
+    else
+      m.allocator->forDistortion(mse, &lambda);
+  }
+  m.lambda = lambda;
+  if (bands.quantizeAll(m.allocator->forLambda(lambda).steps))
+  {
+    m.anchorBytes = static_cast<double>(bands.codeAll());
+    double mx;
+    bands.measureError(m.anchorSquaredError, mx);
   }
   return m;
 }
@@ -890,11 +906,26 @@ CodedBands codeSegmentTyped(const Sequence& seq, const EncoderOptions& opt, int 
 } // namespace
 
 SegmentModel modelSegment(const Sequence& segment, const EncoderOptions& opt, int levels,
-  const CodingOrder* mesh, double bitsPerCoefficient)
+  const CodingOrder* mesh, double bitsPerCoefficient, double anchorLambda)
 {
   return segment.scalar == ScalarKind::Float32
-    ? modelSegmentTyped<float>(segment, opt, levels, mesh, bitsPerCoefficient)
-    : modelSegmentTyped<double>(segment, opt, levels, mesh, bitsPerCoefficient);
+    ? modelSegmentTyped<float>(segment, opt, levels, mesh, bitsPerCoefficient, anchorLambda)
+    : modelSegmentTyped<double>(segment, opt, levels, mesh, bitsPerCoefficient, anchorLambda);
+}
+
+double SegmentModel::predictedBytes(double lambda) const
+{
+  // The models' curve, through what the coder took at the anchor.
+  const double model = allocator->forLambda(lambda).rate;
+  const double at = allocator->forLambda(this->lambda).rate;
+  return anchorBytes > 0 && at > 0 ? anchorBytes * model / at : model / 8 * coefficients;
+}
+
+double SegmentModel::predictedSquaredError(double lambda) const
+{
+  const double model = allocator->forLambda(lambda).distortion;
+  const double at = allocator->forLambda(this->lambda).distortion;
+  return anchorSquaredError > 0 && at > 0 ? anchorSquaredError * model / at : model * coefficients;
 }
 
 CodedBands codeSegmentWithSteps(const Sequence& segment, const EncoderOptions& opt, int levels,

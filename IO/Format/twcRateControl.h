@@ -16,6 +16,7 @@
 
 #include <cstdint>
 #include <memory>
+#include <utility>
 #include <vector>
 
 namespace twc
@@ -54,11 +55,17 @@ struct SegmentModel
   double coefficients = 0; ///< 3 V frames
   double deviation = 0;    ///< the KG error's denominator over the segment
   double lambda = 0;       ///< where it was calibrated
+  /// What the coder took, and the squared error it left, at `lambda`.
+  double anchorBytes = 0, anchorSquaredError = 0;
+  /// The band bytes, and the squared error, at another lambda.
+  double predictedBytes(double lambda) const;
+  double predictedSquaredError(double lambda) const;
 };
 /// `bitsPerCoefficient` is the target rate of the bands (Rate targets), or
-/// 0 to calibrate at the lambda of the target distortion.
+/// 0 to calibrate at the lambda of the target distortion; an `anchorLambda`
+/// (the lambda the segments before gave) calibrates and anchors there.
 SegmentModel modelSegment(const Sequence& segment, const EncoderOptions& opt, int levels,
-  const CodingOrder* mesh, double bitsPerCoefficient);
+  const CodingOrder* mesh, double bitsPerCoefficient, double anchorLambda = 0);
 /// Codes one segment with `steps` (3 per band); `squaredError`, if given,
 /// receives the reconstruction's squared error.
 CodedBands codeSegmentWithSteps(const Sequence& segment, const EncoderOptions& opt, int levels,

@@ -20,8 +20,15 @@ std::vector<SegmentSpan> splitSegments(std::size_t numFrames, std::size_t segmen
     SegmentSpan s;
     s.first = first;
     s.frames = std::min(length, numFrames - first);
+    // A remainder shorter than half a segment joins the last full one: a
+    // short segment codes poorly (its approximation starts afresh for few
+    // frames), and one of up to 1.5 L costs a reader little more.
+    const std::size_t rest = numFrames - first - s.frames;
+    if (rest > 0 && 2 * rest < length)
+      s.frames += rest;
     s.levels = std::min(levels, maxLevels(s.frames));
     spans.push_back(s);
+    first += s.frames - std::min(s.frames, length);
   }
   return spans;
 }
@@ -114,7 +121,9 @@ FileIndex readIndex(const std::uint8_t* data, std::size_t size, const Header& h,
 {
   ByteReader r(data, size, "segment index");
   const std::uint64_t n = r.varint();
-  const std::uint64_t expected = (h.numFrames + h.segmentFrames - 1) / h.segmentFrames;
+  const std::vector<SegmentSpan> spans = splitSegments(
+    static_cast<std::size_t>(h.numFrames), static_cast<std::size_t>(h.segmentFrames), h.levels);
+  const std::uint64_t expected = spans.size();
   if (n != expected || r.remaining() != n * format::IndexEntrySize + 8)
   {
     throw Error("The segment index lists " + std::to_string(n) + " segments where " +
@@ -125,13 +134,14 @@ FileIndex readIndex(const std::uint8_t* data, std::size_t size, const Header& h,
   FileIndex index;
   index.segments.resize(static_cast<std::size_t>(n));
   std::uint64_t nextFrame = 0, nextByte = format::PreambleSize;
-  for (SegmentEntry& e : index.segments)
+  for (std::size_t k = 0; k < index.segments.size(); ++k)
   {
+    SegmentEntry& e = index.segments[k];
     e.offset = r.u64();
     e.size = r.u64();
     e.first = r.u64();
     e.frames = r.u64();
-    if (e.first != nextFrame || e.frames != std::min<std::uint64_t>(h.segmentFrames, h.numFrames - nextFrame) ||
+    if (e.first != nextFrame || e.first != spans[k].first || e.frames != spans[k].frames ||
       e.offset < nextByte || e.size > indexOffset ||
       e.offset + format::SectionHeaderSize > indexOffset - e.size)
     {

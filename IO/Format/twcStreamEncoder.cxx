@@ -40,6 +40,7 @@ struct Stream
   std::size_t SegmentFrames = 0;
   int Levels = -1; ///< fixed at the first segment (auto levels: chosen on it)
   std::size_t Frames = 0;
+  std::size_t Handed = 0; ///< frames already in coded (or modelled) segments
   std::vector<double> Times;
   std::vector<std::size_t> Varying; ///< indices in Layout.arrays of the time-varying arrays
 
@@ -176,11 +177,16 @@ struct Stream
       ++Pending.numFrames;
       Times.push_back(time);
       ++Frames;
-      if (SegmentFrames > 0 && Pending.numFrames == SegmentFrames)
+      // A segment is coded once half a segment more has come: the frames
+      // that end the sequence join the last segment if they are fewer than
+      // that (splitSegments).
+      if (SegmentFrames > 0 && Pending.numFrames == SegmentFrames + (SegmentFrames + 1) / 2)
       {
+        Sequence rest = takeTail(SegmentFrames);
         prepare();
         full(Pending);
-        clearPending();
+        Handed += Pending.numFrames;
+        Pending = std::move(rest);
       }
     }
   }
@@ -210,6 +216,26 @@ struct Stream
   }
 
   int levelsOf(std::size_t frames) const { return std::min(Levels, maxLevels(frames)); }
+
+  /// Splits Pending after `frames` frames: returns the frames after them.
+  Sequence takeTail(std::size_t frames)
+  {
+    Sequence rest = Pending;
+    const std::size_t fs = 3 * Layout.numPoints, n = Pending.numFrames;
+    visitPoints(rest, [&](auto& p) { p.erase(p.begin(), p.begin() + frames * fs); });
+    visitPoints(Pending, [&](auto& p) { p.resize(frames * fs); });
+    rest.times.erase(rest.times.begin(), rest.times.begin() + frames);
+    Pending.times.resize(frames);
+    for (std::size_t k = 0; k < Pending.arrays.size(); ++k)
+    {
+      const std::size_t fb = Pending.arrays[k].values.size() / n;
+      rest.arrays[k].values.erase(rest.arrays[k].values.begin(), rest.arrays[k].values.begin() + frames * fb);
+      Pending.arrays[k].values.resize(frames * fb);
+    }
+    rest.numFrames = n - frames;
+    Pending.numFrames = frames;
+    return rest;
+  }
 
   void clearPending()
   {
@@ -304,8 +330,8 @@ double solveLambda(const std::vector<SegmentModel>& models, std::size_t from, do
     double sum = 0;
     for (std::size_t s = from; s < models.size(); ++s)
     {
-      const Allocator::Result r = models[s].allocator->forLambda(std::exp(logLambda));
-      sum += (rate ? r.rate / 8 : r.distortion) * models[s].coefficients;
+      sum += rate ? models[s].predictedBytes(std::exp(logLambda))
+                  : models[s].predictedSquaredError(std::exp(logLambda));
     }
     return correction * sum;
   };
@@ -359,8 +385,17 @@ struct RatePlan::Internal
     }
     EncoderOptions o = S.Opt;
     o.progress = {};
-    Models.push_back(modelSegment(seg, o, levels, S.mesh(), bits));
+    // Anchored at the lambda the segments so far give for their share of
+    // the target: the predictions are then measured where the whole file's
+    // lambda will be (each segment's own lambda can lie far from it).
+    const double anchor = S.Opt.control == RateControl::Rate && !Models.empty()
+      ? solveLambda(Models, 0, BudgetSoFar, true, 1.0)
+      : 0.0;
+    Models.push_back(modelSegment(seg, o, levels, S.mesh(), bits, anchor));
+    BudgetSoFar += bits * 3.0 * seg.numPoints * seg.numFrames / 8.0;
   }
+  /// The band bytes the segments modelled so far may take, at the target.
+  double BudgetSoFar = 0;
 };
 
 RatePlan::RatePlan(const Sequence& layout, const EncoderOptions& opt)
@@ -387,6 +422,7 @@ void RatePlan::finish()
   {
     s.prepare();
     I->model(s.Pending);
+    s.Handed += s.Pending.numFrames;
     s.clearPending();
   }
   if (s.Opt.control == RateControl::Rate)
@@ -453,7 +489,7 @@ struct StreamEncoder::Internal
   {
     throwIfInterrupted();
     const int levels = S.levelsOf(seg.numFrames);
-    const SegmentSpan span{ S.Frames - seg.numFrames, seg.numFrames, levels };
+    const SegmentSpan span{ S.Handed, seg.numFrames, levels };
     const std::vector<std::vector<std::uint8_t>> arrays = S.segmentArrays();
     const std::size_t fixed = Stream::segmentFixed(levels, seg.numFrames, arrays);
     CodedBands bands;
@@ -476,7 +512,12 @@ struct StreamEncoder::Internal
       double sse = 0;
       bands = codeSegmentWithSteps(seg, o, levels, S.mesh(), r.steps, rate ? nullptr : &sse);
       Spent += rate ? static_cast<double>(bands.bytes) : sse;
-      Predicted += (rate ? r.rate / 8 : r.distortion) * p.Models[Segments].coefficients;
+      const double predicted = rate ? p.Models[Segments].predictedBytes(lambda)
+                                    : p.Models[Segments].predictedSquaredError(lambda);
+      Predicted += predicted;
+      S.Opt.reportPhase("time segment " + std::to_string(Segments + 1) + ": lambda " +
+        formatNumber(lambda) + ", " + formatNumber(rate ? static_cast<double>(bands.bytes) : sse) +
+        (rate ? " bytes" : " squared error") + " where the models predicted " + formatNumber(predicted));
     }
     else
     {
@@ -570,6 +611,7 @@ StreamEncoder::Result StreamEncoder::finish()
   {
     s.prepare();
     I->code(s.Pending);
+    s.Handed += s.Pending.numFrames;
     s.clearPending();
   }
   if (I->Plan && I->Segments != I->Plan->I->Models.size())

@@ -25,7 +25,7 @@ from . import _twccore
 from ._twccore import Error
 
 #: Frames per time segment, as `twc encode --segment` (docs/BENCHMARKS.md measures it).
-DEFAULT_SEGMENT = 64
+DEFAULT_SEGMENT = 128
 
 Error.__module__ = "twc"  # shown as twc.Error, the name users catch
 
@@ -222,7 +222,7 @@ def compress(positions, cells=None, times=None, *, rate=None, kg_error=None, max
                equal is stored once, as `twc encode` stores it.
     renumber   drop the point ids (as `twc encode --renumber`): the decoded points
                come in the connectivity coder's traversal order.
-    segment    code the frames in time segments of this many frames (default 64,
+    segment    code the frames in time segments of this many frames (default 128,
                as `twc encode --segment`), each decodable on its own, so that
                decompress(frames=...) decodes only the segments it needs; 0 keeps
                one segment (a format 1.0 file). The target holds for the whole.
