@@ -353,7 +353,11 @@ public:
   {
   }
 
-  void Reserve(std::size_t frames) { this->Seq.times.reserve(frames); }
+  void Reserve(std::size_t frames)
+  {
+    this->Seq.times.reserve(frames);
+    this->Reserved = frames;
+  }
 
   /// `where` names the step for messages, e.g. "time step 3 (t = 0.3)".
   void Add(Frame&& frame, double time, const std::string& where)
@@ -379,7 +383,12 @@ public:
       this->Seq.points32 = std::vector<float>();
       this->Seq.scalar = ScalarKind::Float64;
     }
-    visitPoints(this->Seq, [&](auto& points) { appendValues(points, frame.Coordinates); });
+    visitPoints(this->Seq, [&](auto& points) {
+      // Reserved once: growing by doubling would hold up to twice the frames.
+      if (points.empty() && this->Reserved > 1)
+        points.reserve(this->Reserved * 3 * numPoints);
+      appendValues(points, frame.Coordinates);
+    });
     this->AddArrays(frame, where);
     this->Seq.times.push_back(time);
     ++this->Seq.numFrames;
@@ -498,6 +507,7 @@ private:
   std::string StepNoun;
   std::string FirstClassName;
   Sequence Seq;
+  std::size_t Reserved = 0; ///< frames Reserve announced
   std::vector<bool> Changes; ///< per array: do its values differ from step 0's anywhere
 };
 
@@ -825,6 +835,42 @@ void rejectRepeatedTimes(const std::string& file)
   }
 }
 
+/// The (time, file) entries of a collection whose time steps are one file
+/// each (one part), in time order, the names relative to the collection's
+/// folder as vtkPVDReader takes them; empty for any other collection (several
+/// parts, entries without times), which vtkPVDReader then reads. Reading
+/// the files one at a time keeps no reader per file alive, as
+/// vtkXMLCollectionReader does (with each file's data: all of them, by the
+/// end of a long series).
+std::vector<std::pair<double, std::string>> pvdFileList(const std::string& file)
+{
+  vtkNew<vtkXMLDataParser> parser;
+  parser->SetFileName(file.c_str());
+  if (!parser->Parse() || !parser->GetRootElement())
+    return {};
+  vtkXMLDataElement* collection = parser->GetRootElement()->FindNestedElementWithName("Collection");
+  if (!collection)
+    return {};
+  std::vector<std::pair<double, std::string>> entries;
+  const fs::path folder = fs::path(file).parent_path();
+  for (int i = 0; i < collection->GetNumberOfNestedElements(); ++i)
+  {
+    vtkXMLDataElement* e = collection->GetNestedElement(i);
+    if (std::strcmp(e->GetName(), "DataSet") != 0)
+      continue;
+    const char* time = e->GetAttribute("timestep");
+    const char* part = e->GetAttribute("part");
+    const char* name = e->GetAttribute("file");
+    if (!time || !name || (part && std::strcmp(part, "0") != 0))
+      return {};
+    const fs::path p(name);
+    entries.emplace_back(std::strtod(time, nullptr), (p.is_absolute() ? p : folder / p).string());
+  }
+  std::stable_sort(entries.begin(), entries.end(),
+    [](const auto& a, const auto& b) { return a.first < b.first; });
+  return entries;
+}
+
 Sequence readPVD(const std::string& file)
 {
   rejectRepeatedTimes(file);
@@ -1087,6 +1133,14 @@ FrameReader::FrameReader(const std::string& input)
   if (ext == ".pvd")
   {
     rejectRepeatedTimes(input);
+    for (const auto& [time, name] : pvdFileList(input))
+    {
+      I->Times.push_back(time);
+      I->Files.push_back(name);
+    }
+  }
+  if (ext == ".pvd" && I->Files.empty())
+  {
     I->PVD = vtkSmartPointer<vtkPVDReader>::New();
     I->PVD->SetFileName(input.c_str());
     updateInformation(I->PVD, input);

@@ -484,10 +484,13 @@ int encodeStreamed(const Args& a, twc::EncoderOptions& opt, ProgressBar& bar)
   const twc::ArraySelection selection = arraySelection(which);
   twc::FrameReader in(input);
   const std::size_t T = in.numFrames(), L = opt.segmentFrames;
+  // Read a quarter segment at a time: the encoder holds a segment and a
+  // half of frames anyway, the reader need not hold another segment.
+  const std::size_t piece = std::max<std::size_t>(1, L / 4);
   const auto chunks = [&](const std::function<void(twc::Sequence&)>& f) {
-    for (std::size_t first = 0; first < T; first += L)
+    for (std::size_t first = 0; first < T; first += piece)
     {
-      twc::Sequence part = in.read(first, std::min(L, T - first));
+      twc::Sequence part = in.read(first, std::min(piece, T - first));
       if (selection == twc::ArraySelection::None)
         part.arrays.clear();
       f(part);

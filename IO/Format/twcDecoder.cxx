@@ -53,6 +53,7 @@ void decodeBands(const Header& file, const SegmentSpan& span,
       dequantize(q.data() + first, layout.count[b] * fs, quantizers[b].data(), out.data() + first);
     }
   });
+  q = std::vector<std::int32_t>(); // the transform's scratch copy takes its place
   inverseTransform(out.data(), span.frames, fs, file.scheme, span.levels, keptBands);
   // The encoder never writes steps that take a coordinate past its precision
   // (checkTransformRange): a file whose reconstruction is not finite is
@@ -624,11 +625,16 @@ DecodeResult FileDecoder::decodeFrames(std::size_t first, std::size_t last, cons
       points = std::move(pointsOf<Real>(parts[0]));
       return;
     }
-    points.resize(keep.size() * fs);
-    for (std::size_t i = 0; i < keep.size(); ++i)
+    // Part by part, each released once copied: the peak is the parts and
+    // one more, not twice them.
+    points.reserve(keep.size() * fs);
+    std::size_t i = 0;
+    for (std::size_t k = 0; k < parts.size(); ++k)
     {
-      const std::vector<Real>& src = pointsOf<Real>(parts[keep[i].first]);
-      std::copy_n(src.begin() + keep[i].second * fs, fs, points.begin() + i * fs);
+      std::vector<Real>& src = pointsOf<Real>(parts[k]);
+      for (; i < keep.size() && keep[i].first == k; ++i)
+        points.insert(points.end(), src.begin() + keep[i].second * fs, src.begin() + (keep[i].second + 1) * fs);
+      src = std::vector<Real>();
     }
   });
   for (const auto& [k, m] : keep)

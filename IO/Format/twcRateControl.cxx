@@ -58,8 +58,11 @@ public:
   };
 
   /// `counted`: the bands of a 2.x file, whose models start as counts.
+  /// `consume`: the coordinates of `seq` to transform in place (moved
+  /// out of it, which then must not be measured against: rate and step
+  /// targets only), instead of a copy.
   Bands(const Sequence& seq, const EncoderOptions& opt, const std::vector<SegmentSpan>& segments,
-    const CodingOrder* mesh, bool counted)
+    const CodingOrder* mesh, bool counted, Sequence* consume = nullptr)
     : Seq(seq)
     , Opt(opt)
     , Segments(segments)
@@ -67,7 +70,10 @@ public:
     , Mesh(mesh)
     , Counted(counted)
   {
-    Coefficients = pointsOf<Real>(seq);
+    if (consume)
+      Coefficients = std::move(pointsOf<Real>(*consume));
+    else
+      Coefficients = pointsOf<Real>(seq);
     parallelFor(segments.size(), 1, [&](std::size_t s0, std::size_t s1) {
       for (std::size_t s = s0; s < s1; ++s)
       {
@@ -704,14 +710,15 @@ std::vector<double> operationalSteps(Bands<Real>& bands, const std::vector<doubl
 template <class Real>
 CodedBands codeBandsTyped(const Sequence& seq, const EncoderOptions& opt,
   const std::vector<SegmentSpan>& segments, std::size_t fixedBytes, const CodingOrder* mesh,
-  bool counted)
+  bool counted, Sequence* consume)
 {
   CodedBands out;
   out.segments = segments;
   auto t0 = std::chrono::steady_clock::now();
   opt.reportPhase("forward transform, " + std::to_string(segments.front().levels) + " levels" +
     (segments.size() > 1 ? ", " + std::to_string(segments.size()) + " time segments" : ""));
-  Bands<Real> bands(seq, opt, segments, mesh, counted);
+  const bool measured = opt.control == RateControl::KGError || opt.control == RateControl::MaxError;
+  Bands<Real> bands(seq, opt, segments, mesh, counted, measured ? nullptr : consume);
   out.transformSeconds = since(t0);
   opt.reportProgress(0.05);
   if (opt.control != RateControl::Step && opt.allocation == Allocation::Model)
@@ -838,13 +845,17 @@ double predictedCost(
 
 template <class Real>
 SegmentModel modelSegmentTyped(const Sequence& seq, const EncoderOptions& opt, int levels,
-  const CodingOrder* mesh, double bitsPerCoefficient, double anchorLambda)
+  const CodingOrder* mesh, double bitsPerCoefficient, double anchorLambda, Sequence* consume)
 {
-  Bands<Real> bands(seq, opt, { SegmentSpan{ 0, seq.numFrames, levels } }, mesh, true);
+  // A rate target measures bytes only: the coordinates may be transformed
+  // in place. A distortion target compares with them.
+  const bool rate = bitsPerCoefficient > 0;
   SegmentModel m;
-  m.allocator = std::make_unique<Allocator>(bands.models());
   m.coefficients = 3.0 * static_cast<double>(seq.numPoints) * static_cast<double>(seq.numFrames);
-  m.deviation = bands.deviation();
+  Bands<Real> bands(seq, opt, { SegmentSpan{ 0, seq.numFrames, levels } }, mesh, true,
+    rate ? consume : nullptr);
+  m.allocator = std::make_unique<Allocator>(bands.models());
+  m.deviation = rate && consume ? 0.0 : bands.deviation();
   int passes = 0;
   double coding = 0;
   // One calibration near the target, then one pass coded with the
@@ -869,48 +880,45 @@ SegmentModel modelSegmentTyped(const Sequence& seq, const EncoderOptions& opt, i
     else
       m.allocator->forDistortion(mse, &lambda);
   }
-  m.lambda = lambda;
-  if (bands.quantizeAll(m.allocator->forLambda(lambda).steps))
+  const auto anchorAt = [&](double l) {
+    m.lambda = l;
+    if (bands.quantizeAll(m.allocator->forLambda(l).steps))
+    {
+      m.anchorBytes = static_cast<double>(bands.codeAll());
+      if (!rate)
+      {
+        double mx;
+        bands.measureError(m.anchorSquaredError, mx);
+      }
+    }
+  };
+  anchorAt(lambda);
+  // A segment anchored on its own target (the first one) must be anchored
+  // near it: a first guess off by half would misjudge every segment after.
+  const double target = bitsPerCoefficient * m.coefficients / 8;
+  for (int round = 0; round < 2 && anchorLambda <= 0 && bitsPerCoefficient > 0 && m.anchorBytes > 0 &&
+       std::abs(m.anchorBytes / target - 1) > 0.03;
+       ++round)
   {
-    m.anchorBytes = static_cast<double>(bands.codeAll());
-    double mx;
-    bands.measureError(m.anchorSquaredError, mx);
+    const double r0 = m.allocator->forLambda(m.lambda).rate, r1 = m.allocator->forLambda(1.1 * m.lambda).rate;
+    const double slope = std::log(r1 / r0) / std::log(1.1);
+    if (!(slope < -0.01))
+      break;
+    const double next = m.lambda * std::pow(target / m.anchorBytes, 1 / slope);
+    calibrateAt(bands, *m.allocator, next, passes, coding);
+    anchorAt(next);
   }
   return m;
-}
-
-template <class Real>
-CodedBands codeSegmentTyped(const Sequence& seq, const EncoderOptions& opt, int levels,
-  const CodingOrder* mesh, const std::vector<double>& steps, double* squaredError)
-{
-  CodedBands out;
-  out.segments = { SegmentSpan{ 0, seq.numFrames, levels } };
-  Bands<Real> bands(seq, opt, out.segments, mesh, true);
-  if (!bands.quantizeAll(steps))
-  {
-    throw Error("The quantization steps are too small for these coordinates: choose a larger "
-                "step or a lower rate.");
-  }
-  out.bytes = bands.codeAll();
-  out.passes = 1;
-  if (squaredError)
-  {
-    double mx;
-    bands.measureError(*squaredError, mx);
-  }
-  out.quantizers = bands.Quantizers;
-  out.payloads = std::move(bands.Payloads);
-  return out;
 }
 
 } // namespace
 
 SegmentModel modelSegment(const Sequence& segment, const EncoderOptions& opt, int levels,
-  const CodingOrder* mesh, double bitsPerCoefficient, double anchorLambda)
+  const CodingOrder* mesh, double bitsPerCoefficient, double anchorLambda, Sequence* consume)
 {
   return segment.scalar == ScalarKind::Float32
-    ? modelSegmentTyped<float>(segment, opt, levels, mesh, bitsPerCoefficient, anchorLambda)
-    : modelSegmentTyped<double>(segment, opt, levels, mesh, bitsPerCoefficient, anchorLambda);
+    ? modelSegmentTyped<float>(segment, opt, levels, mesh, bitsPerCoefficient, anchorLambda, consume)
+    : modelSegmentTyped<double>(segment, opt, levels, mesh, bitsPerCoefficient, anchorLambda, consume);
 }
 
 double SegmentModel::predictedBytes(double lambda) const
@@ -928,21 +936,76 @@ double SegmentModel::predictedSquaredError(double lambda) const
   return anchorSquaredError > 0 && at > 0 ? anchorSquaredError * model / at : model * coefficients;
 }
 
-CodedBands codeSegmentWithSteps(const Sequence& segment, const EncoderOptions& opt, int levels,
-  const CodingOrder* mesh, const std::vector<double>& steps, double* squaredError)
+/// SegmentCoder's two precisions behind one interface.
+struct SegmentCoder::Internal
 {
-  return segment.scalar == ScalarKind::Float32
-    ? codeSegmentTyped<float>(segment, opt, levels, mesh, steps, squaredError)
-    : codeSegmentTyped<double>(segment, opt, levels, mesh, steps, squaredError);
+  virtual ~Internal() = default;
+  virtual CodedBands code(const std::vector<double>& steps, double* squaredError) = 0;
+};
+
+namespace
+{
+template <class Real>
+struct TypedSegmentCoder : SegmentCoder::Internal
+{
+  TypedSegmentCoder(const Sequence& seq, const EncoderOptions& opt, int levels,
+    const CodingOrder* mesh, Sequence* consume)
+    : Span{ SegmentSpan{ 0, seq.numFrames, levels } }
+    , B(seq, opt, Span, mesh, true, consume)
+    , Consumed(consume != nullptr)
+  {
+  }
+  CodedBands code(const std::vector<double>& steps, double* squaredError) override
+  {
+    CodedBands out;
+    out.segments = Span;
+    if (!B.quantizeAll(steps))
+    {
+      throw Error("The quantization steps are too small for these coordinates: choose a larger "
+                  "step or a lower rate.");
+    }
+    out.bytes = B.codeAll();
+    out.passes = 1;
+    if (squaredError)
+    {
+      if (Consumed)
+        throw Error("Internal error: the error of a segment whose coordinates were consumed.");
+      double mx;
+      B.measureError(*squaredError, mx);
+    }
+    out.quantizers = B.Quantizers;
+    out.payloads = B.Payloads; // kept: the coder may be asked again
+    return out;
+  }
+  std::vector<SegmentSpan> Span;
+  Bands<Real> B;
+  bool Consumed;
+};
+} // namespace
+
+SegmentCoder::SegmentCoder(const Sequence& segment, const EncoderOptions& opt, int levels,
+  const CodingOrder* mesh, Sequence* consume)
+{
+  if (segment.scalar == ScalarKind::Float32)
+    I = std::make_unique<TypedSegmentCoder<float>>(segment, opt, levels, mesh, consume);
+  else
+    I = std::make_unique<TypedSegmentCoder<double>>(segment, opt, levels, mesh, consume);
+}
+
+SegmentCoder::~SegmentCoder() = default;
+
+CodedBands SegmentCoder::code(const std::vector<double>& steps, double* squaredError)
+{
+  return I->code(steps, squaredError);
 }
 
 CodedBands codeBands(const Sequence& seq, const EncoderOptions& opt,
   const std::vector<SegmentSpan>& segments, std::size_t fixedBytes, const CodingOrder* mesh,
-  bool counted)
+  bool counted, Sequence* consume)
 {
   return seq.scalar == ScalarKind::Float32
-    ? codeBandsTyped<float>(seq, opt, segments, fixedBytes, mesh, counted)
-    : codeBandsTyped<double>(seq, opt, segments, fixedBytes, mesh, counted);
+    ? codeBandsTyped<float>(seq, opt, segments, fixedBytes, mesh, counted, consume)
+    : codeBandsTyped<double>(seq, opt, segments, fixedBytes, mesh, counted, consume);
 }
 
 int chooseLevels(const Sequence& seq, const EncoderOptions& opt, const CodingOrder* mesh)

@@ -42,9 +42,11 @@ struct CodedBands
 /// counts every byte). With `mesh` the bands get the mesh coding in that
 /// order, else the paper's; `counted` (the bands of a 2.x file) starts
 /// their models as counts (BitModel::warm).
+/// `consume` (the same sequence, writable) lets rate and step targets
+/// transform its coordinates in place instead of a copy: they are gone after.
 CodedBands codeBands(const Sequence& seq, const EncoderOptions& opt,
   const std::vector<SegmentSpan>& segments, std::size_t fixedBytes, const CodingOrder* mesh,
-  bool counted);
+  bool counted, Sequence* consume = nullptr);
 
 /// For a two-pass encoding of a stream (twcStreamEncoder): one segment's
 /// allocation, its models calibrated on the real coder near the target, and
@@ -64,12 +66,26 @@ struct SegmentModel
 /// `bitsPerCoefficient` is the target rate of the bands (Rate targets), or
 /// 0 to calibrate at the lambda of the target distortion; an `anchorLambda`
 /// (the lambda the segments before gave) calibrates and anchors there.
+/// With a rate target, `consume` as for codeBands.
 SegmentModel modelSegment(const Sequence& segment, const EncoderOptions& opt, int levels,
-  const CodingOrder* mesh, double bitsPerCoefficient, double anchorLambda = 0);
-/// Codes one segment with `steps` (3 per band); `squaredError`, if given,
-/// receives the reconstruction's squared error.
-CodedBands codeSegmentWithSteps(const Sequence& segment, const EncoderOptions& opt, int levels,
-  const CodingOrder* mesh, const std::vector<double>& steps, double* squaredError);
+  const CodingOrder* mesh, double bitsPerCoefficient, double anchorLambda = 0,
+  Sequence* consume = nullptr);
+/// Codes one segment with given steps (3 per band), as many times as asked
+/// (the two-pass encoder may code a segment twice): transformed once.
+/// `consume` as for codeBands, and then no squared error can be measured.
+class SegmentCoder
+{
+public:
+  SegmentCoder(const Sequence& segment, const EncoderOptions& opt, int levels,
+    const CodingOrder* mesh, Sequence* consume = nullptr);
+  ~SegmentCoder();
+  /// `squaredError`, if given, receives the reconstruction's squared error.
+  CodedBands code(const std::vector<double>& steps, double* squaredError = nullptr);
+  struct Internal;
+
+private:
+  std::unique_ptr<Internal> I;
+};
 
 /// The number of levels the model predicts to be best for this target.
 int chooseLevels(const Sequence& seq, const EncoderOptions& opt, const CodingOrder* mesh);

@@ -217,20 +217,37 @@ struct Stream
 
   int levelsOf(std::size_t frames) const { return std::min(Levels, maxLevels(frames)); }
 
-  /// Splits Pending after `frames` frames: returns the frames after them.
+  /// Splits Pending after `frames` frames: returns the frames after them
+  /// (copied alone: Pending is the largest buffer the encoder holds).
   Sequence takeTail(std::size_t frames)
   {
-    Sequence rest = Pending;
+    Sequence rest;
+    rest.kind = Pending.kind;
+    rest.scalar = Pending.scalar;
+    rest.numPoints = Pending.numPoints;
+    rest.cells = Pending.cells;
     const std::size_t fs = 3 * Layout.numPoints, n = Pending.numFrames;
-    visitPoints(rest, [&](auto& p) { p.erase(p.begin(), p.begin() + frames * fs); });
-    visitPoints(Pending, [&](auto& p) { p.resize(frames * fs); });
-    rest.times.erase(rest.times.begin(), rest.times.begin() + frames);
+    visitPoints(Pending, [&](auto& p) {
+      using Real = typename std::decay_t<decltype(p)>::value_type;
+      std::vector<Real>& r = pointsOf<Real>(rest);
+      r.reserve((SegmentFrames + (SegmentFrames + 1) / 2) * fs);
+      r.assign(p.begin() + frames * fs, p.end());
+      p.resize(frames * fs);
+    });
+    rest.times.assign(Pending.times.begin() + frames, Pending.times.end());
     Pending.times.resize(frames);
-    for (std::size_t k = 0; k < Pending.arrays.size(); ++k)
+    for (DataArray& a : Pending.arrays)
     {
-      const std::size_t fb = Pending.arrays[k].values.size() / n;
-      rest.arrays[k].values.erase(rest.arrays[k].values.begin(), rest.arrays[k].values.begin() + frames * fb);
-      Pending.arrays[k].values.resize(frames * fb);
+      const std::size_t fb = a.values.size() / n;
+      DataArray tail;
+      tail.name = a.name;
+      tail.association = a.association;
+      tail.vtkType = a.vtkType;
+      tail.components = a.components;
+      tail.timeVarying = a.timeVarying;
+      tail.values.assign(a.values.begin() + frames * fb, a.values.end());
+      rest.arrays.push_back(std::move(tail));
+      a.values.resize(frames * fb);
     }
     rest.numFrames = n - frames;
     Pending.numFrames = frames;
@@ -391,8 +408,12 @@ struct RatePlan::Internal
     const double anchor = S.Opt.control == RateControl::Rate && !Models.empty()
       ? solveLambda(Models, 0, BudgetSoFar, true, 1.0)
       : 0.0;
-    Models.push_back(modelSegment(seg, o, levels, S.mesh(), bits, anchor));
+    Models.push_back(modelSegment(seg, o, levels, S.mesh(), bits, anchor, &seg));
     BudgetSoFar += bits * 3.0 * seg.numPoints * seg.numFrames / 8.0;
+    const SegmentModel& m = Models.back();
+    S.Opt.reportPhase("time segment " + std::to_string(Models.size()) + " modelled: lambda " +
+      formatNumber(m.lambda) + ", " + formatNumber(m.anchorBytes) + " bytes, squared error " +
+      formatNumber(m.anchorSquaredError));
   }
   /// The band bytes the segments modelled so far may take, at the target.
   double BudgetSoFar = 0;
@@ -472,6 +493,7 @@ struct StreamEncoder::Internal
   // Two passes: what the segments coded so far spent, and what the models
   // had predicted for them.
   double Spent = 0, Predicted = 0;
+  double LambdaStar = 0; ///< the plan's lambda for the whole file
 
   Internal(const std::string& path, const Sequence& layout, const EncoderOptions& opt, const RatePlan* plan)
     : Path(path)
@@ -504,24 +526,57 @@ struct StreamEncoder::Internal
         throw Error("The frames of the second pass differ from those of the first.");
       }
       const bool rate = S.Opt.control == RateControl::Rate;
+      const SegmentModel& model = p.Models[Segments];
+      const auto predict = [&](double l) {
+        return rate ? model.predictedBytes(l) : model.predictedSquaredError(l);
+      };
+      if (Segments == 0)
+        LambdaStar = solveLambda(p.Models, 0, p.Budget, rate, 1.0);
       // What the segments before this one really took against what their
-      // models predicted corrects the prediction for the rest.
+      // models predicted corrects the prediction for the rest; the lambda
+      // stays within a factor 2 of the plan's, so that one segment the
+      // models misjudge cannot starve the ones after it.
       const double correction = Predicted > 0 ? std::clamp(Spent / Predicted, 0.5, 2.0) : 1.0;
-      const double lambda = solveLambda(p.Models, Segments, p.Budget - Spent, rate, correction);
-      const Allocator::Result r = p.Models[Segments].allocator->forLambda(lambda);
+      const auto bounded = [&](double l) { return std::clamp(l, LambdaStar / 2, LambdaStar * 2); };
+      double lambda = bounded(solveLambda(p.Models, Segments, p.Budget - Spent, rate, correction));
+      const double allotted = correction * predict(lambda);
       double sse = 0;
-      bands = codeSegmentWithSteps(seg, o, levels, S.mesh(), r.steps, rate ? nullptr : &sse);
-      Spent += rate ? static_cast<double>(bands.bytes) : sse;
-      const double predicted = rate ? p.Models[Segments].predictedBytes(lambda)
-                                    : p.Models[Segments].predictedSquaredError(lambda);
-      Predicted += predicted;
+      // A rate target needs the bytes only: the frames are transformed in place.
+      SegmentCoder coder(seg, o, levels, S.mesh(), rate ? &seg : nullptr);
+      bands = coder.code(model.allocator->forLambda(lambda).steps, rate ? nullptr : &sse);
+      double got = rate ? static_cast<double>(bands.bytes) : sse;
+      if (std::abs(got / allotted - 1) > 0.03 && std::abs(std::log(lambda / model.lambda)) > 0.01)
+      {
+        // Misjudged: coded once more at the lambda that the segment's own
+        // curve, through its anchor and this pass, gives for its share.
+        const double anchor = rate ? model.anchorBytes : model.anchorSquaredError;
+        const double slope = std::log(got / anchor) / std::log(lambda / model.lambda);
+        if (anchor > 0 && std::isfinite(slope) && (rate ? slope < -0.05 : slope > 0.05))
+        {
+          const double retry = bounded(lambda * std::pow(allotted / got, 1 / slope));
+          double sse2 = 0;
+          CodedBands again = coder.code(model.allocator->forLambda(retry).steps, rate ? nullptr : &sse2);
+          const double got2 = rate ? static_cast<double>(again.bytes) : sse2;
+          Passes += bands.passes;
+          if (std::abs(got2 / allotted - 1) < std::abs(got / allotted - 1))
+          {
+            bands = std::move(again);
+            got = got2;
+            sse = sse2;
+            lambda = retry;
+          }
+        }
+      }
+      Spent += got;
+      Predicted += predict(lambda);
       S.Opt.reportPhase("time segment " + std::to_string(Segments + 1) + ": lambda " +
-        formatNumber(lambda) + ", " + formatNumber(rate ? static_cast<double>(bands.bytes) : sse) +
-        (rate ? " bytes" : " squared error") + " where the models predicted " + formatNumber(predicted));
+        formatNumber(lambda) + " (the plan's " + formatNumber(LambdaStar) + "), " + formatNumber(got) +
+        (rate ? " bytes" : " squared error") + " where " + formatNumber(allotted) + " were allotted");
     }
     else
     {
-      bands = codeBands(seg, o, { SegmentSpan{ 0, seg.numFrames, levels } }, fixed, S.mesh(), true);
+      // The segment's frames are not needed after: transformed in place.
+      bands = codeBands(seg, o, { SegmentSpan{ 0, seg.numFrames, levels } }, fixed, S.mesh(), true, &seg);
     }
     Passes += bands.passes;
     if (!File)
