@@ -286,6 +286,31 @@ def test_frames_and_levels():
     assert twc.decompress(data, level=3).positions.shape == positions.shape
 
 
+def test_segments():
+    """Time segments: a 2.0 file whose frames decode alone, as `twc encode --segment`."""
+    positions, hexes, times, point_data, _ = hex_grid(frames=90)
+    data = twc.compress(positions, hexes, times, cell_type="hexahedron", max_error=1e-4,
+                        point_data=point_data, segment=32)
+    info = twc.info(data)
+    assert info["format"] == "2.0" and info["segments"] == 3 and info["segment_frames"] == 32
+    full = twc.decompress(data)
+    assert np.abs(full.positions - positions).max() <= 1e-4
+    part = twc.decompress(data, frames=(40, 47))   # from the second segment only
+    np.testing.assert_array_equal(part.positions, full.positions[40:47])
+    np.testing.assert_array_equal(part.original_frames, np.arange(40, 47))
+    np.testing.assert_array_equal(part.point_data["temperature"], point_data["temperature"][40:47])
+    across = twc.decompress(data, frames=slice(30, 34))
+    np.testing.assert_array_equal(across.positions, full.positions[30:34])
+    empty = twc.decompress(data, frames=(50, 50))
+    assert empty.positions.shape == (0,) + positions.shape[1:]
+    # The default: 128 frames a segment, as the command line; 90 frames are one (1.0).
+    assert twc.numpy_api.DEFAULT_SEGMENT == 128
+    assert twc.info(twc.compress(positions, hexes, times, cell_type="hexahedron",
+                                 max_error=1e-4))["format"] == "1.0"
+    with pytest.raises(ValueError, match="segment"):
+        twc.compress(positions, hexes, times, cell_type="hexahedron", segment=-1)
+
+
 # --- errors ---------------------------------------------------------------------------
 
 def test_errors_are_exceptions_with_sentences():

@@ -763,7 +763,7 @@ int decodeCommand(int argc, char** argv)
     const std::string lo = f.substr(0, colon), hi = f.substr(colon + 1);
     const int A = lo.empty() ? 0 : toInteger(lo, "first time step");
     const int B = hi.empty() ? static_cast<int>(T) : toInteger(hi, "end of the time steps");
-    if (A < 0 || B <= A)
+    if (A < 0 || (!hi.empty() && B <= A))
       throw UsageError("--frames " + f + " names no time step: give A:B with 0 <= A < B.");
     if (static_cast<std::size_t>(A) >= T)
       throw twc::Error("The file has " + std::to_string(T) + " time steps (0 to " +

@@ -374,6 +374,64 @@ def case_gltf(cli, a):
     return 0
 
 
+def case_segments(cli, a):
+    """Time segments (issue 8): the default keeps a short sequence one 1.0 file,
+    --segment 32 makes a 2.0 file whose frames decode alone, --stream reads the
+    input a segment at a time and meets the rate over the whole file, threads
+    change no byte."""
+    source = os.path.join(a.examples, "wave.pvd")
+    if not os.path.exists(source):
+        print(f"SKIP: the example {source} was not generated")
+        return SKIP
+    default, one = cli.path("default.twc"), cli.path("one.twc")
+    cli.run("encode", source, "-o", default)
+    cli.run("encode", source, "-o", one, "--segment", "0")
+    check(open(default, "rb").read() == open(one, "rb").read(),
+          "120 frames with the default segment length should be the one-segment file")
+    check(cli.json("info", one)["format"] == "1.0", "a one-segment file should be format 1.0")
+
+    seg = cli.path("seg.twc")
+    cli.run("encode", source, "-o", seg, "--segment", "32")
+    info = cli.json("info", seg)
+    check(info["format"] == "2.0" and info["segments"] == 4 and info["segment_frames"] == 32,
+          f"--segment 32 of 120 frames: format {info['format']}, {info['segments']} segments")
+    check(abs(info["bpvf"] - 2) <= 0.02, f"the rate {info['bpvf']} is not 2 within 1 %")
+    check(sum(1 for s in info["sections"] if s["name"].startswith("SEGM")) == 4, "SEGM rows")
+    full_pvd, part_pvd = cli.path("full", "full.pvd"), cli.path("part", "part.pvd")
+    os.makedirs(os.path.dirname(full_pvd), exist_ok=True)
+    os.makedirs(os.path.dirname(part_pvd), exist_ok=True)
+    cli.run("decode", seg, "-o", full_pvd)
+    cli.run("decode", seg, "-o", part_pvd, "--frames", "62:67")
+    part = sorted(glob.glob(cli.path("part", "part", "*.vtp")))
+    check(len(part) == 5, f"--frames 62:67 wrote {len(part)} frames, not 5")
+    for k, f in enumerate(part):
+        whole = cli.path("full", "full", "full_%06d.vtp" % (62 + k))
+        check(open(f, "rb").read() == open(whole, "rb").read(),
+              f"frame {62 + k} decoded alone differs from the whole decode's")
+    text = open(part_pvd).read()
+    check('timestep="2.48"' in text and 'timestep="2.64"' in text, "the frames keep their times")
+    cli.run("decode", seg, "-o", part_pvd, "--frames", "5", expect=2, says="A:B")
+    cli.run("decode", seg, "-o", part_pvd, "--frames", "200:", expect=1, says="starts after")
+    # Streamed: the whole file's rate from a first pass over the input.
+    streamed = cli.path("streamed.twc")
+    p = cli.run("encode", source, "-o", streamed, "--segment", "32", "--stream")
+    check("reading the input twice" in p.stdout, "--stream should say it read the input twice")
+    sinfo = cli.json("info", streamed)
+    check(sinfo["segments"] == 4 and abs(sinfo["bpvf"] - 2) <= 0.04,
+          f"streamed: {sinfo['segments']} segments at {sinfo['bpvf']} bpvf")
+    kg = cli.json("compare", source, streamed)["kg_error_percent"]
+    kg_whole = cli.json("compare", source, seg)["kg_error_percent"]
+    check(kg <= 1.1 * kg_whole, f"streamed KG {kg} % against {kg_whole} % held whole")
+    # Threads: the same bytes.
+    t1, t2 = cli.path("t1.twc"), cli.path("t2.twc")
+    cli.run("encode", source, "-o", t1, "--segment", "32", "--threads", "1")
+    cli.run("encode", source, "-o", t2, "--segment", "32", "--threads", "2")
+    check(open(t1, "rb").read() == open(t2, "rb").read() == open(seg, "rb").read(),
+          "the number of threads changed the file")
+    cli.run("encode", source, "-o", t1, "--threads", "0", expect=2, says="1 or more")
+    return 0
+
+
 CASES = {name[5:]: f for name, f in globals().items() if name.startswith("case_")}
 
 
