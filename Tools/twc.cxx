@@ -837,9 +837,15 @@ int infoCommand(int argc, char** argv)
     std::printf("points      renumbered in traversal order (encoded with --renumber)\n");
   }
   std::printf("mesh        %s\n", info.mesh.c_str());
-  for (int b = 0; b < h.numBands(); ++b)
+  if (info.segments.size() > 1)
   {
-    std::printf("  band %-2d   %4zu frames, steps x %.4g  y %.4g  z %.4g\n", b, layout.count[b],
+    // Each segment has its own steps (in its SEGM section).
+    std::printf("segments    %zu of %llu time steps (the last %zu), each decodable on its own\n",
+      info.segments.size(), static_cast<unsigned long long>(h.segmentFrames), info.segments.back().frames);
+  }
+  for (std::size_t b = 0; b < h.quantizers.size(); ++b)
+  {
+    std::printf("  band %-2zu   %4zu frames, steps x %.4g  y %.4g  z %.4g\n", b, layout.count[b],
       h.quantizers[b][0].step, h.quantizers[b][1].step, h.quantizers[b][2].step);
   }
   std::printf("total       %zu bytes, %.4f bits per vertex per frame\n", info.fileBytes,

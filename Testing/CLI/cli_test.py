@@ -397,6 +397,9 @@ def case_segments(cli, a):
           f"--segment 32 of 120 frames: format {info['format']}, {info['segments']} segments")
     check(abs(info["bpvf"] - 2) <= 0.02, f"the rate {info['bpvf']} is not 2 within 1 %")
     check(sum(1 for s in info["sections"] if s["name"].startswith("SEGM")) == 4, "SEGM rows")
+    text = cli.run("info", seg).stdout
+    check("segments    4 of 32 time steps (the last 24)" in text and "SEGM 3 (time steps 96 to 119" in text,
+          "twc info should list the segments")
     full_pvd, part_pvd = cli.path("full", "full.pvd"), cli.path("part", "part.pvd")
     os.makedirs(os.path.dirname(full_pvd), exist_ok=True)
     os.makedirs(os.path.dirname(part_pvd), exist_ok=True)
