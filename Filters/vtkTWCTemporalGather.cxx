@@ -198,6 +198,7 @@ void vtkTWCTemporalGather::RequestUpdateExtent(vtkInformationVector** inputVecto
     this->Gathering = true;
     this->Index = 0;
     this->Retries = 0;
+    this->Pass = 1;
     this->UpstreamTime = upstream;
     this->Error.clear();
   }
@@ -273,7 +274,26 @@ vtkTWCTemporalGather::Status vtkTWCTemporalGather::RequestData(
     vtkSmartPointer<vtkDataObject> copy;
     copy.TakeReference(input->NewInstance());
     copy->ShallowCopy(input);
+    if (this->Streaming)
+    {
+      this->Frames[port].clear(); // only the step just produced
+    }
     this->Frames[port].push_back(copy);
+  }
+  if (this->Streaming)
+  {
+    this->Current = this->Index++;
+    if (this->Index < this->TimeSteps.size())
+    {
+      request->Set(vtkStreamingDemandDrivenPipeline::CONTINUE_EXECUTING(), 1);
+    }
+    else
+    {
+      // The end of a pass: the loop ends here unless the owner rewinds.
+      request->Remove(vtkStreamingDemandDrivenPipeline::CONTINUE_EXECUTING());
+      this->Gathering = false;
+    }
+    return Step;
   }
   ++this->Index;
   if (this->Index < this->TimeSteps.size())
@@ -286,6 +306,44 @@ vtkTWCTemporalGather::Status vtkTWCTemporalGather::RequestData(
   this->Complete = true;
   this->GatherStamp.Modified();
   return Ready;
+}
+
+void vtkTWCTemporalGather::SetStreaming(bool streaming)
+{
+  if (streaming != this->Streaming)
+  {
+    this->Streaming = streaming;
+    this->Abandon();
+  }
+}
+
+vtkDataObject* vtkTWCTemporalGather::GetCurrentFrame(int port) const
+{
+  if (!this->Streaming || port < 0 || port >= static_cast<int>(this->Frames.size()) ||
+    this->Frames[port].empty())
+  {
+    return nullptr;
+  }
+  return this->Frames[port].back();
+}
+
+void vtkTWCTemporalGather::Rewind(vtkInformation* request)
+{
+  if (!this->Streaming)
+  {
+    return;
+  }
+  this->Gathering = true;
+  this->Index = 0;
+  this->Retries = 0;
+  ++this->Pass;
+  request->Set(vtkStreamingDemandDrivenPipeline::CONTINUE_EXECUTING(), 1);
+}
+
+void vtkTWCTemporalGather::Stop(vtkInformation* request)
+{
+  request->Remove(vtkStreamingDemandDrivenPipeline::CONTINUE_EXECUTING());
+  this->Abandon();
 }
 
 vtkDataObject* vtkTWCTemporalGather::GetFrame(int port, std::size_t k) const
@@ -366,6 +424,7 @@ bool vtkTWCTemporalGather::Gathered(
       result = 1;
       return false;
     case Ready:
+    case Step: // streaming: the owner takes the step
       break;
   }
   return true;

@@ -28,6 +28,13 @@
  * types itself at each pass and fails, with a sentence naming the owner, the
  * input and what to do, before anything is read.
  *
+ * Streaming (SetStreaming): for an owner that consumes the steps in order
+ * and needs none of them afterwards (the writer of a long sequence), the
+ * same loop keeps only the step just produced: RequestData returns Step for
+ * each, the owner takes it (GetCurrentFrame, GetCurrentStep) before the next
+ * pass of the loop replaces it, and may go through all the steps again
+ * (Rewind, after the last one) as many times as it needs. Nothing is cached.
+ *
  * Not a vtkObject and not wrapped: a member of the algorithms that use it.
  */
 #ifndef vtkTWCTemporalGather_h
@@ -63,7 +70,31 @@ public:
     Failed,   ///< an input was missing or of a wrong type: the message is in GetError()
     Continue, ///< another step was asked for; nothing to output yet
     Ready,    ///< every step is in
+    Step,     ///< streaming: one step is in (GetCurrentFrame); more may follow
   };
+
+  ///@{
+  /// Streaming: hand the steps over one at a time instead of keeping them
+  /// (off by default). Set before the update that reads them, e.g. from the
+  /// owner's RequestInformation; changing it drops what is kept.
+  void SetStreaming(bool streaming);
+  bool GetStreaming() const { return this->Streaming; }
+  /// Streaming, after Step: the step's index, and its data on input `port`
+  /// (a shallow copy, valid until the next step comes in).
+  std::size_t GetCurrentStep() const { return this->Current; }
+  vtkDataObject* GetCurrentFrame(int port) const;
+  /// Streaming, after Step: whether it was the last step of the pass (the
+  /// loop then ends unless Rewind is called).
+  bool IsLastStep() const { return this->Current + 1 == this->TimeSteps.size(); }
+  /// Streaming, after the last step: asks for every step again, from the
+  /// first, in the same update (another pass over the input).
+  void Rewind(vtkInformation* request);
+  /// How many passes over the steps this update has begun (1 in the first).
+  int GetPass() const { return this->Pass; }
+  ///@}
+  /// Stops the loop and drops what is kept: for an owner that fails while
+  /// the steps come in.
+  void Stop(vtkInformation* request);
 
   /// From RequestInformation: reads input 0's time steps and abandons a
   /// gathering left half-done (e.g. by an error) or whose inputs are not
@@ -156,6 +187,9 @@ private:
   vtkMTimeType UpstreamTime = 0;
   vtkTimeStamp GatherStamp;
   bool HasTime = false;
+  bool Streaming = false;
+  std::size_t Current = 0; // streaming: the step kept
+  int Pass = 0;            // streaming: passes begun in this update
   double ProgressReported = 0; // the most ReportProgress reported since EndProgress
   std::string Error;
 };

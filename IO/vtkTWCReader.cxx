@@ -2,10 +2,12 @@
 #include "vtkTWCReader.h"
 
 #include "twcCodec.h"
+#include "twcDecoder.h"
 #include "twcFormat.h"
 #include "twcMetrics.h"
 #include "twcVTKSequence.h"
 
+#include "vtkCellData.h"
 #include "vtkDataObject.h"
 #include "vtkDoubleArray.h"
 #include "vtkFieldData.h"
@@ -13,6 +15,7 @@
 #include "vtkInformationVector.h"
 #include "vtkIntArray.h"
 #include "vtkObjectFactory.h"
+#include "vtkPointData.h"
 #include "vtkPointSet.h"
 #include "vtkPolyData.h"
 #include "vtkSmartPointer.h"
@@ -24,31 +27,94 @@
 #include <cstring>
 #include <filesystem>
 #include <fstream>
+#include <list>
+#include <memory>
 #include <string>
 #include <vector>
 
 class vtkTWCReader::vtkInternals
 {
 public:
-  // The file as last read: its bytes (compressed, small) stay in memory so
-  // that decoding later does not read the file again.
+  // The file as last opened: the decoder holds its header, time values,
+  // cells, static arrays and segment index (a 1.x file: its bytes, which
+  // are small); the segments are read from the disk when decoded.
   std::string Name;
   std::filesystem::file_time_type WriteTime{};
   std::uintmax_t Size = 0;
-  std::vector<std::uint8_t> Bytes;
-  twc::FileInfo Info;
+  std::unique_ptr<twc::FileDecoder> Decoder;
   bool Loaded = false;
+  bool Warned = false; // the renumbered-points warning, once per file
 
-  // The decoded sequence, one dataset per decoded frame, all sharing their cells.
-  std::vector<vtkSmartPointer<vtkPointSet>> Frames;
-  std::vector<double> Times;
-  int DecodedLevels = -2;
+  // The steps published for the current detail levels: their time, the
+  // stored frame each stands for, the segment that holds it and its index
+  // among the frames a decode of that segment gives.
+  struct Step
+  {
+    double Time = 0;
+    std::size_t Original = 0;
+    std::size_t Segment = 0;
+    std::size_t Local = 0;
+  };
+  std::vector<Step> Steps;
+  int StepLevels = -2;
+
+  // Decoded segments, the most recently used first, all at CacheLevels.
+  struct Segment
+  {
+    std::size_t Index = 0;
+    std::vector<vtkSmartPointer<vtkPointSet>> Frames;
+  };
+  std::list<Segment> Cache;
+  int CacheLevels = -2;
+  // The frame whose cells every decoded frame shares (the first decoded).
+  vtkSmartPointer<vtkPointSet> CellSource;
 
   void DropDecoded()
   {
-    this->Frames.clear();
-    this->Times.clear();
-    this->DecodedLevels = -2;
+    this->Cache.clear();
+    this->CacheLevels = -2;
+  }
+  void DropFile()
+  {
+    this->DropDecoded();
+    this->Steps.clear();
+    this->StepLevels = -2;
+    this->CellSource = nullptr;
+    this->Decoder.reset();
+    this->Loaded = false;
+    this->Warned = false;
+  }
+
+  /// The steps a decode at `levels` detail levels gives, segment by segment:
+  /// those FileDecoder::decodeFrames returns (each segment drops the same
+  /// number of levels, as far as it has them).
+  void ComputeSteps(int levels)
+  {
+    if (this->StepLevels == levels)
+    {
+      return;
+    }
+    this->Steps.clear();
+    const twc::FileDecoder& file = *this->Decoder;
+    const int dropped = file.header().levels - levels;
+    const std::vector<double>& times = file.times();
+    for (std::size_t s = 0; s < file.numSegments(); ++s)
+    {
+      const twc::SegmentSpan& span = file.segment(s);
+      const int kept = std::max(0, span.levels - dropped);
+      const int skipped = span.levels - kept;
+      const std::size_t n = twc::SubbandLayout(span.frames, span.levels).framesUpToBand(kept);
+      for (std::size_t m = 0; m < n; ++m)
+      {
+        const std::size_t original = span.first + (m << skipped);
+        if (original >= times.size())
+        {
+          break; // a corrupt index: decoding the segment will say so
+        }
+        this->Steps.push_back(Step{ times[original], original, s, m });
+      }
+    }
+    this->StepLevels = levels;
   }
 };
 
@@ -81,6 +147,11 @@ int vtkTWCReader::CanReadFile(const char* fileName)
   return std::memcmp(magic, twc::format::Magic, sizeof magic) == 0 ? 1 : 0;
 }
 
+int vtkTWCReader::GetNumberOfCachedSegments() const
+{
+  return static_cast<int>(this->Internals->Cache.size());
+}
+
 int vtkTWCReader::FillOutputPortInformation(int, vtkInformation* info)
 {
   info->Set(vtkDataObject::DATA_TYPE_NAME(), "vtkPointSet");
@@ -109,27 +180,28 @@ bool vtkTWCReader::LoadFile()
   {
     return true;
   }
-  internals.Loaded = false;
-  internals.DropDecoded();
+  internals.DropFile();
   try
   {
-    internals.Bytes = twc::readFileBytes(this->FileName);
-    internals.Info = twc::inspect(internals.Bytes.data(), internals.Bytes.size());
+    internals.Decoder = std::make_unique<twc::FileDecoder>(this->FileName);
   }
   catch (const std::exception& e) // twc::Error in words; also std::bad_alloc on huge inputs
   {
     vtkErrorMacro(<< "Cannot read " << this->FileName << ": " << e.what());
-    internals.Bytes.clear();
+    internals.DropFile();
     return false;
   }
   internals.Name = this->FileName;
   internals.WriteTime = writeTime;
   internals.Size = size;
   internals.Loaded = true;
-  const twc::Header& h = internals.Info.header;
+  const twc::FileDecoder& file = *internals.Decoder;
+  const twc::Header& h = file.header();
   this->NumberOfLevels = h.levels;
   this->NumberOfStoredFrames = static_cast<vtkIdType>(h.numFrames);
-  this->FileRate = twc::bitsPerVertexPerFrame(internals.Bytes.size(), h.numPoints, h.numFrames);
+  this->NumberOfSegments = static_cast<int>(file.numSegments());
+  this->SegmentLength = file.numSegments() > 1 ? static_cast<vtkIdType>(h.segmentFrames) : 0;
+  this->FileRate = twc::bitsPerVertexPerFrame(file.fileBytes(), h.numPoints, h.numFrames);
   return true;
 }
 
@@ -150,7 +222,7 @@ int vtkTWCReader::RequestDataObject(
     return 0;
   }
   vtkInformation* outInfo = outputVector->GetInformationObject(0);
-  const bool polyData = this->Internals->Info.header.kind == twc::DatasetKind::PolyData;
+  const bool polyData = this->Internals->Decoder->header().kind == twc::DatasetKind::PolyData;
   vtkDataObject* output = vtkDataObject::GetData(outInfo);
   if (!output || (polyData ? !vtkPolyData::SafeDownCast(output)
                            : !vtkUnstructuredGrid::SafeDownCast(output)))
@@ -176,16 +248,16 @@ int vtkTWCReader::RequestInformation(
   {
     return 0;
   }
-  // The time values of the frames a decode at this many levels keeps:
-  // frame m stands for stored frame m 2^(N-k) (twc::decode's originalFrames).
-  const twc::FileInfo& info = this->Internals->Info;
-  const int N = info.header.levels;
-  const int k = effectiveLevels(this->DetailLevels, N);
-  const twc::SubbandLayout layout(info.header.numFrames, N);
+  // The time values of the frames a decode at this many levels keeps: in
+  // each segment, frame m stands for its stored frame m 2^(levels dropped)
+  // (FileDecoder::decodeFrames's originalFrames).
+  vtkInternals& internals = *this->Internals;
+  internals.ComputeSteps(effectiveLevels(this->DetailLevels, this->NumberOfLevels));
   std::vector<double> times;
-  for (std::size_t m = 0; m < layout.framesUpToBand(k); ++m)
+  times.reserve(internals.Steps.size());
+  for (const vtkInternals::Step& step : internals.Steps)
   {
-    times.push_back(info.times[m << (N - k)]);
+    times.push_back(step.Time);
   }
   if (times.empty())
   {
@@ -209,63 +281,19 @@ int vtkTWCReader::RequestData(
   {
     return 0;
   }
-  const int levels = effectiveLevels(this->DetailLevels, internals.Info.header.levels);
-  if (internals.DecodedLevels != levels)
+  const twc::FileDecoder& file = *internals.Decoder;
+  const int levels = effectiveLevels(this->DetailLevels, file.header().levels);
+  internals.ComputeSteps(levels);
+  const std::vector<vtkInternals::Step>& steps = internals.Steps;
+  if (steps.empty())
   {
-    internals.DropDecoded();
-    this->UpdateProgress(0.05);
-    try
-    {
-      twc::DecoderOptions options;
-      options.detailLevels = levels;
-      twc::DecodeResult decoded =
-        twc::decode(internals.Bytes.data(), internals.Bytes.size(), options);
-      ++this->NumberOfDecodes;
-      this->UpdateProgress(0.8);
-      std::vector<vtkSmartPointer<vtkPointSet>> frames = twc::toVTKDatasets(decoded.sequence);
-      vtkNew<vtkDoubleArray> rate;
-      rate->SetName("TWCRate");
-      rate->InsertNextValue(this->FileRate);
-      // Files written with renumbered points (twc encode --renumber) do not
-      // keep the original point ids: say so where filters can see it.
-      vtkNew<vtkIntArray> renumbered;
-      renumbered->SetName("TWCRenumbered");
-      renumbered->InsertNextValue(decoded.renumbered ? 1 : 0);
-      if (decoded.renumbered)
-      {
-        vtkWarningMacro(<< this->FileName << " was written with its points renumbered (twc "
-                        << "encode --renumber): point ids differ from the original's.");
-      }
-      for (std::size_t m = 0; m < frames.size(); ++m)
-      {
-        vtkNew<vtkIntArray> original;
-        original->SetName("TWCOriginalFrame");
-        original->InsertNextValue(static_cast<int>(decoded.originalFrames[m]));
-        frames[m]->GetFieldData()->AddArray(rate);
-        frames[m]->GetFieldData()->AddArray(renumbered);
-        frames[m]->GetFieldData()->AddArray(original);
-      }
-      internals.Frames = std::move(frames);
-      internals.Times = std::move(decoded.sequence.times);
-      internals.DecodedLevels = levels;
-    }
-    catch (const std::exception& e) // twc::Error in words; also std::bad_alloc on huge inputs
-    {
-      vtkErrorMacro(<< "Cannot decode " << this->FileName << ": " << e.what());
-      internals.DropDecoded();
-      return 0;
-    }
-  }
-
-  if (internals.Frames.empty() || internals.Frames.size() != internals.Times.size())
-  {
-    // The decoder gives one frame per time value, at least one; a file that
-    // does not must not index past the end below.
-    vtkErrorMacro(<< "Cannot decode " << this->FileName << ": it gave "
-                  << internals.Frames.size() << " frames for " << internals.Times.size()
-                  << " time values.");
-    internals.DropDecoded();
+    vtkErrorMacro(<< this->FileName << " holds no time steps.");
     return 0;
+  }
+  if (internals.CacheLevels != levels)
+  {
+    internals.DropDecoded();
+    internals.CacheLevels = levels;
   }
 
   // The step nearest the time asked; the first when no time is asked (a
@@ -275,30 +303,144 @@ int vtkTWCReader::RequestData(
   if (outInfo->Has(vtkStreamingDemandDrivenPipeline::UPDATE_TIME_STEP()))
   {
     const double t = outInfo->Get(vtkStreamingDemandDrivenPipeline::UPDATE_TIME_STEP());
-    const std::vector<double>& times = internals.Times;
-    const auto above = std::lower_bound(times.begin(), times.end(), t);
-    if (above == times.end())
+    const auto above = std::lower_bound(steps.begin(), steps.end(), t,
+      [](const vtkInternals::Step& s, double value) { return s.Time < value; });
+    if (above == steps.end())
     {
-      k = times.size() - 1;
+      k = steps.size() - 1;
     }
-    else if (above != times.begin())
+    else if (above != steps.begin())
     {
-      k = static_cast<std::size_t>(above - times.begin());
-      if (std::abs(t - times[k - 1]) <= std::abs(times[k] - t))
+      k = static_cast<std::size_t>(above - steps.begin());
+      if (std::abs(t - steps[k - 1].Time) <= std::abs(steps[k].Time - t))
       {
         --k;
       }
     }
   }
+  const vtkInternals::Step step = steps[k];
+
+  // The segment that holds it: from the cache (moved to the front), or decoded.
+  auto cached = std::find_if(internals.Cache.begin(), internals.Cache.end(),
+    [&step](const vtkInternals::Segment& s) { return s.Index == step.Segment; });
+  if (cached != internals.Cache.end())
+  {
+    internals.Cache.splice(internals.Cache.begin(), internals.Cache, cached);
+  }
+  else
+  {
+    // Make room first: the segment dropped is freed before the new one is decoded.
+    while (!internals.Cache.empty() &&
+      static_cast<int>(internals.Cache.size()) >= std::max(1, this->SegmentCacheSize))
+    {
+      internals.Cache.pop_back();
+    }
+    this->UpdateProgress(0.05);
+    try
+    {
+      const twc::SegmentSpan& span = file.segment(step.Segment);
+      twc::DecoderOptions options;
+      options.detailLevels = levels;
+      twc::DecodeResult decoded = file.decodeFrames(span.first, span.first + span.frames, options);
+      ++this->NumberOfDecodes;
+      this->UpdateProgress(0.8);
+      std::size_t expected = 0;
+      for (const vtkInternals::Step& s : steps)
+      {
+        expected += s.Segment == step.Segment ? 1 : 0;
+      }
+      if (decoded.originalFrames.size() != expected || decoded.sequence.numFrames != expected)
+      {
+        // The decoder gives the frames its index announces; a file that does
+        // not must not index past the end below.
+        throw twc::Error("time segment " + std::to_string(step.Segment) + " gave " +
+          std::to_string(decoded.sequence.numFrames) + " frames where its index announces " +
+          std::to_string(expected) + ".");
+      }
+      const std::vector<twc::DataArray>& arrays = decoded.sequence.arrays;
+      if (internals.CellSource &&
+        std::none_of(arrays.begin(), arrays.end(), [](const twc::DataArray& a)
+          { return a.association == twc::DataArray::Association::Cell; }))
+      {
+        // The frames take the cells of the segments decoded before: not
+        // built again (cell arrays need them to check their size).
+        decoded.sequence.cells = twc::CellArray{};
+      }
+      std::vector<vtkSmartPointer<vtkPointSet>> frames = twc::toVTKDatasets(decoded.sequence);
+      vtkNew<vtkDoubleArray> rate;
+      rate->SetName("TWCRate");
+      rate->InsertNextValue(this->FileRate);
+      // Files written with renumbered points (twc encode --renumber) do not
+      // keep the original point ids: say so where filters can see it.
+      vtkNew<vtkIntArray> renumbered;
+      renumbered->SetName("TWCRenumbered");
+      renumbered->InsertNextValue(decoded.renumbered ? 1 : 0);
+      if (decoded.renumbered && !internals.Warned)
+      {
+        vtkWarningMacro(<< this->FileName << " was written with its points renumbered (twc "
+                        << "encode --renumber): point ids differ from the original's.");
+        internals.Warned = true;
+      }
+      if (!internals.CellSource && !frames.empty())
+      {
+        // The cells of the first frame decoded, without its points and
+        // arrays: every frame of every segment is made from it, so that all
+        // share the same cell objects (same MTime).
+        internals.CellSource.TakeReference(frames[0]->NewInstance());
+        internals.CellSource->ShallowCopy(frames[0]);
+        internals.CellSource->SetPoints(nullptr);
+        internals.CellSource->GetPointData()->Initialize();
+        internals.CellSource->GetCellData()->Initialize();
+        internals.CellSource->GetFieldData()->Initialize();
+      }
+      vtkInternals::Segment segment;
+      segment.Index = step.Segment;
+      for (std::size_t m = 0; m < frames.size(); ++m)
+      {
+        vtkSmartPointer<vtkPointSet> frame;
+        frame.TakeReference(internals.CellSource->NewInstance());
+        frame->ShallowCopy(internals.CellSource);
+        frame->SetPoints(frames[m]->GetPoints());
+        frame->GetPointData()->ShallowCopy(frames[m]->GetPointData());
+        frame->GetCellData()->ShallowCopy(frames[m]->GetCellData());
+        vtkNew<vtkFieldData> fields; // its own: ShallowCopy shares the source's
+        fields->ShallowCopy(frames[m]->GetFieldData());
+        vtkNew<vtkIntArray> original;
+        original->SetName("TWCOriginalFrame");
+        original->InsertNextValue(static_cast<int>(decoded.originalFrames[m]));
+        fields->AddArray(rate);
+        fields->AddArray(renumbered);
+        fields->AddArray(original);
+        frame->SetFieldData(fields);
+        segment.Frames.push_back(frame);
+      }
+      frames.clear();
+      internals.Cache.push_front(std::move(segment));
+    }
+    catch (const std::exception& e) // twc::Error in words; also std::bad_alloc on huge inputs
+    {
+      vtkErrorMacro(<< "Cannot decode " << this->FileName << ": " << e.what());
+      internals.DropDecoded();
+      return 0;
+    }
+  }
+  // A smaller cache asked since the last decode.
+  while (static_cast<int>(internals.Cache.size()) > std::max(1, this->SegmentCacheSize))
+  {
+    internals.Cache.pop_back();
+  }
+
+  const vtkInternals::Segment& segment = internals.Cache.front();
   vtkPointSet* output = vtkPointSet::GetData(outInfo);
-  if (!output || output->GetDataObjectType() != internals.Frames[k]->GetDataObjectType())
+  if (!output || step.Local >= segment.Frames.size() ||
+    output->GetDataObjectType() != segment.Frames[step.Local]->GetDataObjectType())
   {
     // The file was replaced by one of another kind since the output was made.
     vtkErrorMacro(<< this->FileName << " changed while it was open: reload it.");
     return 0;
   }
-  output->ShallowCopy(internals.Frames[k]);
-  output->GetInformation()->Set(vtkDataObject::DATA_TIME_STEP(), internals.Times[k]);
+  output->ShallowCopy(segment.Frames[step.Local]);
+  output->GetInformation()->Set(vtkDataObject::DATA_TIME_STEP(), step.Time);
   return 1;
 }
 
@@ -308,8 +450,11 @@ void vtkTWCReader::PrintSelf(ostream& os, vtkIndent indent)
   os << indent << "FileName: " << (this->FileName ? this->FileName : "(none)") << "\n";
   os << indent << "DetailLevels: " << this->DetailLevels
      << (this->DetailLevels < 0 ? " (all)" : "") << "\n";
+  os << indent << "SegmentCacheSize: " << this->SegmentCacheSize << "\n";
   os << indent << "NumberOfLevels: " << this->NumberOfLevels << "\n";
   os << indent << "NumberOfStoredFrames: " << this->NumberOfStoredFrames << "\n";
+  os << indent << "NumberOfSegments: " << this->NumberOfSegments << "\n";
+  os << indent << "SegmentLength: " << this->SegmentLength << "\n";
   os << indent << "FileRate: " << this->FileRate << "\n";
   os << indent << "NumberOfDecodes: " << this->NumberOfDecodes << "\n";
 }

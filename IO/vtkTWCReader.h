@@ -4,10 +4,17 @@
  * @brief   reads a .twc file as a temporal vtkPolyData or vtkUnstructuredGrid
  *
  * Publishes the file's time values (TIME_STEPS, TIME_RANGE) and answers a
- * time request with the nearest step. The file is decoded once, at the first
- * request for data, and kept: moving through time afterwards costs a shallow
- * copy. Every step shares the same cell arrays (same objects, same MTime), so
- * consumers see that the connectivity does not change; only the points do.
+ * time request with the nearest step. The file stays open (twc::FileDecoder):
+ * UpdateInformation reads its header, time values, cells and index only, and
+ * a request for a time decodes the time segment that holds that step, and
+ * nothing else. The last SegmentCacheSize segments decoded are kept (least
+ * recently used dropped first), so that stepping through a file in either
+ * direction decodes each segment once, and moving within a segment costs a
+ * shallow copy. A format 1.x file, or a 2.x file of one segment, is one
+ * segment: it is decoded once, at the first request for data, and kept.
+ * Every step of every segment shares the same cell arrays (same objects,
+ * same MTime), so consumers see that the connectivity does not change; only
+ * the points do.
  *
  * DetailLevels decodes the approximation and that many detail levels only
  * (coarse first): the sequence at 1/2^(N-k) of its frame rate, faster to
@@ -47,6 +54,20 @@ public:
   vtkGetMacro(DetailLevels, int);
   ///@}
 
+  ///@{
+  /**
+   * How many decoded time segments the reader keeps, at least 1 (default 2):
+   * the segment shown and the one shown before it, so that playing forward
+   * or backward, or a filter that asks for neighbouring times across a
+   * segment boundary, decodes each segment once. Each segment kept holds its
+   * frames decoded: (segment length) x (points) x 12 bytes for float
+   * coordinates, 24 for double, plus the data arrays. Lowering the value
+   * drops the oldest segments at the next update.
+   */
+  vtkSetClampMacro(SegmentCacheSize, int, 1, VTK_INT_MAX);
+  vtkGetMacro(SegmentCacheSize, int);
+  ///@}
+
   /** 1 if the file starts with the .twc magic number, else 0. */
   static int CanReadFile(const char* fileName);
 
@@ -55,10 +76,18 @@ public:
   vtkGetMacro(NumberOfLevels, int);
   vtkGetMacro(NumberOfStoredFrames, vtkIdType);
   vtkGetMacro(FileRate, double);
+  /** Its time segments (1 for a format 1.x file) and their length in frames (0 for one segment). */
+  vtkGetMacro(NumberOfSegments, int);
+  vtkGetMacro(SegmentLength, vtkIdType);
   ///@}
 
-  /** How many times the file was decoded (each decode is a full pass). */
+  /**
+   * How many time segments the reader decoded since it was made (a 1.x file
+   * is one segment: stepping through all of it is one decode).
+   */
   vtkGetMacro(NumberOfDecodes, int);
+  /** How many decoded segments are held now. */
+  int GetNumberOfCachedSegments() const;
 
 protected:
   vtkTWCReader();
@@ -71,17 +100,20 @@ protected:
 
   char* FileName = nullptr;
   int DetailLevels = -1;
+  int SegmentCacheSize = 2;
   int NumberOfLevels = 0;
   vtkIdType NumberOfStoredFrames = 0;
   double FileRate = 0.0;
+  int NumberOfSegments = 0;
+  vtkIdType SegmentLength = 0;
   int NumberOfDecodes = 0;
 
 private:
   vtkTWCReader(const vtkTWCReader&) = delete;
   void operator=(const vtkTWCReader&) = delete;
 
-  /// Reads the file's bytes and header when the name or the file changed;
-  /// false (with an error reported) if it cannot be read.
+  /// Opens the file (header, times, cells, index) when the name or the file
+  /// changed; false (with an error reported) if it cannot be read.
   bool LoadFile();
 
   class vtkInternals;

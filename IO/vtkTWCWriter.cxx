@@ -5,8 +5,11 @@
 #include "vtkTWCTemporalGather.h"
 
 #include "twcCodec.h"
+#include "twcDecoder.h"
 #include "twcInputCheck.h"
 #include "twcMetrics.h"
+#include "twcSegment.h"
+#include "twcStreamEncoder.h"
 #include "twcVTKSequence.h"
 
 #include "vtkDataObject.h"
@@ -21,7 +24,177 @@
 
 #include <algorithm>
 #include <iomanip>
+#include <memory>
 #include <sstream>
+
+namespace
+{
+
+/// The segment length the writer uses unless told otherwise: the codec's.
+constexpr int DefaultSegmentLength =
+  twc::DefaultSegmentFrames > 0 ? static_cast<int>(twc::DefaultSegmentFrames) : 64;
+
+/// "time step 3 (t = 0.3)", as the codec names steps.
+std::string stepName(std::size_t k, double t)
+{
+  return "time step " + std::to_string(k) + " (t = " + twc::formatNumber(t) + ")";
+}
+
+/// A streamed write in progress: what the passes over the input build.
+struct StreamedWrite
+{
+  enum Pass
+  {
+    Scan,    ///< the arrays that change, the outliers, and the rate plan if any
+    Replan,  ///< a rate plan again, with the arrays that change (rate targets)
+    Encode,  ///< every step into the StreamEncoder
+    Measure, ///< the file decoded segment by segment against the steps
+  };
+  std::vector<Pass> Passes;
+  std::size_t PassIndex = 0;
+  std::size_t Steps = 0; // time steps of the input
+  twc::EncoderOptions Options;
+  bool KeepArrays = true;
+  twc::ArraySelection Selection = twc::ArraySelection::All;
+
+  // Step 0: the mesh, and every array with its values at step 0.
+  twc::Sequence Layout;
+  std::vector<bool> Changes; // per array of Layout
+  // What the encoder gets: the static arrays with values, the changing ones described.
+  twc::Sequence Final;
+  std::unique_ptr<twc::RatePlan> Plan;
+  std::unique_ptr<twc::StreamEncoder> Encoder;
+  twc::StreamEncoder::Result Result;
+  bool Encoded = false;
+
+  std::unique_ptr<twc::FileDecoder> Written;
+  twc::Sequence Chunk; // the steps of the segment being measured
+  std::size_t Segment = 0;
+  twc::ErrorAccumulator Errors;
+  twc::ErrorStats Stats;
+
+  twc::OutlierReport Outliers;
+
+  Pass Current() const { return this->Passes[this->PassIndex]; }
+
+  /// `one` (one step) against step 0: the same mesh and arrays; in the
+  /// precision of step 0 (a float step in a double sequence is widened).
+  void Check(twc::Sequence& one, std::size_t k, double t) const
+  {
+    std::string where = stepName(k, t);
+    where[0] = 'T';
+    const std::string same = "; TWC needs the same points and cells at every time step.";
+    if (one.kind != this->Layout.kind)
+    {
+      throw twc::Error(where + " is " +
+        (one.kind == twc::DatasetKind::PolyData ? "polydata" : "an unstructured grid") +
+        " but time step 0 is " +
+        (this->Layout.kind == twc::DatasetKind::PolyData ? "polydata" : "an unstructured grid") +
+        same);
+    }
+    if (one.numPoints != this->Layout.numPoints)
+    {
+      throw twc::Error(where + " has " + std::to_string(one.numPoints) + " points but time step 0 has " +
+        std::to_string(this->Layout.numPoints) + same);
+    }
+    if (!(one.cells == this->Layout.cells))
+    {
+      throw twc::Error(where + " has different cells from time step 0" + same);
+    }
+    if (one.scalar != this->Layout.scalar)
+    {
+      if (this->Layout.scalar == twc::ScalarKind::Float64)
+      {
+        one.points64.assign(one.points32.begin(), one.points32.end());
+        one.points32 = std::vector<float>();
+        one.scalar = twc::ScalarKind::Float64;
+      }
+      else
+      {
+        throw twc::Error(where + " has double coordinates where time step 0 has float ones: "
+                                 "a sequence this long is written a step at a time and must keep "
+                                 "the precision of its first step.");
+      }
+    }
+    for (const twc::DataArray& want : this->Layout.arrays)
+    {
+      const char* kind = want.association == twc::DataArray::Association::Point ? "point" : "cell";
+      const auto it = std::find_if(one.arrays.begin(), one.arrays.end(),
+        [&want](const twc::DataArray& a)
+        { return a.name == want.name && a.association == want.association; });
+      if (it == one.arrays.end())
+      {
+        throw twc::Error(where + " has no " + kind + " array '" + want.name +
+          "' but time step 0 has; TWC needs the same data arrays at every time step.");
+      }
+      if (it->vtkType != want.vtkType || it->components != want.components ||
+        it->values.size() != want.values.size())
+      {
+        throw twc::Error(where + " has the " + kind + " array '" + want.name +
+          "' with another type, number of components or size than time step 0; TWC needs the "
+          "same data arrays at every time step.");
+      }
+    }
+  }
+
+  /// The values of Layout's array i in `one` (checked to be there).
+  static const twc::DataArray& ArrayOf(const twc::Sequence& one, const twc::DataArray& want)
+  {
+    return *std::find_if(one.arrays.begin(), one.arrays.end(), [&want](const twc::DataArray& a)
+      { return a.name == want.name && a.association == want.association; });
+  }
+
+  /// Adds the outliers of step k to the report.
+  void AddOutliers(const twc::Sequence& one, std::size_t k)
+  {
+    twc::OutlierReport r = twc::findOutliers(one);
+    if (r.empty())
+    {
+      return;
+    }
+    for (twc::Outlier& o : r.outliers)
+    {
+      o.frame = k;
+    }
+    if (this->Outliers.empty() || r.outliers.front().extents > this->Outliers.outliers.front().extents)
+    {
+      this->Outliers.extent = r.extent;
+    }
+    this->Outliers.count += r.count;
+    this->Outliers.outliers.insert(this->Outliers.outliers.end(), r.outliers.begin(), r.outliers.end());
+    std::stable_sort(this->Outliers.outliers.begin(), this->Outliers.outliers.end(),
+      [](const twc::Outlier& a, const twc::Outlier& b) { return a.extents > b.extents; });
+    if (this->Outliers.outliers.size() > 5)
+    {
+      this->Outliers.outliers.resize(5);
+    }
+  }
+
+  /// The layout the encoder gets, once the first pass found which arrays change.
+  void MakeFinal()
+  {
+    this->Final = this->Layout;
+    this->Final.arrays.clear();
+    for (std::size_t i = 0; i < this->Layout.arrays.size(); ++i)
+    {
+      twc::DataArray a = this->Layout.arrays[i];
+      a.timeVarying = this->Changes[i];
+      if (a.timeVarying && this->Selection == twc::ArraySelection::Static)
+      {
+        continue;
+      }
+      if (a.timeVarying)
+      {
+        a.values.clear();
+      }
+      this->Final.arrays.push_back(std::move(a));
+    }
+  }
+
+  bool AnyChange() const { return std::find(this->Changes.begin(), this->Changes.end(), true) != this->Changes.end(); }
+};
+
+} // namespace
 
 class vtkTWCWriter::vtkInternals
 {
@@ -31,12 +204,14 @@ public:
   {
   }
   vtkTWCTemporalGather Gather;
+  std::unique_ptr<StreamedWrite> Stream;
 };
 
 vtkStandardNewMacro(vtkTWCWriter);
 
 vtkTWCWriter::vtkTWCWriter()
-  : Internals(new vtkInternals(this))
+  : SegmentLength(DefaultSegmentLength)
+  , Internals(new vtkInternals(this))
 {
 }
 
@@ -80,7 +255,17 @@ vtkTypeBool vtkTWCWriter::ProcessRequest(
 int vtkTWCWriter::RequestInformation(
   vtkInformation*, vtkInformationVector** inputVector, vtkInformationVector*)
 {
-  this->Internals->Gather.RequestInformation(inputVector);
+  vtkTWCTemporalGather& gather = this->Internals->Gather;
+  gather.RequestInformation(inputVector);
+  // Steps for more than one segment (a remainder under half a segment joins
+  // the last, so up to 1.5 SegmentLength make one): streamed, whatever was
+  // left of an earlier write dropped. One segment is gathered: the same file
+  // as StreamEncoder would write, in one pass over the input.
+  const bool streamed = this->SegmentLength > 0 &&
+    twc::splitSegments(gather.GetNumberOfSteps(), static_cast<std::size_t>(this->SegmentLength), 1)
+        .size() > 1;
+  gather.SetStreaming(streamed);
+  this->Internals->Stream.reset();
   return 1;
 }
 
@@ -94,13 +279,35 @@ int vtkTWCWriter::RequestUpdateExtent(
 int vtkTWCWriter::RequestData(
   vtkInformation* request, vtkInformationVector** inputVector, vtkInformationVector*)
 {
-  this->SetErrorCode(vtkErrorCode::NoError);
   if (!this->FileName || !*this->FileName)
   {
     vtkErrorMacro(<< "Give the writer a file name (FileName) before writing.");
     this->SetErrorCode(vtkErrorCode::NoFileNameError);
+    this->Internals->Gather.Stop(request);
+    this->Internals->Stream.reset();
     return 0;
   }
+  return this->Internals->Gather.GetStreaming() ? this->WriteStreamed(request, inputVector)
+                                                : this->WriteGathered(request, inputVector);
+}
+
+namespace
+{
+twc::EncoderOptions encoderOptions(int wavelet, int levels, int mode, double rate, double kgError,
+  double maxError, double step)
+{
+  twc::EncoderOptions options;
+  options.scheme = static_cast<twc::WaveletScheme>(wavelet);
+  options.levels = levels < 0 ? -1 : levels;
+  options.autoLevels = levels == vtkTWCWriter::LEVELS_AUTO;
+  twc::vtk::setTarget(options, mode, rate, kgError, maxError, step);
+  return options;
+}
+}
+
+int vtkTWCWriter::WriteGathered(vtkInformation* request, vtkInformationVector** inputVector)
+{
+  this->SetErrorCode(vtkErrorCode::NoError);
   vtkTWCTemporalGather& gather = this->Internals->Gather;
   switch (gather.RequestData(request, inputVector))
   {
@@ -112,6 +319,7 @@ int vtkTWCWriter::RequestData(
       gather.ReportProgress(0.5 * gather.GetProgress());
       return 1;
     case vtkTWCTemporalGather::Ready:
+    case vtkTWCTemporalGather::Step: // not streaming: does not happen
       break;
   }
   vtkTWCTemporalGather::ProgressScope progress(gather);
@@ -133,12 +341,8 @@ int vtkTWCWriter::RequestData(
     {
       vtkWarningMacro(<< outliers.describe());
     }
-    twc::EncoderOptions options;
-    options.scheme = static_cast<twc::WaveletScheme>(this->Wavelet);
-    options.levels = this->Levels < 0 ? -1 : this->Levels;
-    options.autoLevels = this->Levels == LEVELS_AUTO;
-    twc::vtk::setTarget(
-      options, this->TargetMode, this->Rate, this->KGError, this->MaxError, this->Step);
+    twc::EncoderOptions options = encoderOptions(this->Wavelet, this->Levels, this->TargetMode,
+      this->Rate, this->KGError, this->MaxError, this->Step);
     // Reading the steps is the first half; encoding most of the rest, and
     // decoding the file to measure it the last tenth.
     const double encodeShare = this->MeasureErrors ? 0.4 : 0.5;
@@ -150,6 +354,8 @@ int vtkTWCWriter::RequestData(
     this->WrittenBytes = static_cast<vtkIdType>(result.bytes.size());
     this->WrittenKGError = -1;
     this->WrittenMaxError = -1;
+    this->WrittenSegments = 1;
+    this->InputPasses = 1;
     if (this->MeasureErrors)
     {
       // The errors of what a reader of this file will see: the bytes just
@@ -160,18 +366,7 @@ int vtkTWCWriter::RequestData(
       this->WrittenMaxError = stats.maxError;
       gather.ReportProgress(1.0);
     }
-    std::ostringstream message;
-    message << "TWC writer: " << this->FileName << ": " << this->WrittenBytes << " bytes, "
-            << std::setprecision(6) << this->WrittenRate << " bits per vertex per frame ("
-            << seq.numPoints << " points, " << seq.numFrames << " time steps, "
-            << result.header.levels << " levels)";
-    if (this->MeasureErrors)
-    {
-      message << ", KG error " << this->WrittenKGError << " %, maximum error "
-              << this->WrittenMaxError;
-    }
-    message << ".\n";
-    vtkOutputWindowDisplayText(message.str().c_str());
+    this->ReportWritten(seq.numPoints, seq.numFrames, result.header.levels);
   }
   catch (const std::exception& e) // twc::Error in words; also std::bad_alloc on huge inputs
   {
@@ -183,6 +378,255 @@ int vtkTWCWriter::RequestData(
   // whole sequence until it is deleted would double the memory it needs.
   gather.Release();
   return ok;
+}
+
+int vtkTWCWriter::WriteStreamed(vtkInformation* request, vtkInformationVector** inputVector)
+{
+  vtkTWCTemporalGather& gather = this->Internals->Gather;
+  std::unique_ptr<StreamedWrite>& stream = this->Internals->Stream;
+  switch (gather.RequestData(request, inputVector))
+  {
+    case vtkTWCTemporalGather::Failed:
+      vtkErrorMacro(<< gather.GetError());
+      this->SetErrorCode(vtkErrorCode::UnknownError);
+      stream.reset();
+      gather.EndProgress();
+      return 0;
+    case vtkTWCTemporalGather::Continue: // the same step asked again
+      return 1;
+    case vtkTWCTemporalGather::Ready: // not streaming: does not happen
+    case vtkTWCTemporalGather::Step:
+      break;
+  }
+  const std::size_t k = gather.GetCurrentStep();
+  const double t = gather.GetTimeSteps()[k];
+  try
+  {
+    if (gather.GetPass() == 1 && k == 0)
+    {
+      // A new write: the passes it needs.
+      this->SetErrorCode(vtkErrorCode::NoError);
+      stream = std::make_unique<StreamedWrite>();
+      StreamedWrite& s = *stream;
+      s.Steps = gather.GetNumberOfSteps();
+      s.Selection = static_cast<twc::ArraySelection>(std::clamp(this->Arrays, 0, 2));
+      s.KeepArrays = s.Selection != twc::ArraySelection::None;
+      s.Options = encoderOptions(this->Wavelet, this->Levels, this->TargetMode, this->Rate,
+        this->KGError, this->MaxError, this->Step);
+      s.Options.segmentFrames = static_cast<std::size_t>(this->SegmentLength);
+    }
+    if (!stream)
+    {
+      throw twc::Error("the time steps came in out of order (the write was interrupted); write again.");
+    }
+    StreamedWrite& s = *stream;
+    vtkPointSet* frame = vtkPointSet::SafeDownCast(gather.GetCurrentFrame(0));
+    twc::Sequence one;
+    try
+    {
+      one = twc::fromVTKDatasets({ frame }, { t });
+    }
+    catch (const twc::Error& e)
+    {
+      throw twc::Error(stepName(k, t) + ": " + e.what());
+    }
+    if (!s.KeepArrays)
+    {
+      one.arrays.clear();
+    }
+    if (s.Passes.empty())
+    {
+      // Step 0 of the first pass sets the mesh and the arrays.
+      s.Layout = one;
+      s.Changes.assign(s.Layout.arrays.size(), false);
+      const bool planned = s.Options.control == twc::RateControl::Rate ||
+        s.Options.control == twc::RateControl::KGError;
+      if (planned || !s.Layout.arrays.empty())
+      {
+        s.Passes.push_back(StreamedWrite::Scan);
+        if (planned)
+        {
+          // Every array as if static: right unless one changes, which only
+          // a rate target needs to know before planning (its bytes count).
+          s.Plan = std::make_unique<twc::RatePlan>(s.Layout, s.Options);
+        }
+      }
+      else
+      {
+        s.MakeFinal();
+      }
+      s.Passes.push_back(StreamedWrite::Encode);
+      if (this->MeasureErrors)
+      {
+        s.Passes.push_back(StreamedWrite::Measure);
+      }
+    }
+    s.Check(one, k, t);
+    if (s.PassIndex == 0)
+    {
+      s.AddOutliers(one, k);
+    }
+
+    const bool last = gather.IsLastStep();
+    switch (s.Current())
+    {
+      case StreamedWrite::Scan:
+        for (std::size_t i = 0; i < s.Layout.arrays.size(); ++i)
+        {
+          const std::vector<std::uint8_t>& first = s.Layout.arrays[i].values;
+          const std::vector<std::uint8_t>& now = StreamedWrite::ArrayOf(one, s.Layout.arrays[i]).values;
+          s.Changes[i] = s.Changes[i] || !std::equal(first.begin(), first.end(), now.begin());
+        }
+        if (s.Plan)
+        {
+          s.Plan->addFrames(one);
+        }
+        if (last)
+        {
+          s.MakeFinal();
+          if (s.Plan && s.Options.control == twc::RateControl::Rate && s.AnyChange())
+          {
+            // The plan counted the changing arrays once: planned again with
+            // their bytes in every segment.
+            s.Plan = std::make_unique<twc::RatePlan>(s.Final, s.Options);
+            s.Passes.insert(s.Passes.begin() + 1, StreamedWrite::Replan);
+          }
+          else if (s.Plan)
+          {
+            s.Plan->finish();
+          }
+        }
+        break;
+      case StreamedWrite::Replan:
+        s.Plan->addFrames(one);
+        if (last)
+        {
+          s.Plan->finish();
+        }
+        break;
+      case StreamedWrite::Encode:
+        if (k == 0)
+        {
+          if (!s.Outliers.empty())
+          {
+            // Said once, before the coding, as twc encode says it; the file is still written.
+            vtkWarningMacro(<< s.Outliers.describe());
+          }
+          s.Encoder = std::make_unique<twc::StreamEncoder>(this->FileName, s.Final, s.Options, s.Plan.get());
+        }
+        for (const twc::DataArray& a : s.Final.arrays)
+        {
+          if (!a.timeVarying && !(StreamedWrite::ArrayOf(one, a).values == a.values))
+          {
+            throw twc::Error("the array '" + a.name + "' of " + stepName(k, t) +
+              " differs from what the first reading of the steps gave: the input must give the "
+              "same data each time it is asked for a step.");
+          }
+        }
+        s.Encoder->addFrames(one);
+        if (last)
+        {
+          s.Result = s.Encoder->finish();
+          s.Encoder.reset();
+          s.Plan.reset();
+          s.Encoded = true;
+        }
+        break;
+      case StreamedWrite::Measure:
+        if (k == 0)
+        {
+          s.Written = std::make_unique<twc::FileDecoder>(this->FileName);
+          s.Chunk.kind = s.Layout.kind;
+          s.Chunk.scalar = s.Layout.scalar;
+          s.Chunk.numPoints = s.Layout.numPoints;
+        }
+        {
+          twc::Sequence& c = s.Chunk;
+          c.times.push_back(t);
+          ++c.numFrames;
+          twc::visitPoints(c, [&one](auto& p) {
+            using Real = typename std::decay_t<decltype(p)>::value_type;
+            const std::vector<Real>& src = twc::pointsOf<Real>(one);
+            p.insert(p.end(), src.begin(), src.end());
+          });
+          if (s.Segment >= s.Written->numSegments())
+          {
+            throw twc::Error("the file written holds fewer time steps than the input.");
+          }
+          const twc::SegmentSpan& span = s.Written->segment(s.Segment);
+          if (c.numFrames == span.frames)
+          {
+            const twc::DecodeResult d = s.Written->decodeFrames(span.first, span.first + span.frames);
+            s.Errors.add(c, d.sequence);
+            c.times.clear();
+            c.points32.clear();
+            c.points64.clear();
+            c.numFrames = 0;
+            ++s.Segment;
+          }
+        }
+        if (last)
+        {
+          s.Stats = s.Errors.result();
+          s.Written.reset();
+        }
+        break;
+    }
+    const double passes = static_cast<double>(s.Passes.size());
+    gather.ReportProgress((s.PassIndex + (k + 1.0) / s.Steps) / passes);
+    if (!last)
+    {
+      return 1;
+    }
+    if (++s.PassIndex < s.Passes.size())
+    {
+      gather.Rewind(request);
+      return 1;
+    }
+    // Every pass done.
+    this->WrittenBytes = static_cast<vtkIdType>(s.Result.fileBytes);
+    this->WrittenRate = s.Result.bitsPerVertexPerFrame();
+    this->WrittenKGError = this->MeasureErrors ? s.Stats.kgError : -1;
+    this->WrittenMaxError = this->MeasureErrors ? s.Stats.maxError : -1;
+    this->WrittenSegments = static_cast<int>(s.Result.segments);
+    this->InputPasses = static_cast<int>(s.Passes.size());
+    this->ReportWritten(s.Layout.numPoints, s.Steps, s.Result.header.levels);
+    gather.ReportProgress(1.0);
+  }
+  catch (const std::exception& e) // twc::Error in words; also std::bad_alloc on huge inputs
+  {
+    vtkErrorMacro(<< "Cannot write " << this->FileName << ": " << e.what());
+    this->SetErrorCode(vtkErrorCode::UnknownError);
+    gather.Stop(request);
+    stream.reset(); // an unfinished StreamEncoder removes its temporary file
+    gather.EndProgress();
+    return 0;
+  }
+  stream.reset();
+  gather.Release();
+  gather.EndProgress();
+  return 1;
+}
+
+void vtkTWCWriter::ReportWritten(std::size_t numPoints, std::size_t numFrames, int levels)
+{
+  std::ostringstream message;
+  message << "TWC writer: " << this->FileName << ": " << this->WrittenBytes << " bytes, "
+          << std::setprecision(6) << this->WrittenRate << " bits per vertex per frame ("
+          << numPoints << " points, " << numFrames << " time steps, " << levels << " levels";
+  if (this->WrittenSegments > 1)
+  {
+    message << ", " << this->WrittenSegments << " segments of " << this->SegmentLength
+            << " time steps, streamed in " << this->InputPasses << " passes";
+  }
+  message << ")";
+  if (this->MeasureErrors)
+  {
+    message << ", KG error " << this->WrittenKGError << " %, maximum error "
+            << this->WrittenMaxError;
+  }
+  message << ".\n";
+  vtkOutputWindowDisplayText(message.str().c_str());
 }
 
 void vtkTWCWriter::WriteData()
@@ -203,9 +647,12 @@ void vtkTWCWriter::PrintSelf(ostream& os, vtkIndent indent)
   os << indent << "Step: " << this->Step << "\n";
   os << indent << "Wavelet: " << this->Wavelet << "\n";
   os << indent << "Levels: " << this->Levels << "\n";
+  os << indent << "SegmentLength: " << this->SegmentLength << "\n";
   os << indent << "WrittenRate: " << this->WrittenRate << "\n";
   os << indent << "MeasureErrors: " << this->MeasureErrors << "\n";
   os << indent << "WrittenBytes: " << this->WrittenBytes << "\n";
   os << indent << "WrittenKGError: " << this->WrittenKGError << "\n";
   os << indent << "WrittenMaxError: " << this->WrittenMaxError << "\n";
+  os << indent << "WrittenSegments: " << this->WrittenSegments << "\n";
+  os << indent << "InputPasses: " << this->InputPasses << "\n";
 }

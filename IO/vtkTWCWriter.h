@@ -7,8 +7,24 @@
  * while its cells stay the same (an animated character, a cloth, a crash or FE
  * simulation). Write() reads every time step of it (the writer drives the
  * pipeline through the steps, as vtkExodusIIWriter does), compresses the
- * sequence with twc::encode and writes the file through a temporary name and a
- * rename, so that a failure never leaves a half-written file.
+ * sequence and writes the file through a temporary name and a rename, so that
+ * a failure never leaves a half-written file.
+ *
+ * A sequence that makes one time segment (up to SegmentLength steps, or half
+ * as many again: a remainder shorter than half a segment joins the last one;
+ * any, with SegmentLength 0) is gathered in memory and coded at once with
+ * twc::encode: a format 1.0 file. A longer one is streamed: the writer asks
+ * for the steps one at a time and hands each to twc::StreamEncoder, which
+ * codes and writes a time segment of SegmentLength steps as soon as it fills
+ * (a format 2.x file), so that memory stays that of a few segments whatever
+ * the number of steps.
+ * The steps are then read more than once, in order: a first pass when there
+ * are data arrays (to find those that change over time) or for a rate or KG
+ * error target (twc::RatePlan: the models of every segment, so that the
+ * target holds for the whole file), the pass that codes them, and a last
+ * pass that measures the errors of the file written (MeasureErrors), segment
+ * by segment. A rate target with data arrays that change takes one more
+ * first pass (their bytes count in the rate).
  *
  * The compression target is one of: a rate in bits per vertex per frame (the
  * whole file counted), a KG error in percent, a maximum coordinate error, or a
@@ -124,7 +140,9 @@ public:
    * frame (8 bytes / (V T), every byte counted), and the KG error (percent)
    * and largest coordinate error of the sequence the file decodes to,
    * against the input (twc::decode of the bytes written, then
-   * twc::compareSequences: the figures `twc compare` gives for the file).
+   * twc::compareSequences: the figures `twc compare` gives for the file; a
+   * streamed file is decoded a segment at a time with twc::FileDecoder and
+   * compared with the steps read once more, twc::ErrorAccumulator).
    * Write() also prints them as a text message (vtkOutputWindow: ParaView's
    * Output Messages). FileBytes and BitsPerVertexPerFrame are the same
    * values as WrittenBytes and WrittenRate.
@@ -146,6 +164,32 @@ public:
   vtkSetMacro(MeasureErrors, vtkTypeBool);
   vtkGetMacro(MeasureErrors, vtkTypeBool);
   vtkBooleanMacro(MeasureErrors, vtkTypeBool);
+  ///@}
+
+  ///@{
+  /**
+   * Time steps per time segment: an input of more than one segment is
+   * streamed and written as a format 2.x file of segments of this many steps
+   * (the last takes what is left, a remainder shorter than half a segment
+   * joining it), each decodable on its own, so that the
+   * TWC reader decodes only the segment it shows. 0 codes every step in one
+   * segment, gathered in memory (a format 1.0 file, as before segments).
+   * The default is the codec's (twc::DefaultSegmentFrames, 64 where that is
+   * 0), the segment length `twc encode` uses. Shorter segments cost more
+   * bytes at the same error, and no fewer than 2^Levels steps are allowed.
+   */
+  vtkSetClampMacro(SegmentLength, int, 0, VTK_INT_MAX);
+  vtkGetMacro(SegmentLength, int);
+  ///@}
+
+  ///@{
+  /**
+   * What the last successful Write() did: the time segments it wrote (1 for
+   * a sequence gathered in memory) and how many times it read every time
+   * step of its input (1 when gathered; 1 to 4 when streamed).
+   */
+  vtkGetMacro(WrittenSegments, int);
+  vtkGetMacro(InputPasses, int);
   ///@}
 
   vtkTypeBool ProcessRequest(vtkInformation*, vtkInformationVector**, vtkInformationVector*) override;
@@ -170,6 +214,9 @@ protected:
   int Wavelet = 2;
   int Levels = -1;
   vtkTypeBool MeasureErrors = 1;
+  int SegmentLength = 64; // the codec's default, set by the constructor
+  int WrittenSegments = 0;
+  int InputPasses = 0;
   double WrittenRate = 0.0;
   vtkIdType WrittenBytes = 0;
   double WrittenKGError = 0.0;
@@ -178,6 +225,13 @@ protected:
 private:
   vtkTWCWriter(const vtkTWCWriter&) = delete;
   void operator=(const vtkTWCWriter&) = delete;
+
+  /// The two ways of writing: every step gathered, then twc::encode; or
+  /// the steps streamed into twc::StreamEncoder, one per pass of the loop.
+  int WriteGathered(vtkInformation* request, vtkInformationVector** inputVector);
+  int WriteStreamed(vtkInformation* request, vtkInformationVector** inputVector);
+  /// The Output Messages line and the information properties' values.
+  void ReportWritten(std::size_t numPoints, std::size_t numFrames, int levels);
 
   class vtkInternals;
   vtkInternals* Internals;

@@ -6,10 +6,12 @@
                      long_help="Reads a .twc file (temporal wavelet compression of an animated mesh) as a temporal polydata or unstructured grid.">
         Reads a .twc file written by the TWC writer or the twc command-line tool:
         an animated mesh or time-varying point set compressed with a temporal
-        wavelet transform (Payan and Antonini 2007). The file is decoded once,
-        at the first update, and kept in memory: moving through time afterwards
-        costs nothing. All time steps share the same cells. Detail Levels
-        decodes a reduced frame rate.
+        wavelet transform (Payan and Antonini 2007). The file stays open and
+        is decoded a time segment at a time: showing a time decodes the
+        segment that holds it, and the last Segment Cache Size segments are
+        kept, so that moving through time decodes each segment once (a file
+        of one segment is decoded once, at the first update). All time steps
+        share the same cells. Detail Levels decodes a reduced frame rate.
       </Documentation>
       <StringVectorProperty name="FileName"
                             command="SetFileName"
@@ -69,6 +71,22 @@
           everything.
         </Documentation>
       </IntVectorProperty>
+      <IntVectorProperty name="SegmentCacheSize"
+                         label="Segment Cache Size"
+                         command="SetSegmentCacheSize"
+                         number_of_elements="1"
+                         default_values="2"
+                         panel_visibility="advanced">
+        <IntRangeDomain name="range" min="1" />
+        <Documentation>
+          How many decoded time segments to keep (at least 1). With 2, the
+          default, playing forward or backward, or a filter that asks for
+          neighbouring times across a segment boundary, decodes each segment
+          once. Each segment kept holds its frames decoded: about (segment
+          length) x (points) x 12 bytes for float coordinates, 24 for double,
+          plus the data arrays; a file of one segment is always kept whole.
+        </Documentation>
+      </IntVectorProperty>
       <!-- What the file holds, read with its header (UpdatePipelineInformation).
            Information-only properties are hidden (panel_visibility "never")
            unless told otherwise, and pvpython then defines no attribute for
@@ -98,12 +116,20 @@
         <SimpleIntInformationHelper />
         <Documentation>The time steps the file holds (all levels decoded).</Documentation>
       </IntVectorProperty>
+      <IntVectorProperty name="NumberOfSegments"
+                         label="Segments In File"
+                         command="GetNumberOfSegments"
+                         information_only="1"
+                         panel_visibility="default">
+        <SimpleIntInformationHelper />
+        <Documentation>The time segments the file holds, each decoded on its own (1 for a format 1.x file).</Documentation>
+      </IntVectorProperty>
       <IntVectorProperty name="NumberOfDecodes"
                          command="GetNumberOfDecodes"
                          information_only="1"
                          panel_visibility="never">
         <SimpleIntInformationHelper />
-        <Documentation>How many times the file was decoded (once per Detail Levels value).</Documentation>
+        <Documentation>How many time segments the reader decoded so far (a file of one segment: once per Detail Levels value).</Documentation>
       </IntVectorProperty>
       <Hints>
         <ReaderFactory extensions="twc"
@@ -119,9 +145,13 @@
         Compresses every time step of an animated mesh (polydata or unstructured
         grid whose points move while its cells stay the same) into one .twc
         file with the temporal wavelet coder. All time steps are read, whatever
-        time is shown. The file is written under a temporary name and renamed,
-        so that a failure never leaves a half-written file. Point and cell data
-        arrays are stored exactly (see Data Arrays).
+        time is shown. An input of more than one segment (see Segment Length)
+        is streamed: the steps are read one at a time, two to four times over,
+        and coded a segment at a time, so that memory stays that of a few
+        segments. The
+        file is written under a temporary name and renamed, so that a failure
+        never leaves a half-written file. Point and cell data arrays are
+        stored exactly (see Data Arrays).
       </Documentation>
       <InputProperty name="Input" command="SetInputConnection" panel_visibility="never">
         <!-- The input domain of the writer and the three filters (the same in
@@ -293,6 +323,30 @@
           number of time steps.
         </Documentation>
       </IntVectorProperty>
+      <!-- The default is the codec's twc::DefaultSegmentFrames (64 where it
+           is 0), as vtkTWCWriter's constructor sets it; test_plugin_xml.py
+           checks that the two agree. -->
+      <IntVectorProperty name="SegmentLength"
+                         label="Segment Length"
+                         command="SetSegmentLength"
+                         number_of_elements="1"
+                         default_values="128"
+                         panel_visibility="advanced">
+        <IntRangeDomain name="range" min="0" />
+        <Documentation>
+          Time steps per time segment. An input of more than one segment
+          (more than 1.5 times this many steps: a shorter remainder joins the
+          last segment) is streamed:
+          read one step at a time, two to four times over (a first reading for
+          a rate or KG error target or when there are data arrays, the coding,
+          a last reading to measure the errors), and written as segments of
+          this many steps, each decodable on its own, so that the writer holds
+          a few segments and the TWC reader decodes only the segment it shows. 0 gathers every step in memory and codes them as
+          one segment (a format 1.0 file). Longer segments cost fewer bytes at
+          the same error and more memory; a segment needs at least 2^Levels
+          steps.
+        </Documentation>
+      </IntVectorProperty>
       <!-- What the last write reached (pvpython: writer.UpdatePropertyInformation(),
            then writer.GetPropertyValue("FileBytes") and so on; SaveData drops
            its writer, so use CreateWriter and UpdatePipeline to read them).
@@ -325,6 +379,20 @@
         <SimpleDoubleInformationHelper />
         <Documentation>The largest coordinate error of the file written last, decoded, against the input.</Documentation>
       </DoubleVectorProperty>
+      <IntVectorProperty name="WrittenSegments"
+                         command="GetWrittenSegments"
+                         information_only="1"
+                         panel_visibility="never">
+        <SimpleIntInformationHelper />
+        <Documentation>The time segments of the file written last (1 when its steps were gathered in memory).</Documentation>
+      </IntVectorProperty>
+      <IntVectorProperty name="InputPasses"
+                         command="GetInputPasses"
+                         information_only="1"
+                         panel_visibility="never">
+        <SimpleIntInformationHelper />
+        <Documentation>How many times the last write read every time step of its input (1 when gathered in memory).</Documentation>
+      </IntVectorProperty>
       <Hints>
         <Property name="Input" show="0" />
         <Property name="FileName" show="0" />

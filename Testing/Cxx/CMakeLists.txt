@@ -12,7 +12,7 @@ target_link_libraries(twc_vtk_tests PRIVATE
 target_compile_options(twc_vtk_tests PRIVATE $<$<CXX_COMPILER_ID:GNU,Clang>:-Wall -Wextra>)
 set(_work "${CMAKE_CURRENT_BINARY_DIR}/work")
 file(MAKE_DIRECTORY "${_work}")
-foreach(_case IN ITEMS gather roundtrip subbands quantize fanout writer errors outlier progress)
+foreach(_case IN ITEMS gather roundtrip subbands quantize fanout writer errors outlier progress stream)
   add_test(NAME twc_vtk_${_case} COMMAND twc_vtk_tests ${_case} "${_work}")
   set_tests_properties(twc_vtk_${_case} PROPERTIES TIMEOUT 300)
 endforeach()

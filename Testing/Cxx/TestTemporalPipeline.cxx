@@ -17,6 +17,13 @@
 //                ProgressEvent) that never steps back and ends at 1, in many
 //                steps; the writer's figures are those of its file; the
 //                encoder's own fractions are printed, and said if they step back
+//   stream       more steps than a segment: the writer streams them (each step
+//                asked once per pass, 1 to 4 passes as the target and the arrays
+//                need), writes a 2.x file of segments that meets its target,
+//                its figures are the file's; the reader decodes one segment per
+//                new segment shown, keeps SegmentCacheSize of them, shares the
+//                cells across segments, gives the arrays exactly and a reduced
+//                frame rate; a broken step fails in words and leaves no file
 // Usage: twc_vtk_tests CASE WORKDIR
 #include "vtkTWCReader.h"
 #include "vtkTWCWriter.h"
@@ -25,6 +32,7 @@
 #include "vtkTemporalWaveletQuantizer.h"
 
 #include "twcCodec.h"
+#include "twcDecoder.h"
 #include "twcMetrics.h"
 #include "twcVTKSequence.h"
 
@@ -818,6 +826,272 @@ int TestProgress(const std::string& work)
   return 0;
 }
 
+/// Every step asked for exactly `times` times.
+bool EachStep(const MockTemporalSource* source, int times)
+{
+  if (static_cast<int>(source->Requests.size()) != source->NumberOfSteps)
+  {
+    return false;
+  }
+  for (const auto& r : source->Requests)
+  {
+    if (r.second != times)
+    {
+      return false;
+    }
+  }
+  return true;
+}
+
+int TestStream(const std::string& work)
+{
+  vtkNew<MockTemporalSource> source;
+  source->NumberOfSteps = 150;
+  const int T = source->NumberOfSteps, L = 32;
+  // 150 = 4 x 32 + 22: a remainder of half a segment or more is a segment of its own.
+  const int segments = T / L + (2 * (T % L) >= L ? 1 : 0);
+  const std::string file = work + "/stream.twc";
+  std::remove(file.c_str());
+  vtkNew<vtkTWCWriter> writer;
+  writer->SetInputConnection(source->GetOutputPort());
+  writer->SetFileName(file.c_str());
+  CHECK(writer->GetSegmentLength() ==
+    (twc::DefaultSegmentFrames > 0 ? static_cast<int>(twc::DefaultSegmentFrames) : 64));
+  writer->SetSegmentLength(L);
+
+  // A rate target, geometry only: the models of every segment, the coding,
+  // the errors; each step asked once per pass, in order.
+  writer->SetArrays(vtkTWCWriter::ARRAYS_NONE);
+  writer->SetRate(6);
+  {
+    ProgressLog log(writer);
+    CHECK(writer->Write() == 1);
+    CHECK(log.Good("streamed writer", 3 * T / 2));
+  }
+  std::printf("stream: rate 6: %lld bytes, %.4f bpvf, %d segments, %d passes, KG %.5f %%, max %.5g\n",
+    static_cast<long long>(writer->GetFileBytes()), writer->GetBitsPerVertexPerFrame(),
+    writer->GetWrittenSegments(), writer->GetInputPasses(), writer->GetWrittenKGError(),
+    writer->GetWrittenMaxError());
+  CHECK(writer->GetInputPasses() == 3);
+  CHECK(EachStep(source, 3));
+  CHECK(std::abs(writer->GetBitsPerVertexPerFrame() / 6 - 1) < 0.03);
+  {
+    std::ifstream in(file, std::ios::binary | std::ios::ate);
+    CHECK(writer->GetFileBytes() == static_cast<long long>(in.tellg()));
+    const twc::FileDecoder decoder(file);
+    CHECK(decoder.versionMajor() == 2);
+    CHECK(static_cast<int>(decoder.numSegments()) == writer->GetWrittenSegments());
+    CHECK(decoder.numSegments() == static_cast<std::size_t>(segments) && segments == 5);
+    CHECK(decoder.header().numFrames == static_cast<std::uint64_t>(T));
+  }
+
+  // The reader: one decode per new segment, in either direction.
+  vtkNew<vtkTWCReader> reader;
+  reader->SetFileName(file.c_str());
+  reader->UpdateInformation();
+  vtkInformation* info = reader->GetOutputInformation(0);
+  CHECK(info->Length(vtkStreamingDemandDrivenPipeline::TIME_STEPS()) == T);
+  CHECK(reader->GetNumberOfSegments() == segments && reader->GetSegmentLength() == L);
+  CHECK(reader->GetNumberOfDecodes() == 0);
+  CHECK(reader->GetSegmentCacheSize() == 2);
+  vtkCellArray* polys = nullptr;
+  vtkMTimeType polysTime = 0;
+  std::vector<vtkSmartPointer<vtkPolyData>> decoded;
+  for (int k = 0; k < T; ++k)
+  {
+    reader->UpdateTimeStep(source->Time(k));
+    vtkPolyData* out = Output(reader);
+    CHECK(out->GetInformation()->Get(vtkDataObject::DATA_TIME_STEP()) == source->Time(k));
+    CHECK(Field(out, "TWCOriginalFrame") == k);
+    CHECK(std::abs(Field(out, "TWCRate") - writer->GetBitsPerVertexPerFrame()) < 1e-12);
+    if (k == 0)
+    {
+      polys = out->GetPolys();
+      polysTime = polys->GetMTime();
+    }
+    // The same cell objects in every segment.
+    CHECK(out->GetPolys() == polys && polys->GetMTime() == polysTime);
+    CHECK(reader->GetNumberOfCachedSegments() <= 2);
+    vtkNew<vtkPolyData> copy;
+    copy->DeepCopy(out);
+    decoded.emplace_back(copy);
+  }
+  std::printf("stream: reader: %d steps in order, %d decodes\n", T, reader->GetNumberOfDecodes());
+  CHECK(reader->GetNumberOfDecodes() == segments);
+  // Back through the last two segments: cached.
+  for (int k = T - 1; k >= (segments - 2) * L; --k)
+  {
+    reader->UpdateTimeStep(source->Time(k));
+  }
+  CHECK(reader->GetNumberOfDecodes() == segments);
+  // Into the first segment again: decoded again, once.
+  reader->UpdateTimeStep(source->Time(3));
+  reader->UpdateTimeStep(source->Time(5));
+  CHECK(reader->GetNumberOfDecodes() == segments + 1);
+  // With a cache of one segment, going back and forth across a boundary decodes each time.
+  reader->SetSegmentCacheSize(1);
+  const int before = reader->GetNumberOfDecodes();
+  for (int i = 0; i < 3; ++i)
+  {
+    reader->UpdateTimeStep(source->Time(L - 1));
+    reader->UpdateTimeStep(source->Time(L));
+  }
+  CHECK(reader->GetNumberOfCachedSegments() == 1);
+  CHECK(reader->GetNumberOfDecodes() == before + 5); // segment 0 was the one cached
+  reader->SetSegmentCacheSize(2);
+  // The steps read are those the writer measured: the error filter over them.
+  {
+    vtkNew<vtkTemporalErrorFilter> error;
+    error->SetInputConnection(reader->GetOutputPort());
+    error->SetReferenceConnection(source->GetOutputPort());
+    error->Update();
+    std::printf("stream: error filter KG %.6f %%, max %.6g\n", error->GetKGErrorValue(),
+      error->GetMaxErrorValue());
+    CHECK(std::abs(error->GetKGErrorValue() / writer->GetWrittenKGError() - 1) < 1e-9);
+    CHECK(std::abs(error->GetMaxErrorValue() - writer->GetWrittenMaxError()) < 1e-12);
+  }
+
+  // A reduced frame rate: 1 detail level of 4 in every segment.
+  reader->SetDetailLevels(1);
+  reader->UpdateInformation();
+  {
+    const twc::FileDecoder decoder(file);
+    twc::DecoderOptions options;
+    options.detailLevels = 1;
+    const twc::DecodeResult all = decoder.decodeFrames(0, T, options);
+    const int n = info->Length(vtkStreamingDemandDrivenPipeline::TIME_STEPS());
+    std::printf("stream: detail levels 1: %d steps of %d\n", n, T);
+    CHECK(n == static_cast<int>(all.originalFrames.size()));
+    const double* times = info->Get(vtkStreamingDemandDrivenPipeline::TIME_STEPS());
+    for (int m = 0; m < n && m < static_cast<int>(all.originalFrames.size()); m += 3)
+    {
+      CHECK(times[m] == source->Time(static_cast<int>(all.originalFrames[m])));
+      reader->UpdateTimeStep(times[m]);
+      CHECK(Field(Output(reader), "TWCOriginalFrame") == all.originalFrames[m]);
+    }
+  }
+  reader->SetDetailLevels(-1);
+
+  // With the arrays and a KG target: the arrays found to change (Temperature)
+  // or not (Material) in the first pass, and back exactly.
+  source->Requests.clear();
+  writer->SetArrays(vtkTWCWriter::ARRAYS_ALL);
+  writer->SetTargetMode(vtkTWCWriter::TARGET_KG_ERROR);
+  writer->SetKGError(0.5);
+  CHECK(writer->Write() == 1);
+  std::printf("stream: arrays, KG 0.5 %%: %.4f bpvf, KG %.5f %%, %d passes\n",
+    writer->GetBitsPerVertexPerFrame(), writer->GetWrittenKGError(), writer->GetInputPasses());
+  CHECK(writer->GetInputPasses() == 3 && EachStep(source, 3));
+  CHECK(writer->GetWrittenKGError() > 0 && writer->GetWrittenKGError() <= 0.5 * 1.05);
+  {
+    const twc::FileDecoder decoder(file);
+    CHECK(decoder.staticArrays().size() == 1 && decoder.staticArrays()[0].name == "Material");
+    CHECK(decoder.timeVaryingArrays().size() == 1 &&
+      decoder.timeVaryingArrays()[0].name == "Temperature");
+  }
+  {
+    vtkNew<vtkTWCReader> arraysReader;
+    arraysReader->SetFileName(file.c_str());
+    for (int k : { 0, 40, 77, T - 1 })
+    {
+      arraysReader->UpdateTimeStep(source->Time(k));
+      vtkPolyData* out = Output(arraysReader);
+      vtkDataArray* temperature = out->GetPointData()->GetArray("Temperature");
+      vtkDataArray* material = out->GetCellData()->GetArray("Material");
+      CHECK(temperature && material);
+      if (temperature && material)
+      {
+        CHECK(temperature->GetTuple1(7) == static_cast<float>(100 * k + 7));
+        CHECK(material->GetTuple1(0) == 0 && material->GetTuple1(2) == 1);
+      }
+    }
+  }
+  // A rate target with an array that changes: planned again once the first
+  // pass has found it (its bytes count in the rate), four passes; also with
+  // Static only, which drops it (the first plan counted it once).
+  source->Requests.clear();
+  writer->SetTargetMode(vtkTWCWriter::TARGET_RATE);
+  writer->SetRate(40);
+  CHECK(writer->Write() == 1);
+  std::printf("stream: arrays, rate 40: %.4f bpvf, %d passes\n", writer->GetBitsPerVertexPerFrame(),
+    writer->GetInputPasses());
+  CHECK(writer->GetInputPasses() == 4 && EachStep(source, 4));
+  CHECK(std::abs(writer->GetBitsPerVertexPerFrame() / 40 - 1) < 0.03);
+  source->Requests.clear();
+  writer->SetArrays(vtkTWCWriter::ARRAYS_STATIC);
+  writer->SetRate(6);
+  CHECK(writer->Write() == 1);
+  CHECK(writer->GetInputPasses() == 4 && EachStep(source, 4));
+  CHECK(std::abs(writer->GetBitsPerVertexPerFrame() / 6 - 1) < 0.03);
+  {
+    const twc::FileDecoder decoder(file);
+    CHECK(decoder.staticArrays().size() == 1 && decoder.timeVaryingArrays().empty());
+  }
+
+  // A step target without arrays: one pass to code, one to measure; none
+  // to measure when told not to.
+  source->Requests.clear();
+  writer->SetArrays(vtkTWCWriter::ARRAYS_NONE);
+  writer->SetTargetMode(vtkTWCWriter::TARGET_MAX_ERROR);
+  writer->SetMaxError(0.002);
+  CHECK(writer->Write() == 1);
+  std::printf("stream: max error 0.002: %.4f bpvf, max %.6g, %d passes\n",
+    writer->GetBitsPerVertexPerFrame(), writer->GetWrittenMaxError(), writer->GetInputPasses());
+  CHECK(writer->GetInputPasses() == 2 && EachStep(source, 2));
+  CHECK(writer->GetWrittenMaxError() > 0 && writer->GetWrittenMaxError() <= 0.002);
+  source->Requests.clear();
+  writer->SetMeasureErrors(0);
+  CHECK(writer->Write() == 1);
+  CHECK(writer->GetInputPasses() == 1 && EachStep(source, 1));
+  CHECK(writer->GetWrittenKGError() == -1 && writer->GetWrittenMaxError() == -1);
+  writer->SetMeasureErrors(1);
+
+  // A step that breaks the mesh, in the middle of the coding pass: an error
+  // that names it, and the file written before is left as it was.
+  std::ifstream good(file, std::ios::binary);
+  const std::string goodBytes((std::istreambuf_iterator<char>(good)), std::istreambuf_iterator<char>());
+  source->ChangeCellsAtStep = 100;
+  source->Modified();
+  {
+    ErrorLog log(writer);
+    CHECK(writer->Write() == 0);
+    std::printf("stream: errors: %s", log.Text.c_str());
+    CHECK(log.Has("Time step 100") && log.Has("same points and cells"));
+  }
+  std::ifstream after(file, std::ios::binary);
+  const std::string afterBytes((std::istreambuf_iterator<char>(after)), std::istreambuf_iterator<char>());
+  CHECK(afterBytes == goodBytes);
+  // And a write after the error starts afresh.
+  source->ChangeCellsAtStep = -1;
+  source->Modified();
+  source->Requests.clear();
+  CHECK(writer->Write() == 1);
+  CHECK(EachStep(source, 2));
+
+  // One segment is gathered as before segments, in one pass: 40 steps in
+  // segments of 32 (the remainder of 8 joins), and 150 with Segment Length 0.
+  source->NumberOfSteps = 40;
+  source->Modified();
+  source->Requests.clear();
+  CHECK(writer->Write() == 1);
+  CHECK(writer->GetWrittenSegments() == 1 && writer->GetInputPasses() == 1 && EachStep(source, 1));
+  {
+    const twc::FileDecoder decoder(file);
+    CHECK(decoder.versionMajor() == 1 && decoder.header().numFrames == 40);
+  }
+  source->NumberOfSteps = T;
+  source->Modified();
+  writer->SetSegmentLength(0);
+  writer->SetTargetMode(vtkTWCWriter::TARGET_RATE);
+  CHECK(writer->Write() == 1);
+  CHECK(writer->GetWrittenSegments() == 1 && writer->GetInputPasses() == 1);
+  {
+    const twc::FileDecoder decoder(file);
+    CHECK(decoder.versionMajor() == 1);
+  }
+  return 0;
+}
+
 } // namespace
 
 int main(int argc, char* argv[])
@@ -838,6 +1112,7 @@ int main(int argc, char* argv[])
     { "errors", [&] { return TestErrors(work); } },
     { "outlier", [&] { return TestOutlier(work); } },
     { "progress", [&] { return TestProgress(work); } },
+    { "stream", [&] { return TestStream(work); } },
   };
   const auto found = cases.find(which);
   if (found == cases.end())

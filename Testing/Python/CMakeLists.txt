@@ -39,6 +39,18 @@ if(TWC_PVPYTHON)
   set_tests_properties(twc_paraview_input_types PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 900)
 endif()
 
+if(TWC_PVPYTHON)
+  # A long sequence (20 000 points, 600 steps from a Programmable Source)
+  # through SaveData, streamed in segments: a 2.x file of many segments, the
+  # reader stepping through it with one decode per segment, the points within
+  # the writer's errors, and the peak memory of both bounded by a few segments
+  # (below the raw sequence, which a writer that gathers every step exceeds).
+  add_test(NAME twc_paraview_long_sequence
+    COMMAND "${TWC_PVPYTHON}" --force-offscreen-rendering "${_here}/test_long_sequence.py"
+      --plugin ${_plugin} --work "${_work}/long_sequence")
+  set_tests_properties(twc_paraview_long_sequence PROPERTIES TIMEOUT 300)
+endif()
+
 if(TWC_PVPYTHON AND TWC_EXAMPLES_AVAILABLE)
   # What the plugin tells its user: the writer's size, rate and errors (those
   # of twc compare), the reader's information properties, Target and Levels
@@ -95,7 +107,8 @@ endif()
 
 # The server-manager XML: no nested properties, documented, menus, warnings, factories.
 add_test(NAME twc_plugin_xml
-  COMMAND "${TWC_PYTHON3}" "${_here}/test_plugin_xml.py" "${CMAKE_SOURCE_DIR}/Plugin/TWC.xml")
+  COMMAND "${TWC_PYTHON3}" "${_here}/test_plugin_xml.py" "${CMAKE_SOURCE_DIR}/Plugin/TWC.xml"
+    "${CMAKE_SOURCE_DIR}/IO/Format/twcCodec.h")
 
 # In a sanitizer build (TWC_SANITIZE), the ParaView and Python programs are
 # not instrumented but load our instrumented libraries: they need the

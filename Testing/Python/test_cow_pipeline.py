@@ -7,10 +7,13 @@
 1. converts cow.npz into a PVD series (npz_to_series.py, with /usr/bin/python3);
 2. Temporal Wavelet Transform -> Temporal Wavelet Quantizer (2 bpvf) -> Inverse,
    Temporal Error against the PVD: its KG error agrees with `twc compare` of the
-   file `twc encode --rate 2` writes, to 3 significant digits;
-3. SaveData as .twc: the same bytes as the CLI's file;
+   file `twc encode --rate 2 --segment 0` writes (one segment, as the quantizer
+   sees the sequence), to 3 significant digits;
+3. SaveData as .twc: the same bytes as the CLI's file, streamed in segments of
+   the writer's default length (`twc encode --rate 2 --segment L --stream`), and
+   with Segment Length 0 the same bytes as `--segment 0`;
 4. OpenDataFile of it: the same time values, and the Temporal Error's KG error is
-   the CLI's for that file.
+   the CLI's for that file; one decode per segment.
 Exit code 77 (skipped) when the shared data is absent.
 """
 import argparse
@@ -20,7 +23,7 @@ import subprocess
 import sys
 import time
 
-from paraview.simple import LoadPlugin, OpenDataFile, SaveData
+from paraview.simple import CreateWriter, Delete, LoadPlugin, OpenDataFile, SaveData
 from paraview import servermanager
 
 SKIP = 77
@@ -68,9 +71,9 @@ def main():
         if not condition:
             failures.append(message)
 
-    # The CLI's file and figures, the reference for everything below.
+    # The CLI's file and figures in one segment, the reference of the filters.
     cli_file = os.path.join(args.work, "cow_cli.twc")
-    cli(args, ["encode", pvd, "-o", cli_file, "--rate", str(args.rate)])
+    cli(args, ["encode", pvd, "-o", cli_file, "--rate", str(args.rate), "--segment", "0"])
     cli_stats = json.loads(cli(args, ["compare", pvd, cli_file, "--json"]))
 
     # forward -> quantize -> inverse, compared with the original.
@@ -106,16 +109,30 @@ def main():
           "the quantizer's file rate %.4f bpvf is within 2 %% of the target" %
           field(quantized, "TWCRate"))
 
-    # SaveData as .twc: the writer is the codec, so the file is the CLI's.
+    # SaveData as .twc: the writer is the codec, so the file is the CLI's. With
+    # more steps than a segment it streams them, as twc encode --stream does.
+    writer = CreateWriter(os.path.join(args.work, "unused.twc"), original)
+    segment = writer.SegmentLength
+    Delete(writer)
+    stream_file = os.path.join(args.work, "cow_cli_stream.twc")
+    cli(args, ["encode", pvd, "-o", stream_file, "--rate", str(args.rate),
+               "--segment", str(segment), "--stream"])
     saved = os.path.join(args.work, "cow_paraview.twc")
     if os.path.exists(saved):
         os.remove(saved)
     start = time.time()
     SaveData(saved, proxy=original, Rate=args.rate)
-    print("SaveData: %d bytes in %.2f s" % (os.path.getsize(saved), time.time() - start))
-    with open(saved, "rb") as a, open(cli_file, "rb") as b:
-        check(a.read() == b.read(), "SaveData wrote the same bytes as twc encode --rate %g" % args.rate)
+    print("SaveData: %d bytes in %.2f s (segments of %d steps)" %
+          (os.path.getsize(saved), time.time() - start, segment))
+    with open(saved, "rb") as a, open(stream_file, "rb") as b:
+        check(a.read() == b.read(), "SaveData wrote the same bytes as twc encode --rate %g "
+              "--segment %d --stream" % (args.rate, segment))
     saved_stats = json.loads(cli(args, ["compare", pvd, saved, "--json"]))
+    whole = os.path.join(args.work, "cow_paraview_whole.twc")
+    SaveData(whole, proxy=original, Rate=args.rate, SegmentLength=0)
+    with open(whole, "rb") as a, open(cli_file, "rb") as b:
+        check(a.read() == b.read(), "with Segment Length 0, the same bytes as twc encode "
+              "--rate %g --segment 0" % args.rate)
 
     # OpenDataFile it back.
     reader = OpenDataFile(saved)
@@ -148,7 +165,9 @@ def main():
     print("all %d steps of the error filter shown again in %.3f s" %
           (len(original.TimestepValues), time.time() - start))
     reader.UpdatePropertyInformation()
-    check(reader.GetPropertyValue("NumberOfDecodes") == 1, "the reader decoded once")
+    segments = reader.GetPropertyValue("SegmentsInFile")
+    check(reader.GetPropertyValue("NumberOfDecodes") == segments,
+          "the reader decoded each of the file's %d segments once" % segments)
 
     if failures:
         print("%d check(s) failed" % len(failures))

@@ -3,10 +3,13 @@
 does not report clearly: a property nested inside another one (ParaView then
 drops it with an obscure message), a property or proxy without documentation,
 a filter outside the "Temporal Wavelet" menu or without a warning for reading
-every time step, a missing reader or writer factory.
+every time step, a missing reader or writer factory; with the codec's header,
+that the writer's Segment Length default is the codec's (twc::DefaultSegmentFrames,
+64 where it is 0, as vtkTWCWriter's constructor has it).
 
-    /usr/bin/python3 test_plugin_xml.py Plugin/TWC.xml
+    /usr/bin/python3 test_plugin_xml.py Plugin/TWC.xml [IO/Format/twcCodec.h]
 """
+import re
 import sys
 import xml.dom.minidom
 
@@ -48,6 +51,21 @@ def main():
     for tag, extensions in factories.items():
         if extensions != ["twc"]:
             failures.append("%s for .twc missing (%s)" % (tag, extensions))
+    if len(sys.argv) > 2:
+        with open(sys.argv[2]) as header:
+            found = re.search(r"constexpr\s+std::size_t\s+DefaultSegmentFrames\s*=\s*(\d+)",
+                              header.read())
+        if not found:
+            failures.append("no DefaultSegmentFrames in %s" % sys.argv[2])
+        else:
+            expected = int(found.group(1)) or 64
+            defaults = [p.getAttribute("default_values") for p in
+                        document.getElementsByTagName("IntVectorProperty")
+                        if p.getAttribute("name") == "SegmentLength" and
+                        p.parentNode.getAttribute("name") == "TWCWriter"]
+            if defaults != [str(expected)]:
+                failures.append("TWCWriter.SegmentLength defaults to %s, the codec to %d" %
+                                (defaults, expected))
     for f in failures:
         print("FAILED  " + f)
     print("%d proxies checked, %d problem(s)" % (len(proxies), len(failures)))
