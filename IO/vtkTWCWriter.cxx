@@ -9,6 +9,8 @@
 #include "twcInputCheck.h"
 #include "twcMetrics.h"
 #include "twcSegment.h"
+#include "twcDecoder.h"
+#include "twcMemory.h"
 #include "twcStreamEncoder.h"
 #include "twcVTKSequence.h"
 
@@ -261,9 +263,27 @@ int vtkTWCWriter::RequestInformation(
   // the last, so up to 1.5 SegmentLength make one): streamed, whatever was
   // left of an earlier write dropped. One segment is gathered: the same file
   // as StreamEncoder would write, in one pass over the input.
-  const bool streamed = this->SegmentLength > 0 &&
+  const bool segmented = this->SegmentLength > 0 &&
     twc::splitSegments(gather.GetNumberOfSteps(), static_cast<std::size_t>(this->SegmentLength), 1)
         .size() > 1;
+  // Streaming costs some quality (the targets are met through a plan from
+  // a first reading, not by a search over the whole file): a sequence that
+  // fits in memory is gathered unless streaming is asked for. Its size is
+  // estimated from the input's points now (the data of the last update).
+  bool streamed = segmented && this->Streaming != STREAMING_NEVER;
+  if (streamed && this->Streaming == STREAMING_AUTOMATIC)
+  {
+    vtkInformation* inInfo = inputVector[0]->GetInformationObject(0);
+    auto* points = vtkPointSet::SafeDownCast(inInfo ? inInfo->Get(vtkDataObject::DATA_OBJECT()) : nullptr);
+    if (points && points->GetPoints() && points->GetNumberOfPoints() > 0)
+    {
+      // Held whole, the encoder takes about five times the raw coordinates.
+      const double raw = 3.0 * static_cast<double>(points->GetNumberOfPoints()) *
+        static_cast<double>(gather.GetNumberOfSteps()) *
+        static_cast<double>(points->GetPoints()->GetData()->GetDataTypeSize());
+      streamed = 5 * raw > static_cast<double>(twc::defaultMemoryLimit());
+    }
+  }
   gather.SetStreaming(streamed);
   this->Internals->Stream.reset();
   return 1;
@@ -343,6 +363,7 @@ int vtkTWCWriter::WriteGathered(vtkInformation* request, vtkInformationVector** 
     }
     twc::EncoderOptions options = encoderOptions(this->Wavelet, this->Levels, this->TargetMode,
       this->Rate, this->KGError, this->MaxError, this->Step);
+    options.segmentFrames = static_cast<std::size_t>(this->SegmentLength);
     // Reading the steps is the first half; encoding most of the rest, and
     // decoding the file to measure it the last tenth.
     const double encodeShare = this->MeasureErrors ? 0.4 : 0.5;
@@ -354,7 +375,8 @@ int vtkTWCWriter::WriteGathered(vtkInformation* request, vtkInformationVector** 
     this->WrittenBytes = static_cast<vtkIdType>(result.bytes.size());
     this->WrittenKGError = -1;
     this->WrittenMaxError = -1;
-    this->WrittenSegments = 1;
+    this->WrittenSegments = static_cast<int>(
+      twc::FileDecoder(result.bytes.data(), result.bytes.size(), twc::NoMemoryLimit).numSegments());
     this->InputPasses = 1;
     if (this->MeasureErrors)
     {

@@ -184,6 +184,28 @@ public:
 
   ///@{
   /**
+   * Whether an input of more than one segment is streamed (read a step at a
+   * time, two to four times over, with memory for a few segments) or gathered
+   * in memory and coded at once. Gathering meets the target by a search over
+   * the whole file and gives the better file (streamed, a KG error 1-8 %
+   * higher at the same rate, measured); streaming is for inputs that do not
+   * fit. AUTOMATIC (the default) streams when the coordinates of every step,
+   * estimated from the input's current points, would take more than a fifth
+   * of the memory the codec may use (TWC_MAX_MEMORY, else half of the memory
+   * available), as `twc encode` does; ALWAYS and NEVER decide for it.
+   */
+  enum StreamingModes
+  {
+    STREAMING_AUTOMATIC = 0,
+    STREAMING_ALWAYS = 1,
+    STREAMING_NEVER = 2
+  };
+  vtkSetClampMacro(Streaming, int, STREAMING_AUTOMATIC, STREAMING_NEVER);
+  vtkGetMacro(Streaming, int);
+  ///@}
+
+  ///@{
+  /**
    * What the last successful Write() did: the time segments it wrote (1 for
    * a sequence gathered in memory) and how many times it read every time
    * step of its input (1 when gathered; 1 to 4 when streamed).
@@ -215,6 +237,7 @@ protected:
   int Levels = -1;
   vtkTypeBool MeasureErrors = 1;
   int SegmentLength = 64; // the codec's default, set by the constructor
+  int Streaming = STREAMING_AUTOMATIC;
   int WrittenSegments = 0;
   int InputPasses = 0;
   double WrittenRate = 0.0;

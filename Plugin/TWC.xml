@@ -347,6 +347,28 @@
           steps.
         </Documentation>
       </IntVectorProperty>
+      <IntVectorProperty name="Streaming"
+                         label="Streaming"
+                         command="SetStreaming"
+                         number_of_elements="1"
+                         default_values="0"
+                         panel_visibility="advanced">
+        <EnumerationDomain name="enum">
+          <Entry value="0" text="Automatic" />
+          <Entry value="1" text="Always" />
+          <Entry value="2" text="Never" />
+        </EnumerationDomain>
+        <Documentation>
+          Whether an input of more than one segment is streamed (read a step
+          at a time, with memory for a few segments) or gathered in memory and
+          coded at once. Gathering meets the target by a search over the whole
+          file and gives the better file (streamed: a KG error 1-8 % higher at
+          the same rate); streaming is for inputs that do not fit. Automatic
+          streams when every step's coordinates would take more than a fifth
+          of the memory the codec may use (TWC_MAX_MEMORY, else half of the
+          memory available), as twc encode does.
+        </Documentation>
+      </IntVectorProperty>
       <!-- What the last write reached (pvpython: writer.UpdatePropertyInformation(),
            then writer.GetPropertyValue("FileBytes") and so on; SaveData drops
            its writer, so use CreateWriter and UpdatePipeline to read them).

@@ -507,7 +507,17 @@ int encodeStreamed(const Args& a, twc::EncoderOptions& opt, ProgressBar& bar)
   const bool planned = opt.control == twc::RateControl::Rate || opt.control == twc::RateControl::KGError;
   std::unique_ptr<twc::RatePlan> plan;
   if (planned)
-    plan = std::make_unique<twc::RatePlan>(shape, opt);
+  {
+    // Which arrays change is not known yet: the plan counts them all in
+    // every segment (the encoder then works from the bytes it writes).
+    twc::Sequence planLayout = layout;
+    for (twc::DataArray& d : planLayout.arrays)
+    {
+      d.timeVarying = true;
+      d.values.clear();
+    }
+    plan = std::make_unique<twc::RatePlan>(planLayout, opt);
+  }
   if (planned || !layout.arrays.empty())
   {
     bar.phase(planned ? "first pass: the models of every segment" : "first pass: the arrays that change");

@@ -530,15 +530,40 @@ struct StreamEncoder::Internal
       const auto predict = [&](double l) {
         return rate ? model.predictedBytes(l) : model.predictedSquaredError(l);
       };
+      // What the segments still to code may take: for a rate, the target
+      // less the bytes written so far, the end of the file and the other
+      // parts of the segments (this one's as coded, the others' in
+      // proportion to their frames); for a KG error, the squared error the
+      // plan allows less what the coded segments left.
+      double budget = p.Budget - Spent;
+      if (rate)
+      {
+        const double frames = static_cast<double>(p.S.Frames);
+        Header h;
+        const double written = File ? static_cast<double>(File->size()) : static_cast<double>(S.prologue(h).size());
+        // The end of the file: TIME and INDX framing, the end marker, and the
+        // index entries and time values of the segments already written (the
+        // others' are in their `fixed`).
+        const double tail = 2 * format::SectionHeaderSize + 8 + 4 + format::SectionHeaderSize +
+          format::EndPayloadSize + static_cast<double>(format::IndexEntrySize * Segments + 8 * span.first);
+        const double later = frames - static_cast<double>(span.first + span.frames);
+        budget = S.Opt.rate * static_cast<double>(S.Layout.numPoints) * frames / 8.0 - written - tail -
+          static_cast<double>(fixed) * (1 + later / static_cast<double>(span.frames));
+        if (!(budget > 0))
+        {
+          throw Error("A rate of " + formatNumber(S.Opt.rate) + " bits per vertex per frame cannot be "
+            "met: the cells, data arrays, time values and index alone take more.");
+        }
+      }
       if (Segments == 0)
-        LambdaStar = solveLambda(p.Models, 0, p.Budget, rate, 1.0);
+        LambdaStar = solveLambda(p.Models, 0, budget, rate, 1.0);
       // What the segments before this one really took against what their
       // models predicted corrects the prediction for the rest; the lambda
       // stays within a factor 2 of the plan's, so that one segment the
       // models misjudge cannot starve the ones after it.
       const double correction = Predicted > 0 ? std::clamp(Spent / Predicted, 0.5, 2.0) : 1.0;
       const auto bounded = [&](double l) { return std::clamp(l, LambdaStar / 2, LambdaStar * 2); };
-      double lambda = bounded(solveLambda(p.Models, Segments, p.Budget - Spent, rate, correction));
+      double lambda = bounded(solveLambda(p.Models, Segments, budget, rate, correction));
       const double allotted = correction * predict(lambda);
       double sse = 0;
       // A rate target needs the bytes only: the frames are transformed in place.

@@ -858,6 +858,8 @@ int TestStream(const std::string& work)
   CHECK(writer->GetSegmentLength() ==
     (twc::DefaultSegmentFrames > 0 ? static_cast<int>(twc::DefaultSegmentFrames) : 64));
   writer->SetSegmentLength(L);
+  CHECK(writer->GetStreaming() == vtkTWCWriter::STREAMING_AUTOMATIC);
+  writer->SetStreaming(vtkTWCWriter::STREAMING_ALWAYS); // the sequence would fit in memory
 
   // A rate target, geometry only: the models of every segment, the coding,
   // the errors; each step asked once per pass, in order.
@@ -1079,8 +1081,17 @@ int TestStream(const std::string& work)
     const twc::FileDecoder decoder(file);
     CHECK(decoder.versionMajor() == 1 && decoder.header().numFrames == 40);
   }
+  // Automatic gathers what fits in memory: several segments, in one pass.
   source->NumberOfSteps = T;
   source->Modified();
+  source->Requests.clear();
+  writer->SetStreaming(vtkTWCWriter::STREAMING_AUTOMATIC);
+  CHECK(writer->Write() == 1);
+  CHECK(writer->GetWrittenSegments() == 5 && writer->GetInputPasses() == 1 && EachStep(source, 1));
+  {
+    const twc::FileDecoder decoder(file);
+    CHECK(decoder.versionMajor() == 2 && decoder.numSegments() == 5);
+  }
   writer->SetSegmentLength(0);
   writer->SetTargetMode(vtkTWCWriter::TARGET_RATE);
   CHECK(writer->Write() == 1);

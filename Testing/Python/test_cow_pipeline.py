@@ -109,8 +109,9 @@ def main():
           "the quantizer's file rate %.4f bpvf is within 2 %% of the target" %
           field(quantized, "TWCRate"))
 
-    # SaveData as .twc: the writer is the codec, so the file is the CLI's. With
-    # more steps than a segment it streams them, as twc encode --stream does.
+    # SaveData as .twc: the writer is the codec, so the file is the CLI's. What
+    # fits in memory is gathered (twc encode); streamed on request, the file is
+    # twc encode --stream's.
     writer = CreateWriter(os.path.join(args.work, "unused.twc"), original)
     segment = writer.SegmentLength
     Delete(writer)
@@ -124,9 +125,15 @@ def main():
     SaveData(saved, proxy=original, Rate=args.rate)
     print("SaveData: %d bytes in %.2f s (segments of %d steps)" %
           (os.path.getsize(saved), time.time() - start, segment))
-    with open(saved, "rb") as a, open(stream_file, "rb") as b:
-        check(a.read() == b.read(), "SaveData wrote the same bytes as twc encode --rate %g "
-              "--segment %d --stream" % (args.rate, segment))
+    default_file = os.path.join(args.work, "cow_cli_default.twc")
+    cli(args, ["encode", pvd, "-o", default_file, "--rate", str(args.rate)])
+    with open(saved, "rb") as a, open(default_file, "rb") as b:
+        check(a.read() == b.read(), "SaveData wrote the same bytes as twc encode --rate %g" % args.rate)
+    streamed = os.path.join(args.work, "cow_paraview_streamed.twc")
+    SaveData(streamed, proxy=original, Rate=args.rate, Streaming="Always")
+    with open(streamed, "rb") as a, open(stream_file, "rb") as b:
+        check(a.read() == b.read(), "SaveData (Streaming Always) wrote the same bytes as twc encode "
+              "--rate %g --segment %d --stream" % (args.rate, segment))
     saved_stats = json.loads(cli(args, ["compare", pvd, saved, "--json"]))
     whole = os.path.join(args.work, "cow_paraview_whole.twc")
     SaveData(whole, proxy=original, Rate=args.rate, SegmentLength=0)

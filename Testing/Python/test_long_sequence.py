@@ -186,7 +186,7 @@ def main():
     vtkOutputWindow.SetInstance(messages)
     before = reset_peak()
     start = time.time()
-    SaveData(path, proxy=source, Target="Rate", Rate=2.0, SegmentLength=L)
+    SaveData(path, proxy=source, Target="Rate", Rate=2.0, SegmentLength=L, Streaming="Always")
     write_seconds = time.time() - start
     write_growth = status("VmHWM") - before
     vtkOutputWindow.SetInstance(previous)
