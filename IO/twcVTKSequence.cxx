@@ -718,14 +718,15 @@ Sequence readFileList(
   return builder.Finish();
 }
 
-Sequence readGlob(const std::string& pattern)
+/// The files a pattern matches, in natural order (frame2 before frame10, as
+/// people number their files); throws if it is invalid or matches none.
+std::vector<std::string> globFiles(const std::string& pattern)
 {
   vtkNew<vtkGlobFileNames> glob;
   if (!glob->AddFileNames(pattern.c_str()))
   {
     throw Error("The file pattern " + pattern + " is not valid.");
   }
-  // Natural order: frame2 before frame10, as people number their files.
   vtkNew<vtkSortFileNames> sort;
   sort->NumericSortOn();
   sort->SkipDirectoriesOn();
@@ -741,7 +742,12 @@ Sequence readGlob(const std::string& pattern)
   {
     files.push_back(sorted->GetValue(i));
   }
-  return readFileList(files, {}, pattern);
+  return files;
+}
+
+Sequence readGlob(const std::string& pattern)
+{
+  return readFileList(globFiles(pattern), {}, pattern);
 }
 
 /// vtkFileSeriesReader parses ParaView's JSON .series files, but it keeps its
@@ -1172,25 +1178,7 @@ FrameReader::FrameReader(const std::string& input)
   }
   else if (!exists && input.find_first_of("*?") != std::string::npos)
   {
-    vtkNew<vtkGlobFileNames> glob;
-    if (!glob->AddFileNames(input.c_str()))
-    {
-      throw Error("The file pattern " + input + " is not valid.");
-    }
-    vtkNew<vtkSortFileNames> sort;
-    sort->NumericSortOn();
-    sort->SkipDirectoriesOn();
-    sort->SetInputFileNames(glob->GetFileNames());
-    sort->Update();
-    vtkStringArray* sorted = sort->GetFileNames();
-    if (sorted->GetNumberOfValues() == 0)
-    {
-      throw Error("No file matches " + input + ".");
-    }
-    for (vtkIdType i = 0; i < sorted->GetNumberOfValues(); ++i)
-    {
-      I->Files.push_back(sorted->GetValue(i));
-    }
+    I->Files = globFiles(input);
   }
   if (!I->Files.empty())
   {

@@ -20,6 +20,7 @@
 #include <cerrno>
 #include <chrono>
 #include <functional>
+#include <future>
 #include <csignal>
 #include <cstdio>
 #include <cstdlib>
@@ -487,12 +488,22 @@ int encodeStreamed(const Args& a, twc::EncoderOptions& opt, ProgressBar& bar)
   // Read a quarter segment at a time: the encoder holds a segment and a
   // half of frames anyway, the reader need not hold another segment.
   const std::size_t piece = std::max<std::size_t>(1, L / 4);
+  // The next part is read on a thread of its own while this one is coded:
+  // reading (parsing the files) is serial, and would otherwise hold the
+  // coder's threads idle.
   const auto chunks = [&](const std::function<void(twc::Sequence&)>& f) {
-    for (std::size_t first = 0; first < T; first += piece)
-    {
+    const auto readPart = [&](std::size_t first) {
       twc::Sequence part = in.read(first, std::min(piece, T - first));
       if (selection == twc::ArraySelection::None)
         part.arrays.clear();
+      return part;
+    };
+    std::future<twc::Sequence> next = std::async(std::launch::async, readPart, std::size_t(0));
+    for (std::size_t first = 0; first < T; first += piece)
+    {
+      twc::Sequence part = next.get();
+      if (first + piece < T)
+        next = std::async(std::launch::async, readPart, first + piece);
       f(part);
     }
   };
@@ -561,8 +572,11 @@ int encodeStreamed(const Args& a, twc::EncoderOptions& opt, ProgressBar& bar)
     for (std::size_t k = 0; k < file.numSegments(); ++k)
     {
       const twc::SegmentSpan& g = file.segment(k);
+      // The input read while the file is decoded.
+      std::future<twc::Sequence> reading =
+        std::async(std::launch::async, [&in, &g] { return in.read(g.first, g.frames); });
       const twc::DecodeResult d = file.decodeFrames(g.first, g.first + g.frames);
-      twc::Sequence original = in.read(g.first, g.frames);
+      twc::Sequence original = reading.get();
       accumulated.add(r.pointOrder.empty() ? original : renumbered(original, r.pointOrder), d.sequence);
     }
   }

@@ -55,6 +55,9 @@ void setThreads(int n)
   if (wanted > 1)
   {
     vtkSMPTools::SetBackend("STDThread");
+    // Segments are decoded in parallel and each one's bands too: without
+    // nesting, a group with fewer segments than threads would run alone.
+    vtkSMPTools::SetNestedParallelism(true);
   }
   vtkSMPTools::Initialize(wanted);
 }

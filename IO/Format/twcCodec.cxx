@@ -343,11 +343,10 @@ FileInfo inspect(const std::uint8_t* data, std::size_t size, std::uint64_t maxMe
   return info;
 }
 
-std::vector<std::uint8_t> readFileBytes(const std::string& path, std::uint64_t maxMemory)
+std::uint64_t regularFileSize(const std::string& path)
 {
   // A folder opens as an ifstream whose size reads as 2^63, and a device or a
-  // pipe has no size: only regular files are read, and their size is checked
-  // before the buffer is allocated.
+  // pipe has no size: only regular files are read.
   struct stat st;
   if (::stat(path.c_str(), &st) != 0)
   {
@@ -361,14 +360,21 @@ std::vector<std::uint8_t> readFileBytes(const std::string& path, std::uint64_t m
   {
     throw Error("'" + path + "' is not a regular file (a device, a pipe or a socket): give a .twc file.");
   }
-  checkAllocation(static_cast<double>(st.st_size), "Reading '" + path + "'", maxMemory);
+  return static_cast<std::uint64_t>(st.st_size);
+}
+
+std::vector<std::uint8_t> readFileBytes(const std::string& path, std::uint64_t maxMemory)
+{
+  // The size is checked before the buffer is allocated.
+  const std::uint64_t size = regularFileSize(path);
+  checkAllocation(static_cast<double>(size), "Reading '" + path + "'", maxMemory);
   std::ifstream in(path, std::ios::binary);
   if (!in)
   {
     throw Error("Cannot open '" + path + "': " + std::strerror(errno) + ".");
   }
-  std::vector<std::uint8_t> bytes(static_cast<std::size_t>(st.st_size));
-  if (!bytes.empty() && !in.read(reinterpret_cast<char*>(bytes.data()), st.st_size))
+  std::vector<std::uint8_t> bytes(static_cast<std::size_t>(size));
+  if (!bytes.empty() && !in.read(reinterpret_cast<char*>(bytes.data()), static_cast<std::streamsize>(size)))
   {
     throw Error("Cannot read '" + path + "': " + std::strerror(errno) + ".");
   }

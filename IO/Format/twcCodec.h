@@ -175,6 +175,10 @@ struct FileInfo
 /// `maxMemory` as in DecoderOptions: the cells are decoded to describe them.
 FileInfo inspect(const std::uint8_t* data, std::size_t size, std::uint64_t maxMemory = 0);
 
+/// The size of a regular file; a folder, a device or a pipe is refused in
+/// words (twc::Error).
+std::uint64_t regularFileSize(const std::string& path);
+
 /// Reads a whole regular file into memory (a folder or a device is refused,
 /// and the size checked against `maxMemory` as in DecoderOptions); throws
 /// twc::Error in words.

@@ -463,25 +463,13 @@ FileDecoder::FileDecoder(const std::string& path, std::uint64_t maxMemory)
   I->Limit = maxMemory ? maxMemory : defaultMemoryLimit();
   if (I->Limit == 0)
     I->Limit = NoMemoryLimit;
-  struct stat st;
-  if (::stat(path.c_str(), &st) != 0)
-  {
-    throw Error("Cannot open '" + path + "': " + std::strerror(errno) + ".");
-  }
-  if (S_ISDIR(st.st_mode))
-  {
-    throw Error("'" + path + "' is a folder, not a .twc file.");
-  }
-  if (!S_ISREG(st.st_mode))
-  {
-    throw Error("'" + path + "' is not a regular file (a device, a pipe or a socket): give a .twc file.");
-  }
+  const std::uint64_t size = regularFileSize(path);
   I->Fd = ::open(path.c_str(), O_RDONLY | O_CLOEXEC);
   if (I->Fd < 0)
   {
     throw Error("Cannot open '" + path + "': " + std::strerror(errno) + ".");
   }
-  I->Size = static_cast<std::uint64_t>(st.st_size);
+  I->Size = size;
   std::vector<std::uint8_t> pre;
   const std::uint8_t* p = I->read(0, std::min<std::uint64_t>(I->Size, format::PreambleSize), pre);
   I->Major = readPreamble(p, static_cast<std::size_t>(std::min<std::uint64_t>(I->Size, format::PreambleSize)));
