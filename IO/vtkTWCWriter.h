@@ -187,7 +187,7 @@ public:
    * Whether an input of more than one segment is streamed (read a step at a
    * time, two to four times over, with memory for a few segments) or gathered
    * in memory and coded at once. Gathering meets the target by a search over
-   * the whole file and gives the better file (streamed, a KG error 1-8 %
+   * the whole file and gives the better file (streamed, a KG error 2-8 %
    * higher at the same rate, measured); streaming is for inputs that do not
    * fit. AUTOMATIC (the default) streams when the coordinates of every step,
    * estimated from the input's current points, would take more than a fifth

@@ -362,7 +362,7 @@
           Whether an input of more than one segment is streamed (read a step
           at a time, with memory for a few segments) or gathered in memory and
           coded at once. Gathering meets the target by a search over the whole
-          file and gives the better file (streamed: a KG error 1-8 % higher at
+          file and gives the better file (streamed: a KG error 2-8 % higher at
           the same rate); streaming is for inputs that do not fit. Automatic
           streams when every step's coordinates would take more than a fifth
           of the memory the codec may use (TWC_MAX_MEMORY, else half of the

@@ -39,8 +39,8 @@ enum class Allocation
 };
 
 /// The segment length `twc encode`, the VTK writer and the Python API use
-/// unless told otherwise: at equal KG error, segments of 128 frames cost 1-3 %
-/// more bytes than one segment on the shared sequences, 64 frames 4-9 %
+/// unless told otherwise: at equal KG error, segments of 128 frames cost 0-3.1 %
+/// more bytes than one segment on the shared sequences, 64 frames up to 10.4 %
 /// (docs/BENCHMARKS.md, "Time segments"). EncoderOptions keeps one segment
 /// by default, so that a program that asks for nothing gets a 1.0 file.
 constexpr std::size_t DefaultSegmentFrames = 128;

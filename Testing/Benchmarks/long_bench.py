@@ -18,6 +18,7 @@ child processes (getrusage), and printed.
 """
 import os
 import re
+import shutil
 import subprocess
 import sys
 import tempfile
@@ -52,6 +53,9 @@ def main():
         tw, mw, _ = peak([twc, "encode", pvd, "-o", os.path.join(work, "w%d.twc" % T), "--segment", "0"])
         os.makedirs(os.path.join(work, "d%d" % T), exist_ok=True)
         td, md, _ = peak([twc, "decode", out, "-o", os.path.join(work, "d%d" % T, "d.pvd")])
+        # A decoded series takes seven times the raw coordinates on disk (the
+        # cells in every frame): not kept.
+        shutil.rmtree(os.path.join(work, "d%d" % T))
         rate = re.search(r"output .*: (\d+) bytes, ([0-9.]+) bits", report)
         kg = re.search(r"KG ([0-9.]+) %", report)
         rows.append((pvd, T, raw, me, md, out))
@@ -71,6 +75,8 @@ def main():
     t_one, _, o1 = peak([twc, "decode", out, "-o", os.path.join(work, "one", "o.pvd"),
                          "--frames", "%d:%d" % (mid, mid + 1)])
     t_all, _, o2 = peak([twc, "decode", out, "-o", os.path.join(work, "all", "a.pvd")])
+    shutil.rmtree(os.path.join(work, "all"))
+    os.makedirs(os.path.join(work, "all"))
     dec = lambda s: float(re.search(r"time steps in ([0-9.]+) s", s).group(1))
     print("decode frame %d alone: %.2f s (decoding %.3f s); all %d frames: %.2f s (decoding %.3f s): ratio %.1f" % (
         mid, t_one, dec(o1), T, t_all, dec(o2), dec(o2) / dec(o1)))
@@ -83,6 +89,9 @@ def main():
                 cmd = [twc, "decode", out, "-o", os.path.join(work, "all", "t%d.pvd" % n), "--threads", str(n)]
             t, _, o = peak(cmd)
             times[n] = t if what == "encode" else dec(o)
+            if what == "decode":
+                shutil.rmtree(os.path.join(work, "all"))
+                os.makedirs(os.path.join(work, "all"))
         same = ""
         if what == "encode":
             same = ", files identical" if open(os.path.join(work, "t1.twc"), "rb").read() == \
