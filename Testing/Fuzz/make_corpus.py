@@ -383,6 +383,17 @@ def main():
                 if encode(args.twc, source, out, extra) and cut(args.twc, out, "%s-%s" % (name, suffix), meta, put):
                     kept += 1
             print("make_corpus.py: %-16s %d of %d encodings kept" % (name, kept, len(options)))
+            if small:
+                # Format 2.0: the small sources in segments of 8 frames, whole
+                # files for the decoders (their sections are not cut apart:
+                # SEGM holds the bands).
+                out = os.path.join(work, "%s-seg8.twc" % name)
+                if encode(args.twc, source, out, ["--kg-error", "5", "--segment", "8"]):
+                    with open(out, "rb") as f:
+                        data = f.read()
+                    if data[8] == 2:
+                        for target in ("fuzz_decode", "fuzz_inspect", "fuzz_decode_crcfix"):
+                            put(target, "%s-seg8" % name, data)
     finally:
         shutil.rmtree(work, ignore_errors=True)
 
