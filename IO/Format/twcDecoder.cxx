@@ -409,6 +409,11 @@ void FileDecoder::Internal::decodeSegment(
   {
     const SegmentEntry& e = Index.segments[k];
     const Piece p = section(e.offset, format::TagSegment, buffer);
+    if (p.size != e.size)
+    {
+      throw Error("Time segment " + std::to_string(k) + " is " + std::to_string(p.size) +
+        " bytes where the index says " + std::to_string(e.size) + ": the file is corrupt.");
+    }
     d = readSegment(p.data, p.size, Head, span);
     if (d.arrays.size() != VaryingDescriptions.size())
     {
