@@ -153,6 +153,18 @@ def main():
         if not condition:
             failures.append(message)
 
+    # Under AddressSanitizer (dev.sh sanitize) freed blocks wait in its
+    # quarantine and every allocation has shadow memory: the peaks say nothing
+    # of the codec's, and are printed but not asserted there.
+    with open("/proc/self/maps") as maps:
+        sanitized = "ASAN_OPTIONS" in os.environ or "libasan" in maps.read()
+
+    def check_memory(condition, message):
+        if sanitized and not condition:
+            print("note    %s (not asserted under AddressSanitizer)" % message)
+            return
+        check(condition, message)
+
     ny = int(round(math.sqrt(args.points / 2.0)))
     nx = int(round(args.points / float(ny)))
     V, T, L, dt = nx * ny, args.steps, args.segment, 0.01
@@ -198,7 +210,7 @@ def main():
     check(os.path.exists(path), "SaveData wrote %s" % path)
     if not os.path.exists(path):
         return 1
-    check(write_growth < LIMIT_SEGMENTS * segment_raw,
+    check_memory(write_growth < LIMIT_SEGMENTS * segment_raw,
           "writing grew the peak memory by %s, less than %d segments of raw coordinates (%s); "
           "the raw sequence is %s" % (mb(write_growth), LIMIT_SEGMENTS,
                                       mb(LIMIT_SEGMENTS * segment_raw), mb(sequence_raw)))
@@ -267,7 +279,7 @@ def main():
     check(abs(worst - max_error) <= 1e-5 * max_error and abs(stepped_kg / kg - 1) < 1e-5,
           "the errors of the steps read are the writer's: KG %.6g %% = %.6g %%, max %.6g = %.6g" %
           (stepped_kg, kg, worst, max_error))
-    check(read_growth < LIMIT_READER_SEGMENTS * segment_raw,
+    check_memory(read_growth < LIMIT_READER_SEGMENTS * segment_raw,
           "stepping grew the peak memory by %s, less than %d segments of raw coordinates (%s)" %
           (mb(read_growth), LIMIT_READER_SEGMENTS, mb(LIMIT_READER_SEGMENTS * segment_raw)))
 
