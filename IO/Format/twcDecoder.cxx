@@ -539,20 +539,6 @@ std::size_t FileDecoder::segmentOf(std::size_t frame) const
     : 0;
 }
 
-std::uint64_t FileDecoder::segmentBytes(std::size_t k) const
-{
-  if (I->Major == 1)
-  {
-    std::uint64_t bytes = 0;
-    for (const Piece& p : I->Bands1)
-      bytes += p.size + format::SectionHeaderSize;
-    for (const Piece& p : I->Arrays1)
-      bytes += p.size + format::SectionHeaderSize;
-    return bytes;
-  }
-  return I->Index.segments.at(k).size + format::SectionHeaderSize;
-}
-
 DecodeResult FileDecoder::decodeFrames(std::size_t first, std::size_t last, const DecoderOptions& opt) const
 {
   const Header& h = I->Head;

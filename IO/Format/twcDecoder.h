@@ -45,9 +45,6 @@ public:
   const SegmentSpan& segment(std::size_t k) const;
   /// The segment that holds frame t.
   std::size_t segmentOf(std::size_t frame) const;
-  /// The bytes of segment k's section (for `twc info`); for a 1.x file, of
-  /// its bands and arrays.
-  std::uint64_t segmentBytes(std::size_t k) const;
 
   /// The frames [first, last) of the sequence (original numbering), with
   /// every array; with opt.detailLevels < the levels, those of them that the
