@@ -43,7 +43,8 @@ const char* Overview = R"(twc: temporal wavelet compression of animated meshes a
 usage:
   twc encode INPUT -o OUT.twc [--rate BPVF | --kg-error PCT | --max-error ABS | --step Q]
              [--wavelet 4,2] [--levels N|auto] [--allocation model|uniform|operational]
-             [--arrays all|static|none] [--renumber] [--paper-weights] [--paper]
+             [--arrays all|static|none] [--field NAME=BOUND]... [--fields BOUND]
+             [--renumber] [--paper-weights] [--paper]
              [--animation NAME|INDEX] [--fps F] [--segment L] [--stream]
              [--threads N] [--max-memory SIZE]
   twc decode IN.twc -o OUT.pvd [--level K] [--frames A:B] [--threads N] [--max-memory SIZE]
@@ -73,7 +74,8 @@ const CommandHelp Commands[] = {
   { "encode",
     "twc encode INPUT -o OUT.twc [--rate BPVF | --kg-error PCT | --max-error ABS | --step Q]\n"
     "           [--wavelet 4,2] [--levels N|auto] [--allocation model|uniform|operational]\n"
-    "           [--arrays all|static|none] [--renumber] [--paper-weights] [--paper]\n"
+    "           [--arrays all|static|none] [--field NAME=BOUND]... [--fields BOUND]\n"
+    "           [--renumber] [--paper-weights] [--paper]\n"
     "           [--animation NAME|INDEX] [--fps F] [--segment L] [--stream]\n"
     "           [--threads N] [--max-memory SIZE]",
     R"(compress INPUT into OUT.twc; prints the rate, the KG error and the maximum error reached
@@ -89,6 +91,12 @@ const CommandHelp Commands[] = {
                   'operational': every band coded at many steps, best mix (slower)
   --arrays A      the point and cell data arrays kept, exactly: 'all' (default),
                   'static' (those that do not change over time) or 'none'
+  --field N=BOUND the time-varying float array N (point or cell data) within BOUND:
+                  'abs:E' every decoded value within E of the original (guaranteed);
+                  'rel:E' within E times the range of each component over all
+                  steps (as zfp and SZ3 users set bounds); 'lossless' (default)
+                  or 'drop'. Repeat for each array; integer arrays stay exact
+  --fields BOUND  the same for every array not named by --field
   --renumber      keep the mesh and its motion but not the point ids (nor the cell
                   order, without cell arrays): saves the permutation's bits; the
                   decoded points come in the connectivity coder's traversal order
@@ -173,6 +181,7 @@ struct Args
   std::vector<std::string> positional;
   std::map<std::string, std::string> options; // --name value
   std::set<std::string> flags;                // --name
+  std::vector<std::string> fields;            // every --field NAME=BOUND, in order
   bool json = false;
 };
 
@@ -210,7 +219,10 @@ Args parseArgs(int argc, char** argv, const std::vector<std::string>& valued)
       {
         throw UsageError("Option '" + s + "' needs a value.");
       }
-      a.options[s] = argv[++i];
+      if (s == "--field")
+        a.fields.push_back(argv[++i]); // may be given many times
+      else
+        a.options[s] = argv[++i];
     }
     else
     {
@@ -419,14 +431,39 @@ bool isStreamable(const std::string& input)
 void printReport(const Args& a, const twc::Sequence& shape, std::size_t frames,
   const std::vector<twc::DataArray>& arrays, const twc::Header& header, const twc::EncoderOptions& opt,
   int passes, std::size_t segments, std::uint64_t fileBytes, const twc::ErrorStats& e, bool renumbered,
-  double arrayBytes)
+  double arrayBytes, const std::vector<twc::ArrayReport>& reports = {})
 {
   std::printf("input     %s: %zu points, %zu time steps, %zu cells (%s, %s)\n",
     a.positional[0].c_str(), shape.numPoints, frames, shape.cells.numCells(),
     kindName(shape.kind), shape.scalar == twc::ScalarKind::Float32 ? "float32" : "float64");
-  for (const twc::DataArray& d : arrays)
+  for (std::size_t i = 0; i < arrays.size(); ++i)
   {
-    std::printf("array     %s, kept exactly\n", twc::describeArray(d).c_str());
+    const twc::DataArray& d = arrays[i];
+    const twc::ArrayReport* r = i < reports.size() ? &reports[i] : nullptr;
+    if (r && r->dropped)
+    {
+      std::printf("array     %s, dropped\n", twc::describeArray(d).c_str());
+      continue;
+    }
+    if (!r || !r->lossy)
+    {
+      std::printf("array     %s, kept exactly%s\n", twc::describeArray(d).c_str(),
+        r && opt.boundOf(d).kind != twc::FieldBound::Kind::Lossless
+          ? (d.timeVarying ? " (integer values are never coded lossily)" : " (static arrays are kept exactly)")
+          : "");
+      continue;
+    }
+    std::string bound, reached;
+    for (std::size_t c = 0; c < r->bound.size(); ++c)
+    {
+      bound += (c ? " " : "") + twc::formatNumber(r->bound[c]);
+      reached += (c ? " " : "") + twc::formatNumber(r->maxError[c]);
+    }
+    std::printf("array     %s, within %s: %zu bytes, %.4f bits per value\n"
+                "          bound %s, max error %s\n",
+      twc::describeArray(d).c_str(), opt.boundOf(d).describe().c_str(), r->bytes,
+      r->values ? 8.0 * static_cast<double>(r->bytes) / static_cast<double>(r->values) : 0.0,
+      bound.c_str(), reached.c_str());
   }
   std::printf("wavelet   %s, %d levels; %s allocation, %d passes of the rate control\n",
     twc::schemeInfo(header.scheme).name, header.levels,
@@ -599,7 +636,8 @@ int encodeCommand(int argc, char** argv)
 {
   const Args a = parseArgs(argc, argv,
     { "-o", "--rate", "--step", "--kg-error", "--max-error", "--wavelet", "--levels",
-      "--allocation", "--arrays", "--animation", "--fps", "--segment", "--threads", "--max-memory" });
+      "--allocation", "--arrays", "--animation", "--fps", "--segment", "--threads", "--max-memory",
+      "--field", "--fields" });
   if (a.positional.size() != 1 || !a.options.count("-o"))
   {
     throw UsageError(std::string("usage: ") + findCommand("encode")->usage);
@@ -662,6 +700,23 @@ int encodeCommand(int argc, char** argv)
       opt.autoLevels = true;
     else
       opt.levels = toInteger(a.options.at("--levels"), "number of levels");
+  }
+  try
+  {
+    for (const std::string& f : a.fields)
+    {
+      // NAME=BOUND; a name may hold '=', a bound never does.
+      const std::size_t eq = f.rfind('=');
+      if (eq == std::string::npos || eq == 0)
+        throw UsageError("--field takes NAME=BOUND (U=rel:1e-3, p=abs:0.5, ids=lossless, T=drop), not '" + f + "'.");
+      opt.fieldBounds.emplace_back(f.substr(0, eq), twc::FieldBound::parse(f.substr(eq + 1)));
+    }
+    if (a.options.count("--fields"))
+      opt.otherFields = twc::FieldBound::parse(a.options.at("--fields"));
+  }
+  catch (const twc::Error& e)
+  {
+    throw UsageError(e.what());
   }
   opt.segmentFrames = twc::DefaultSegmentFrames;
   if (a.options.count("--segment"))
@@ -742,7 +797,7 @@ int encodeCommand(int argc, char** argv)
   for (const twc::DataArray& array : seq.arrays)
     arrayBytes += static_cast<double>(array.values.size());
   printReport(a, seq, seq.numFrames, seq.arrays, r.header, opt, r.iterations, written.numSegments(),
-    r.bytes.size(), e, !r.pointOrder.empty(), arrayBytes);
+    r.bytes.size(), e, !r.pointOrder.empty(), arrayBytes, r.arrays);
   std::printf("time      read %.3f s, encode %.3f s (transform %.3f s, allocation %.3f s, the rest "
               "quantization and coding)\n",
     readTime, encodeTime, r.transformSeconds, r.allocationSeconds);
@@ -874,6 +929,10 @@ int infoCommand(int argc, char** argv)
   }
   std::printf("total       %zu bytes, %.4f bits per vertex per frame\n", info.fileBytes,
     8.0 * info.fileBytes / vt);
+  for (const twc::DataArray& d : info.arrays)
+  {
+    std::printf("array       %s: %s\n", twc::describeArray(d).c_str(), twc::describeCoding(d, info).c_str());
+  }
   std::printf("%-56s %12s %10s\n", "section", "bytes", "bpvf");
   for (const twc::InfoRow& r : rows)
   {

@@ -59,8 +59,8 @@ struct CellArray
   void validate(std::size_t numPoints) const;
 };
 
-/// A point or cell data array carried along with the sequence, exactly: the
-/// codec stores its values losslessly. Values are raw machine values of one
+/// A point or cell data array carried along with the sequence: the codec
+/// stores its values exactly unless a bound is asked for (twcFieldCoder.h). Values are raw machine values of one
 /// VTK data type (VTK_FLOAT, VTK_INT, ...), tuple by tuple; a time-varying
 /// array holds one such block per frame, frames in order.
 struct DataArray
@@ -76,6 +76,16 @@ struct DataArray
   int components = 1;
   bool timeVarying = false;
   std::vector<std::uint8_t> values;
+  /// How a .twc file holds the array (set when one is read): exactly, or
+  /// lossily within `bound` per component, the encoder having measured
+  /// `maxError` on the decoded values; `bytes` it takes in the file.
+  struct Coding
+  {
+    bool lossy = false;
+    std::vector<double> bound, maxError;
+    std::uint64_t bytes = 0;
+  };
+  Coding coding;
 
   /// Bytes of one value of `vtkType`, 0 for a type the codec does not carry.
   static std::size_t valueSize(int vtkType);

@@ -75,7 +75,8 @@ std::size_t segmentedOverhead(const std::vector<SegmentSpan>& segments, std::siz
 }
 
 EncodeResult encodeWithLevels(const Sequence& seq, const EncoderOptions& opt, int levels,
-  const std::vector<std::uint8_t>& conn, const CodingOrder* mesh)
+  const std::vector<std::uint8_t>& conn, const CodingOrder* mesh,
+  const std::vector<std::int64_t>& traversal)
 {
   EncodeResult result;
   Header& h = result.header;
@@ -85,13 +86,53 @@ EncodeResult encodeWithLevels(const Sequence& seq, const EncoderOptions& opt, in
   h.levels = levels;
   h.numPoints = seq.numPoints;
   h.numFrames = seq.numFrames;
+  // Which arrays are kept, and which lossily (those go in a 3.0 file).
+  const CodingOrder* pointOrder = mesh;
+  CodingOrder ownPointOrder, cellOrder;
+  bool lossy = false;
+  std::vector<std::vector<double>> bounds(seq.arrays.size());
+  for (std::size_t i = 0; i < seq.arrays.size(); ++i)
+  {
+    const DataArray& a = seq.arrays[i];
+    const FieldBound& b = opt.boundOf(a);
+    ArrayReport r;
+    r.name = a.name;
+    r.association = a.association;
+    r.components = a.components;
+    r.timeVarying = a.timeVarying;
+    r.dropped = b.kind == FieldBound::Kind::Drop;
+    r.lossy = !r.dropped && b.kind != FieldBound::Kind::Lossless && lossyCodable(a);
+    if (r.lossy)
+    {
+      const std::size_t tuples =
+        a.association == DataArray::Association::Point ? seq.numPoints : seq.cells.numCells();
+      bounds[i] = absoluteBounds(a, tuples, b);
+      r.bound = bounds[i];
+      lossy = true;
+    }
+    result.arrays.push_back(std::move(r));
+  }
+  if (lossy && !pointOrder)
+  {
+    // The paper's coding of the geometry has no coding order, the fields do.
+    ownPointOrder = meshOrder(seq.cells, seq.numPoints, traversal);
+    pointOrder = &ownPointOrder;
+  }
+  if (std::any_of(result.arrays.begin(), result.arrays.end(), [](const ArrayReport& r) {
+        return r.lossy && r.association == DataArray::Association::Cell;
+      }))
+    cellOrder = makeCellCodingOrder(seq.cells, seq.numPoints);
+
   // One segment is a 1.x file, byte for byte what the codec wrote before
-  // segments existed; several make a 2.x file.
+  // segments existed; several make a 2.x file, and lossy arrays a 3.x one
+  // (with the 2.x layout, even for one segment).
   std::vector<SegmentSpan> segments = splitSegments(seq.numFrames, opt.segmentFrames, levels);
-  const bool segmented = segments.size() > 1;
-  if (!segmented)
+  const bool segmented = segments.size() > 1 || lossy;
+  if (segments.size() == 1)
     segments = splitSegments(seq.numFrames, 0, levels);
-  h.segmentFrames = segmented ? opt.segmentFrames : 0;
+  h.segmentFrames = !segmented ? 0
+    : segments.size() > 1      ? opt.segmentFrames
+                               : seq.numFrames;
   h.quantizers.resize(segmented ? 0 : levels + 1);
 
   std::vector<std::uint8_t> head, times;
@@ -102,24 +143,46 @@ EncodeResult encodeWithLevels(const Sequence& seq, const EncoderOptions& opt, in
   std::vector<std::vector<std::uint8_t>> arrays;
   std::vector<std::vector<std::vector<std::uint8_t>>> segmentArrays(segments.size());
   std::size_t arrayBytes = 0;
-  for (const DataArray& a : seq.arrays)
+  for (std::size_t i = 0; i < seq.arrays.size(); ++i)
   {
+    const DataArray& a = seq.arrays[i];
+    ArrayReport& report = result.arrays[i];
+    if (report.dropped)
+      continue;
     const std::size_t tuples =
       a.association == DataArray::Association::Point ? seq.numPoints : seq.cells.numCells();
     if (segmented && a.timeVarying)
     {
+      report.maxError.assign(report.lossy ? a.components : 0, 0.0);
       for (std::size_t k = 0; k < segments.size(); ++k)
       {
         segmentArrays[k].emplace_back();
-        encodeArray(sliceFrames(a, tuples, segments[k].first, segments[k].frames), tuples,
-          segments[k].frames, segmentArrays[k].back());
+        const DataArray slice = sliceFrames(a, tuples, segments[k].first, segments[k].frames);
+        if (report.lossy)
+        {
+          opt.reportPhase("coding the data array '" + a.name + "' within " +
+            opt.boundOf(a).describe() + (segments.size() > 1
+              ? ", segment " + std::to_string(k + 1) + " of " + std::to_string(segments.size()) : ""));
+          std::vector<double> reached;
+          encodeLossyArray(slice, tuples, segments[k].frames, bounds[i],
+            a.association == DataArray::Association::Point ? *pointOrder : cellOrder,
+            segmentArrays[k].back(), reached);
+          for (std::size_t c = 0; c < reached.size(); ++c)
+            report.maxError[c] = std::max(report.maxError[c], reached[c]);
+        }
+        else
+          encodeArray(slice, tuples, segments[k].frames, segmentArrays[k].back());
+        report.bytes += segmentArrays[k].back().size();
         arrayBytes += segmentArrays[k].back().size() + 4;
       }
+      report.values = tuples * static_cast<std::size_t>(a.components) * seq.numFrames;
       continue;
     }
     arrays.emplace_back();
     encodeArray(a, tuples, seq.numFrames, arrays.back());
     arrayBytes += arrays.back().size();
+    report.bytes = arrays.back().size();
+    report.values = tuples * static_cast<std::size_t>(a.components) * (a.timeVarying ? seq.numFrames : 1);
   }
   std::size_t fixed = head.size() + conn.size() + arrayBytes +
     (segmented ? containerOverhead(2 + arrays.size()) + segmentedOverhead(segments, seq.numFrames)
@@ -133,7 +196,7 @@ EncodeResult encodeWithLevels(const Sequence& seq, const EncoderOptions& opt, in
   const double target = opt.rate * static_cast<double>(seq.numPoints * seq.numFrames) / 8.0;
   // Only the suggestions that would matter: a part worth a tenth of the target.
   const std::string shrink = std::string(static_cast<double>(arrayBytes) > 0.1 * target
-      ? "; the data arrays take " + bpvf(arrayBytes) + " (--arrays static or none drops them)"
+      ? "; the data arrays take " + bpvf(arrayBytes) + " (--fields rel:1e-3 or a coarser bound codes them within a bound; --arrays static or none drops them)"
       : "") +
     (!opt.renumberPoints && static_cast<double>(conn.size()) > 0.1 * target
         ? "; the connectivity takes " + bpvf(conn.size()) +
@@ -180,7 +243,7 @@ EncodeResult encodeWithLevels(const Sequence& seq, const EncoderOptions& opt, in
     opt.reportProgress(1.0);
     return result;
   }
-  writePreamble(out, 2, 0);
+  writePreamble(out, lossy ? 3 : 2, 0);
   appendSection(out, format::TagHeader, head.data(), head.size());
   appendSection(out, format::TagConnectivity, conn.data(), conn.size());
   for (const auto& p : arrays)
@@ -228,8 +291,12 @@ EncodeResult encodeCoded(const Sequence& seq, const EncoderOptions& opt, int lev
     order = meshOrder(seq.cells, seq.numPoints, traversal);
   }
   const CodingOrder* mesh = opt.paperCoding ? nullptr : &order;
-  return encodeWithLevels(
-    seq, opt, opt.autoLevels ? chooseLevels(seq, opt, mesh) : levels, conn, mesh);
+  // Auto levels never exceed what the segments allow (`levels` is that most).
+  return encodeWithLevels(seq, opt,
+    opt.autoLevels ? std::min(chooseLevels(seq, opt, mesh), maxLevels(
+      splitSegments(seq.numFrames, opt.segmentFrames, 0).size() > 1 ? opt.segmentFrames : seq.numFrames))
+                   : levels,
+    conn, mesh, traversal);
 }
 
 } // namespace
@@ -264,12 +331,16 @@ Sequence renumberedSequence(const Sequence& seq, const std::vector<std::int64_t>
 EncodeResult encode(const Sequence& seq, const EncoderOptions& opt)
 {
   seq.validate();
-  const int levels = opt.levels < 0 ? defaultLevels(seq.numFrames) : opt.levels;
-  if (levels > maxLevels(seq.numFrames))
+  // The levels fit the segments (HEAD's levels are at most floor(log2 L)).
+  const bool manySegments = splitSegments(seq.numFrames, opt.segmentFrames, 0).size() > 1;
+  const std::size_t spanFrames = manySegments ? opt.segmentFrames : seq.numFrames;
+  const int levels = opt.levels < 0 ? defaultLevels(spanFrames) : opt.levels;
+  if (levels > maxLevels(spanFrames))
   {
-    throw Error("A sequence of " + std::to_string(seq.numFrames) + " time steps allows at most " +
-      std::to_string(maxLevels(seq.numFrames)) + " wavelet levels, not " + std::to_string(levels) +
-      ".");
+    throw Error((manySegments ? "Time segments of " + std::to_string(spanFrames) + " time steps allow"
+                              : "A sequence of " + std::to_string(seq.numFrames) + " time steps allows") +
+      " at most " + std::to_string(maxLevels(spanFrames)) + " wavelet levels, not " +
+      std::to_string(levels) + ".");
   }
   // Auto levels may take up to the most the length allows.
   checkTransformRange(seq, opt.scheme, opt.autoLevels ? maxLevels(seq.numFrames) : levels);
@@ -285,8 +356,20 @@ EncodeResult encode(const Sequence& seq, const EncoderOptions& opt)
   {
     throw Error("The quantizer rounding must lie in (0, 1/2].");
   }
-  const bool cellArrays = std::any_of(seq.arrays.begin(), seq.arrays.end(),
-    [](const DataArray& a) { return a.association == DataArray::Association::Cell; });
+  for (const auto& [name, bound] : opt.fieldBounds)
+  {
+    if (std::none_of(seq.arrays.begin(), seq.arrays.end(), [&](const DataArray& a) { return a.name == name; }))
+    {
+      std::string names;
+      for (const DataArray& a : seq.arrays)
+        names += (names.empty() ? "'" : ", '") + a.name + "'";
+      throw Error("A bound is given for the data array '" + name + "', which the input does not have (" +
+        (names.empty() ? std::string("it has none") : "it has " + names) + ").");
+    }
+  }
+  const bool cellArrays = std::any_of(seq.arrays.begin(), seq.arrays.end(), [&](const DataArray& a) {
+    return a.association == DataArray::Association::Cell && opt.boundOf(a).kind != FieldBound::Kind::Drop;
+  });
   std::vector<std::uint8_t> conn;
   const ConnectivityChoice choice = encodeConnectivity(
     seq.cells, seq.numPoints, conn, nullptr, opt.renumberPoints, opt.renumberPoints && !cellArrays);
@@ -336,7 +419,7 @@ FileInfo inspect(const std::uint8_t* data, std::size_t size, std::uint64_t maxMe
   if (info.versionMajor > 1)
   {
     // The time-varying arrays live in the segments.
-    for (const DataArray& a : file.timeVaryingArrays())
+    for (const DataArray& a : file.describeTimeVaryingArrays())
       info.arrays.push_back(a);
   }
   info.fileBytes = size;

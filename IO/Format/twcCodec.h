@@ -5,6 +5,7 @@
 #define twcCodec_h
 
 #include "twcContainer.h"
+#include "twcFieldCoder.h"
 #include "twcHeader.h"
 #include "twcLifting.h"
 #include "twcOutput.h" // writeFileAtomically
@@ -69,6 +70,20 @@ struct EncoderOptions
   /// last run takes what is left. 0, or a length of at least T, keeps one
   /// segment and writes a format 1.0 file, exactly as before segments.
   std::size_t segmentFrames = 0;
+  /// The bound of each data array named here (`--field NAME=...`; a point
+  /// and a cell array of one name both), and of every other one
+  /// (`--fields`). Lossless unless asked; static arrays and integer ones
+  /// stay exact whatever is asked. A lossy array makes a format 3.0 file.
+  std::vector<std::pair<std::string, FieldBound>> fieldBounds;
+  FieldBound otherFields;
+  /// What is asked for `a`, before the exceptions above.
+  const FieldBound& boundOf(const DataArray& a) const
+  {
+    for (const auto& [name, bound] : fieldBounds)
+      if (name == a.name)
+        return bound;
+    return otherFields;
+  }
   RateControl control = RateControl::Rate;
   double step = 0;  ///< for RateControl::Step, in coordinate units
   double rate = 2;  ///< for RateControl::Rate, bits per vertex per frame, all bytes counted
@@ -114,9 +129,24 @@ private:
 public:
 };
 
+/// How one data array went into the file.
+struct ArrayReport
+{
+  std::string name;
+  DataArray::Association association = DataArray::Association::Point;
+  int components = 1;
+  bool timeVarying = false;
+  bool lossy = false;
+  bool dropped = false;
+  std::vector<double> bound, maxError; ///< per component, for a lossy array
+  std::size_t bytes = 0;               ///< its ARRY payloads, every segment
+  std::size_t values = 0;              ///< tuples x components x frames stored
+};
+
 struct EncodeResult
 {
   std::vector<std::uint8_t> bytes;
+  std::vector<ArrayReport> arrays; ///< in the sequence's order
   Header header;
   double step = 0;    ///< the search parameter finally used: global step, or lambda
   int iterations = 0; ///< coding (or reconstruction) passes the rate control made

@@ -7,6 +7,7 @@
 #include "twcCodingOrder.h"
 #include "twcConnectivityCoder.h"
 #include "twcContainer.h"
+#include "twcFieldCoder.h"
 #include "twcFormat.h"
 #include "twcMemory.h"
 #include "twcParallel.h"
@@ -124,8 +125,8 @@ struct FileDecoder::Internal
   // 1.x: the bands and the time-varying arrays as pieces of Memory.
   std::vector<Piece> Bands1, Arrays1;
 
-  mutable std::once_flag MeshOnce;
-  mutable CodingOrder Mesh;
+  mutable std::once_flag MeshOnce, CellMeshOnce;
+  mutable CodingOrder Mesh, CellMesh;
 
   ~Internal()
   {
@@ -189,6 +190,16 @@ struct FileDecoder::Internal
   {
     std::call_once(MeshOnce, [this] { Mesh = meshOrder(Cells, Head.numPoints, Traversal); });
     return Mesh;
+  }
+  /// The coding orders of the lossy arrays (3.x).
+  TupleOrders orders() const
+  {
+    return [this](DataArray::Association a) -> const CodingOrder& {
+      if (a == DataArray::Association::Point)
+        return mesh();
+      std::call_once(CellMeshOnce, [this] { CellMesh = makeCellCodingOrder(Cells, Head.numPoints); });
+      return CellMesh;
+    };
   }
   template <class Real>
   void decodeSegment(std::size_t k, int detailLevels, Sequence& seq, std::vector<std::size_t>& frames) const;
@@ -440,7 +451,7 @@ void FileDecoder::Internal::decodeSegment(
   for (std::size_t i = 0; i < d.arrays.size(); ++i)
   {
     DataArray a = decodeArray(d.arrays[i].data, d.arrays[i].size, Head.numPoints, Cells.numCells(),
-      span.frames, Limit);
+      span.frames, Limit, Major >= 3 ? orders() : TupleOrders());
     const DataArray& ref = VaryingDescriptions[i];
     if (!a.timeVarying || a.name != ref.name || a.association != ref.association ||
       a.vtkType != ref.vtkType || a.components != ref.components)
@@ -522,6 +533,33 @@ const std::vector<double>& FileDecoder::times() const { return I->Times; }
 const CellArray& FileDecoder::cells() const { return I->Cells; }
 const std::vector<DataArray>& FileDecoder::staticArrays() const { return I->Static; }
 std::vector<DataArray> FileDecoder::timeVaryingArrays() const { return I->VaryingDescriptions; }
+
+std::vector<DataArray> FileDecoder::describeTimeVaryingArrays() const
+{
+  std::vector<DataArray> all = I->VaryingDescriptions;
+  if (I->Major == 1)
+    return all;
+  for (DataArray& a : all)
+  {
+    a.coding.bytes = 0;
+    std::fill(a.coding.maxError.begin(), a.coding.maxError.end(), 0.0);
+  }
+  std::vector<std::uint8_t> buffer;
+  for (std::size_t k = 0; k < I->Index.segments.size(); ++k)
+  {
+    const SegmentEntry& e = I->Index.segments[k];
+    const Piece p = I->section(e.offset, format::TagSegment, buffer);
+    const SegmentData d = readSegment(p.data, p.size, I->Head, I->Spans[k]);
+    for (std::size_t i = 0; i < d.arrays.size() && i < all.size(); ++i)
+    {
+      const DataArray one = describeArray(d.arrays[i].data, d.arrays[i].size);
+      all[i].coding.bytes += one.coding.bytes;
+      for (std::size_t c = 0; c < one.coding.maxError.size() && c < all[i].coding.maxError.size(); ++c)
+        all[i].coding.maxError[c] = std::max(all[i].coding.maxError[c], one.coding.maxError[c]);
+    }
+  }
+  return all;
+}
 bool FileDecoder::renumbered() const { return I->Renumbered; }
 std::size_t FileDecoder::fileBytes() const { return static_cast<std::size_t>(I->Size); }
 std::size_t FileDecoder::numSegments() const { return I->Spans.size(); }
@@ -637,6 +675,15 @@ DecodeResult FileDecoder::decodeFrames(std::size_t first, std::size_t last, cons
     {
       const DataArray& src = parts[keep[i].first].arrays[index];
       std::copy_n(src.values.begin() + keep[i].second * fb, fb, a.values.begin() + i * fb);
+    }
+    // How the segments decoded hold it: their bytes, their largest errors.
+    a.coding.bytes = 0;
+    for (const Sequence& part : parts)
+    {
+      const DataArray::Coding& c = part.arrays[index].coding;
+      a.coding.bytes += c.bytes;
+      for (std::size_t k = 0; k < c.maxError.size() && k < a.coding.maxError.size(); ++k)
+        a.coding.maxError[k] = std::max(a.coding.maxError[k], c.maxError[k]);
     }
     seq.arrays.push_back(std::move(a));
   }

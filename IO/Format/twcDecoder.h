@@ -38,6 +38,9 @@ public:
   const std::vector<DataArray>& staticArrays() const;
   /// The time-varying arrays, described (values empty).
   std::vector<DataArray> timeVaryingArrays() const;
+  /// The same, with what every segment holds of each (bytes, largest
+  /// errors): reads the whole file.
+  std::vector<DataArray> describeTimeVaryingArrays() const;
   bool renumbered() const;
   std::size_t fileBytes() const;
 

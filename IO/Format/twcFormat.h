@@ -18,7 +18,7 @@ constexpr std::uint8_t Magic[8] = { 0x89, 'T', 'W', 'C', 0x0D, 0x0A, 0x1A, 0x0A 
 /// The newest version this code writes and reads. Files of one time segment
 /// are written as 1.0, byte for byte as before segments existed, so that
 /// older readers keep reading them; files of several segments are 2.0.
-constexpr std::uint16_t VersionMajor = 2; ///< a reader refuses majors it does not know
+constexpr std::uint16_t VersionMajor = 3; ///< a reader refuses majors it does not know; 3: lossy arrays
 constexpr std::uint16_t VersionMinor = 0; ///< additions a 2.x reader may skip
 constexpr std::uint16_t OldestMajor = 1;  ///< still read: one segment, quantizers in HEAD
 

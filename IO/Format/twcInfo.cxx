@@ -6,6 +6,7 @@
 #include "twcLifting.h"
 
 #include <cstdio>
+#include <cmath>
 #include <sstream>
 
 namespace twc
@@ -78,6 +79,33 @@ std::string describeArray(const DataArray& d)
     (d.timeVarying ? ", time-varying)" : ")");
 }
 
+double storedValues(const DataArray& d, const FileInfo& info)
+{
+  const double tuples = static_cast<double>(
+    d.association == DataArray::Association::Point ? info.header.numPoints : info.numCells);
+  return tuples * d.components * (d.timeVarying ? static_cast<double>(info.header.numFrames) : 1.0);
+}
+
+std::string describeCoding(const DataArray& d, const FileInfo& info)
+{
+  const double values = storedValues(d, info);
+  char rate[64];
+  std::snprintf(rate, sizeof rate, "%.4g bits per value", values > 0 ? 8.0 * d.coding.bytes / values : 0.0);
+  std::string s = (d.coding.lossy ? "lossy" : "exact") + std::string(", ") +
+    std::to_string(d.coding.bytes) + " bytes, " + rate;
+  if (d.coding.lossy)
+  {
+    std::string bound, reached;
+    for (std::size_t c = 0; c < d.coding.bound.size(); ++c)
+    {
+      bound += (c ? " " : "") + formatNumber(d.coding.bound[c]);
+      reached += (c ? " " : "") + formatNumber(d.coding.maxError[c]);
+    }
+    s += "; bound " + bound + ", max error " + reached;
+  }
+  return s;
+}
+
 std::vector<InfoRow> infoRows(const FileInfo& info)
 {
   const Header& h = info.header;
@@ -146,6 +174,30 @@ std::string infoJson(const FileInfo& info, const std::string& file)
   }
   o << "],\n  \"segments\": " << info.segments.size()
     << ",\n  \"segment_frames\": " << (h.segmentFrames ? h.segmentFrames : h.numFrames);
+  o << ",\n  \"arrays\": [";
+  for (std::size_t i = 0; i < info.arrays.size(); ++i)
+  {
+    const DataArray& d = info.arrays[i];
+    const double values = storedValues(d, info);
+    o << (i ? ",\n" : "\n") << "    {\"name\": " << jsonString(d.name) << ", \"association\": \""
+      << (d.association == DataArray::Association::Point ? "point" : "cell") << "\", \"type\": \""
+      << typeName(d.vtkType) << "\", \"components\": " << d.components
+      << ", \"time_varying\": " << (d.timeVarying ? "true" : "false") << ", \"coding\": \""
+      << (d.coding.lossy ? "lossy" : "lossless") << "\", \"bytes\": " << d.coding.bytes
+      << ", \"bits_per_value\": " << number(values > 0 ? 8.0 * d.coding.bytes / values : 0.0);
+    if (d.coding.lossy)
+    {
+      o << ", \"bound\": [";
+      for (std::size_t c = 0; c < d.coding.bound.size(); ++c)
+        o << (c ? ", " : "") << number(d.coding.bound[c]);
+      o << "], \"max_error\": [";
+      for (std::size_t c = 0; c < d.coding.maxError.size(); ++c)
+        o << (c ? ", " : "") << number(d.coding.maxError[c]);
+      o << "]";
+    }
+    o << "}";
+  }
+  o << (info.arrays.empty() ? "]" : "\n  ]");
   o << ",\n  \"sections\": [";
   for (std::size_t i = 0; i < rows.size(); ++i)
   {

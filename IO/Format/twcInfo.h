@@ -28,6 +28,11 @@ std::vector<InfoRow> infoRows(const FileInfo& info);
 
 /// "name (point, 3 x float32, time-varying)".
 std::string describeArray(const DataArray& array);
+/// How the file holds it: "exact, 1234 bytes, 2.5 bits per value" or
+/// "within abs 0.01 (max error 0.0099), ...".
+std::string describeCoding(const DataArray& array, const FileInfo& info);
+/// Values the array holds in the file (tuples x components x frames).
+double storedValues(const DataArray& array, const FileInfo& info);
 
 /// The JSON object `twc info --json` prints (with a final newline). `file`
 /// is the "file" member; it is left out when empty (bytes in memory).
