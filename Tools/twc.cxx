@@ -518,6 +518,7 @@ int encodeStreamed(const Args& a, twc::EncoderOptions& opt, ProgressBar& bar)
 {
   const std::string& input = a.positional[0];
   const std::string& output = a.options.at("-o");
+  const twc::EncoderOptions asked = opt; // as given, for the report
   const std::string which = a.options.count("--arrays") ? a.options.at("--arrays") : "all";
   const twc::ArraySelection selection = arraySelection(which);
   twc::FrameReader in(input);
@@ -550,6 +551,17 @@ int encodeStreamed(const Args& a, twc::EncoderOptions& opt, ProgressBar& bar)
   if (selection == twc::ArraySelection::None)
     layout.arrays.clear();
   std::vector<bool> changes(layout.arrays.size(), false);
+  // Relative bounds need each component's range over every step: found in
+  // the first pass, then given to the encoder as absolute bounds.
+  std::vector<std::vector<double>> low(layout.arrays.size()), high(layout.arrays.size());
+  std::vector<bool> relative(layout.arrays.size(), false);
+  for (std::size_t i = 0; i < layout.arrays.size(); ++i)
+  {
+    const twc::DataArray& d = layout.arrays[i];
+    relative[i] = opt.boundOf(d).kind == twc::FieldBound::Kind::Relative && (d.vtkType == 10 || d.vtkType == 11);
+    low[i].assign(static_cast<std::size_t>(d.components), std::numeric_limits<double>::infinity());
+    high[i].assign(static_cast<std::size_t>(d.components), -std::numeric_limits<double>::infinity());
+  }
   twc::Sequence shape = layout;
   shape.arrays.clear();
   const bool planned = opt.control == twc::RateControl::Rate || opt.control == twc::RateControl::KGError;
@@ -576,6 +588,18 @@ int encodeStreamed(const Args& a, twc::EncoderOptions& opt, ProgressBar& bar)
         const std::vector<std::uint8_t>& all = part.arrays[i].values;
         for (std::size_t k = 0; k < part.numFrames && !changes[i]; ++k)
           changes[i] = !std::equal(one.begin(), one.end(), all.begin() + k * one.size());
+        if (relative[i])
+        {
+          twc::DataArray whole = part.arrays[i];
+          whole.timeVarying = true;
+          // The range of each component: its bound at 1 is that range.
+          const std::vector<double> lohi = twc::componentRanges(whole);
+          for (std::size_t c = 0; c < low[i].size(); ++c)
+          {
+            low[i][c] = std::min(low[i][c], lohi[2 * c]);
+            high[i][c] = std::max(high[i][c], lohi[2 * c + 1]);
+          }
+        }
       }
       if (plan)
         plan->addFrames(part);
@@ -588,6 +612,17 @@ int encodeStreamed(const Args& a, twc::EncoderOptions& opt, ProgressBar& bar)
   for (std::size_t i = 0; i < layout.arrays.size(); ++i)
   {
     twc::DataArray& d = layout.arrays[i];
+    if (relative[i] && changes[i])
+    {
+      twc::FieldBound b;
+      b.kind = twc::FieldBound::Kind::Absolute;
+      const double rel = opt.boundOf(d).value;
+      for (std::size_t c = 0; c < low[i].size(); ++c)
+        b.components.push_back(high[i][c] > low[i][c] ? rel * (high[i][c] - low[i][c]) : 0.0);
+      opt.fieldBounds.insert(opt.fieldBounds.begin(), { d.name, b }); // found first
+    }
+    if (opt.boundOf(d).kind == twc::FieldBound::Kind::Drop)
+      continue;
     d.timeVarying = changes[i];
     if (d.timeVarying && selection == twc::ArraySelection::Static)
       continue;
@@ -624,8 +659,8 @@ int encodeStreamed(const Args& a, twc::EncoderOptions& opt, ProgressBar& bar)
     arrayBytes += static_cast<double>(d.frameBytes(d.association == twc::DataArray::Association::Point
                     ? layout.numPoints : layout.cells.numCells())) * (d.timeVarying ? static_cast<double>(T) : 1.0);
   }
-  printReport(a, shape, T, layout.arrays, r.header, opt, r.passes, r.segments, r.fileBytes,
-    accumulated.result(), !r.pointOrder.empty(), arrayBytes);
+  printReport(a, shape, T, layout.arrays, r.header, asked, r.passes, r.segments, r.fileBytes,
+    accumulated.result(), !r.pointOrder.empty(), arrayBytes, r.arrays);
   std::printf("time      encode %.3f s, reading the input %s (%s)\n", encodeTime,
     plan || !layout.arrays.empty() ? "twice" : "once",
     plan ? "a first pass fitted the models of every segment" : "each segment meets the target");

@@ -93,7 +93,7 @@ void encodeArray(const DataArray& a, std::size_t tuples, std::size_t frames,
 }
 
 void encodeLossyArray(const DataArray& a, std::size_t tuples, std::size_t frames,
-  const std::vector<double>& bounds, const CodingOrder& order, std::vector<std::uint8_t>& out,
+  const std::vector<double>& bounds, const FieldOrders& orders, std::vector<std::uint8_t>& out,
   std::vector<double>& maxError)
 {
   if (!lossyCodable(a) || bounds.size() != static_cast<std::size_t>(a.components))
@@ -103,7 +103,7 @@ void encodeLossyArray(const DataArray& a, std::size_t tuples, std::size_t frames
   }
   ByteWriter o(out);
   writeDescription(a, CodingLossy, tuples, frames, o);
-  encodeFieldValues(a, tuples, frames, bounds, order, out, maxError);
+  encodeFieldValues(a, tuples, frames, bounds, orders, out, maxError);
 }
 
 namespace

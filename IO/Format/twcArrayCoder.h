@@ -9,6 +9,7 @@
 #define twcArrayCoder_h
 
 #include "twcCodingOrder.h"
+#include "twcFieldCoder.h"
 #include "twcSequence.h"
 
 #include <cstdint>
@@ -27,12 +28,12 @@ void encodeArray(const DataArray& a, std::size_t tuples, std::size_t frames,
 /// (one per component) of the original, the tuples coded in `order`
 /// (twcFieldCoder.h). `maxError` receives the error reached per component.
 void encodeLossyArray(const DataArray& a, std::size_t tuples, std::size_t frames,
-  const std::vector<double>& bounds, const CodingOrder& order, std::vector<std::uint8_t>& out,
+  const std::vector<double>& bounds, const FieldOrders& orders, std::vector<std::uint8_t>& out,
   std::vector<double>& maxError);
 
 /// The coding order of the points or of the cells, for lossy arrays; built
 /// by the caller when first asked for.
-using TupleOrders = std::function<const CodingOrder&(DataArray::Association)>;
+using TupleOrders = std::function<FieldOrders(DataArray::Association)>;
 
 /// The inverse. `numPoints`, `numCells` and `numFrames` are the sequence's;
 /// every size is checked against them, and the memory needed against

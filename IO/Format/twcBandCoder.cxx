@@ -188,7 +188,41 @@ enum Predictor
   NoPrediction = 0, ///< the index itself (most detail frames)
   Spatial = 1,      ///< the mean of the neighbours coded before
   Motion = 2,       ///< the same point in the previous frame, moved as its neighbours moved
+  Similar = 3,      ///< the same point in the previous frame, moved as the neighbour
+                    ///< closest to it there moved (field bands only)
+  Repeated = 4,     ///< the index of a point coded before with the same history,
+                    ///< else Similar (field bands only)
 };
+
+/// The Similar prediction of point order[i], coordinate c: of the neighbours
+/// coded before it (or the point coded just before, when it has none), the
+/// one whose index in the previous frame was closest to this point's (the
+/// first of equals) carries its change. Fields that repeat along the mesh
+/// (the twin points of a one-cell-thick 2-D case, the rings of a revolved
+/// body) are then predicted exactly where a mean would blur them.
+inline std::int64_t predictSimilar(const std::int32_t* cur, const std::int32_t* prev,
+  const std::int32_t* prev2, const CodingOrder& m, std::size_t i, int c, std::int64_t* distance = nullptr)
+{
+  const std::size_t k = 3 * std::size_t(m.order[i]) + c;
+  std::int64_t bestDistance = -1, pred = prev[k];
+  auto consider = [&](std::uint32_t point) {
+    const std::size_t j = 3 * std::size_t(point) + c;
+    const std::int64_t d = 2 * std::abs(std::int64_t(prev[j]) - prev[k]) +
+      (prev2 ? std::abs(std::int64_t(prev2[j]) - prev2[k]) : 0);
+    if (bestDistance < 0 || d < bestDistance)
+    {
+      bestDistance = d;
+      pred = std::int64_t(prev[k]) + cur[j] - prev[j];
+    }
+  };
+  for (std::uint32_t j = m.priorBegin[i]; j < m.priorBegin[i + 1]; ++j)
+    consider(m.prior[j]);
+  if (i > 0)
+    consider(m.order[i - 1]);
+  if (distance)
+    *distance = bestDistance;
+  return std::clamp<std::int64_t>(pred, -MaxQuantizedMagnitude, MaxQuantizedMagnitude);
+}
 
 /// round(sum / n) in integers, the same on every machine.
 inline std::int64_t roundedMean(std::int64_t sum, std::int64_t n)
@@ -242,6 +276,76 @@ inline std::int64_t predict(int mode, const NeighbourSums& n, std::int64_t previ
   return std::clamp<std::int64_t>(p, -MaxQuantizedMagnitude, MaxQuantizedMagnitude);
 }
 
+/// The Similar predictor's memory: a hash of each point's indices in the
+/// band's frames so far, and, within the frame being coded, the last point
+/// coded with each history. A point whose history equals that of a point
+/// coded before it in this frame is predicted by that point's index: values
+/// that were equal so far stay equal (twin points, symmetric meshes,
+/// regions a front has not reached yet), wherever the two points lie. Encoder
+/// and decoder keep the same memory, so a hash collision only costs a worse
+/// prediction.
+class HistoryMatch
+{
+public:
+  explicit HistoryMatch(std::size_t points)
+    : Hash(3 * points, 0x243F6A8885A308D3ull)
+  {
+    std::size_t size = 16;
+    while (size < 2 * points)
+      size <<= 1;
+    Keys.resize(size);
+    Points.resize(size);
+    Stamp.assign(size, 0);
+  }
+  /// Starts coordinate c of a frame: forgets the points of the one before.
+  void start() { ++Generation; }
+  /// The point with point k's history coded before in this frame, or -1.
+  std::int64_t find(std::size_t k) const
+  {
+    for (std::size_t s = slot(Hash[k]);; s = (s + 1) & (Keys.size() - 1))
+    {
+      if (Stamp[s] != Generation)
+        return -1;
+      if (Keys[s] == Hash[k])
+        return Points[s];
+    }
+  }
+  void remember(std::size_t k, std::uint32_t point)
+  {
+    std::size_t s = slot(Hash[k]);
+    while (Stamp[s] == Generation && Keys[s] != Hash[k])
+      s = (s + 1) & (Keys.size() - 1);
+    Stamp[s] = Generation;
+    Keys[s] = Hash[k];
+    Points[s] = point;
+  }
+  /// Adds the frame just coded to every history.
+  void append(const std::int32_t* frame)
+  {
+    for (std::size_t k = 0; k < Hash.size(); ++k)
+    {
+      std::uint64_t h = (Hash[k] ^ static_cast<std::uint32_t>(frame[k])) * 0x9E3779B97F4A7C15ull;
+      Hash[k] = h ^ (h >> 29);
+    }
+  }
+
+private:
+  std::size_t slot(std::uint64_t h) const { return static_cast<std::size_t>(h >> 17) & (Keys.size() - 1); }
+  std::vector<std::uint64_t> Hash, Keys;
+  std::vector<std::uint32_t> Points, Stamp;
+  std::uint32_t Generation = 0;
+};
+
+/// The Repeated prediction (frames after the first).
+inline std::int64_t predictRepeated(const std::int32_t* cur, const std::int32_t* prev,
+  const std::int32_t* prev2, const CodingOrder& m, std::size_t i, int c, const HistoryMatch& h)
+{
+  const std::int64_t same = h.find(3 * std::size_t(m.order[i]) + c);
+  if (same >= 0)
+    return cur[3 * std::size_t(same) + c];
+  return predictSimilar(cur, prev, prev2, m, i, c);
+}
+
 /// The mesh coding of a band: points in the coding order, each index
 /// predicted (per frame and coordinate: not at all, from the neighbours, or
 /// from the previous frame and the neighbours' motion) and coded with
@@ -250,18 +354,23 @@ inline std::int64_t predict(int mode, const NeighbourSums& n, std::int64_t previ
 /// and coordinate (encoder: input; decoder: filled).
 template <class Io>
 void traverseMesh(Io& io, std::int32_t* q, const BandView& band, const std::array<bool, 3>& coded,
-  const CodingOrder& m, std::vector<std::uint8_t>& modes, bool warm)
+  const CodingOrder& m, std::vector<std::uint8_t>& modes, bool warm, bool similar)
 {
   std::vector<CoordinateModels> models = newModels(warm);
-  BitModel predicted[3], motion[3];
+  BitModel predicted[3], motion[3], closest[3], repeated[3];
   if (warm)
     for (int c = 0; c < 3; ++c)
     {
       predicted[c].warm();
       motion[c].warm();
+      closest[c].warm();
+      repeated[c].warm();
     }
   const std::size_t V = band.points, fs = 3 * V;
   std::vector<std::int32_t> sym(2 * fs, 0); // the symbols of this frame and the previous
+  std::vector<HistoryMatch> history;
+  if (similar)
+    history.assign(3, HistoryMatch(V));
   for (std::size_t f = 0; f < band.frames; ++f)
   {
     std::int32_t* cur = q + f * fs;
@@ -276,13 +385,23 @@ void traverseMesh(Io& io, std::int32_t* q, const BandView& band, const std::arra
       std::uint8_t& mc = modes[3 * f + c];
       if (io.bit(predicted[c], mc != NoPrediction))
       {
-        mc = (f > 0 && io.bit(motion[c], mc == Motion)) ? Motion : Spatial;
+        if (f > 0 && io.bit(motion[c], mc == Motion || mc == Similar || mc == Repeated))
+        {
+          if (similar && io.bit(closest[c], mc == Similar || mc == Repeated))
+            mc = io.bit(repeated[c], mc == Repeated) ? Repeated : Similar;
+          else
+            mc = Motion;
+        }
+        else
+          mc = Spatial;
       }
       else
       {
         mc = NoPrediction;
       }
       mode[c] = mc;
+      if (similar)
+        history[c].start();
     }
     for (std::size_t i = 0; i < V; ++i)
     {
@@ -292,10 +411,11 @@ void traverseMesh(Io& io, std::int32_t* q, const BandView& band, const std::arra
         if (!coded[c])
           continue;
         const std::size_t k = 3 * v + c;
-        const std::int64_t pred = mode[c] == NoPrediction
-          ? 0
-          : predict(mode[c], neighbourSums(cur, mode[c] == Motion ? prev : nullptr, m, i, c),
-              mode[c] == Motion ? prev[k] : 0);
+        const std::int64_t pred = mode[c] == NoPrediction ? 0
+          : mode[c] == Similar  ? predictSimilar(cur, prev, f > 1 ? prev - fs : nullptr, m, i, c)
+          : mode[c] == Repeated ? predictRepeated(cur, prev, f > 1 ? prev - fs : nullptr, m, i, c, history[c])
+                               : predict(mode[c], neighbourSums(cur, mode[c] == Motion ? prev : nullptr, m, i, c),
+                                   mode[c] == Motion ? prev[k] : 0);
         // Contexts: the same point in the previous frame, the neighbours
         // coded before (their mean magnitude), the previous coordinate.
         std::uint32_t nsum = 0, n = 0;
@@ -313,25 +433,34 @@ void traverseMesh(Io& io, std::int32_t* q, const BandView& band, const std::arra
           throw Error("A coefficient stream holds an impossible value: the file is corrupt.");
         }
         cur[k] = static_cast<std::int32_t>(value);
+        if (mode[c] == Repeated)
+          history[c].remember(k, static_cast<std::uint32_t>(v));
       }
     }
+    for (HistoryMatch& h : history)
+      h.append(cur);
   }
 }
 
 /// The encoder's choice of predictor for each frame and coordinate: the one
 /// with the smallest sum of absolute residuals (a proxy for their cost).
 std::vector<std::uint8_t> choosePredictors(
-  const std::int32_t* q, const BandView& band, const CodingOrder& m)
+  const std::int32_t* q, const BandView& band, const CodingOrder& m, bool similar = false)
 {
   const std::size_t V = band.points, fs = 3 * V;
   std::vector<std::uint8_t> modes(3 * band.frames, NoPrediction);
+  std::vector<HistoryMatch> history;
+  if (similar)
+    history.assign(3, HistoryMatch(V));
   for (std::size_t f = 0; f < band.frames; ++f)
   {
     const std::int32_t* cur = q + f * fs;
     const std::int32_t* prev = f > 0 ? cur - fs : nullptr;
     for (int c = 0; c < 3; ++c)
     {
-      double cost[3] = { 0, 0, 0 };
+      if (similar)
+        history[c].start();
+      double cost[5] = { 0, 0, 0, 0, 0 };
       for (std::size_t i = 0; i < V; ++i)
       {
         const std::size_t k = 3 * std::size_t(m.order[i]) + c;
@@ -340,13 +469,22 @@ std::vector<std::uint8_t> choosePredictors(
         cost[Spatial] += std::abs(double(cur[k] - predict(Spatial, n, 0)));
         if (prev)
           cost[Motion] += std::abs(double(cur[k] - predict(Motion, n, prev[k])));
+        if (prev && similar)
+        {
+          cost[Similar] += std::abs(double(cur[k] - predictSimilar(cur, prev, f > 1 ? prev - fs : nullptr, m, i, c)));
+          cost[Repeated] += std::abs(
+            double(cur[k] - predictRepeated(cur, prev, f > 1 ? prev - fs : nullptr, m, i, c, history[c])));
+          history[c].remember(k, m.order[i]);
+        }
       }
       int best = 0;
-      for (int mode = 1; mode < (f > 0 ? 3 : 2); ++mode)
+      for (int mode = 1; mode < (f > 0 ? (similar ? 5 : 3) : 2); ++mode)
         if (cost[mode] < cost[best])
           best = mode;
       modes[3 * f + c] = static_cast<std::uint8_t>(best);
     }
+    for (HistoryMatch& h : history)
+      h.append(cur);
   }
   return modes;
 }
@@ -384,7 +522,7 @@ void fromSymbols(const std::int32_t* sym, const BandView& band, bool differentia
 } // namespace
 
 void encodeBand(const std::int32_t* q, const BandView& band, bool differential,
-  std::vector<std::uint8_t>& out, const CodingOrder* mesh, bool warm)
+  std::vector<std::uint8_t>& out, const CodingOrder* mesh, bool warm, bool similar)
 {
   std::array<bool, 3> coded{ false, false, false };
   for (std::size_t i = 0; i < band.size(); ++i)
@@ -399,8 +537,8 @@ void encodeBand(const std::int32_t* q, const BandView& band, bool differential,
   std::vector<std::int32_t> sym(q, q + band.size());
   if (mesh)
   {
-    std::vector<std::uint8_t> modes = choosePredictors(q, band, *mesh);
-    traverseMesh(io, sym.data(), band, coded, *mesh, modes, warm);
+    std::vector<std::uint8_t> modes = choosePredictors(q, band, *mesh, similar);
+    traverseMesh(io, sym.data(), band, coded, *mesh, modes, warm, similar);
   }
   else
   {
@@ -439,7 +577,7 @@ std::array<bool, 3> checkBandStream(const std::uint8_t* data, std::size_t size, 
 }
 
 void decodeBand(const std::uint8_t* data, std::size_t size, const BandView& band, bool differential,
-  std::int32_t* q, const CodingOrder* mesh, bool warm)
+  std::int32_t* q, const CodingOrder* mesh, bool warm, bool similar)
 {
   const std::array<bool, 3> coded = checkBandStream(data, size, band);
   if (mesh && mesh->size() != band.points)
@@ -451,7 +589,7 @@ void decodeBand(const std::uint8_t* data, std::size_t size, const BandView& band
   {
     std::fill(q, q + band.size(), 0);
     std::vector<std::uint8_t> modes(3 * band.frames, 0);
-    traverseMesh(io, q, band, coded, *mesh, modes, warm);
+    traverseMesh(io, q, band, coded, *mesh, modes, warm, similar);
   }
   else
   {

@@ -37,9 +37,12 @@ struct BandView
 /// motion since the previous frame) as the encoder finds best per frame and
 /// coordinate, with contexts from the neighbours ("differential" is unused).
 /// With `warm` every model starts learning as a count does
-/// (BitModel::warm; the 2.x "counted" codings).
+/// (BitModel::warm; the 2.x "counted" codings). With `similar` (mesh
+/// coding of field bands, 3.x) a fourth predictor may be chosen: the
+/// previous frame moved as the neighbour closest to the point there moved.
 void encodeBand(const std::int32_t* q, const BandView& band, bool differential,
-  std::vector<std::uint8_t>& out, const CodingOrder* mesh = nullptr, bool warm = false);
+  std::vector<std::uint8_t>& out, const CodingOrder* mesh = nullptr, bool warm = false,
+  bool similar = false);
 
 /// What decodeBand checks before it decodes: the coordinate flags, and that
 /// the stream is not far too short for the values they say it codes.
@@ -52,7 +55,7 @@ std::array<bool, 3> checkBandStream(const std::uint8_t* data, std::size_t size, 
 /// data cannot be what encodeBand wrote for this band (too short for the
 /// symbols it claims, or ending early).
 void decodeBand(const std::uint8_t* data, std::size_t size, const BandView& band, bool differential,
-  std::int32_t* q, const CodingOrder* mesh = nullptr, bool warm = false);
+  std::int32_t* q, const CodingOrder* mesh = nullptr, bool warm = false, bool similar = false);
 
 /// The zeroth-order entropy, in bits, of the symbols encodeBand codes (the
 /// indices, or their differences): the yardstick for the coder's contexts.

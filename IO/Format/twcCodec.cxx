@@ -87,8 +87,6 @@ EncodeResult encodeWithLevels(const Sequence& seq, const EncoderOptions& opt, in
   h.numPoints = seq.numPoints;
   h.numFrames = seq.numFrames;
   // Which arrays are kept, and which lossily (those go in a 3.0 file).
-  const CodingOrder* pointOrder = mesh;
-  CodingOrder ownPointOrder, cellOrder;
   bool lossy = false;
   std::vector<std::vector<double>> bounds(seq.arrays.size());
   for (std::size_t i = 0; i < seq.arrays.size(); ++i)
@@ -112,16 +110,16 @@ EncodeResult encodeWithLevels(const Sequence& seq, const EncoderOptions& opt, in
     }
     result.arrays.push_back(std::move(r));
   }
-  if (lossy && !pointOrder)
-  {
-    // The paper's coding of the geometry has no coding order, the fields do.
-    ownPointOrder = meshOrder(seq.cells, seq.numPoints, traversal);
-    pointOrder = &ownPointOrder;
-  }
-  if (std::any_of(result.arrays.begin(), result.arrays.end(), [](const ArrayReport& r) {
-        return r.lossy && r.association == DataArray::Association::Cell;
-      }))
-    cellOrder = makeCellCodingOrder(seq.cells, seq.numPoints);
+  // The coding orders of the lossy arrays, of points and of cells.
+  FieldOrderSet pointOrders, cellOrders;
+  const auto lossyOf = [&](DataArray::Association as) {
+    return std::any_of(result.arrays.begin(), result.arrays.end(),
+      [&](const ArrayReport& r) { return r.lossy && r.association == as; });
+  };
+  if (lossyOf(DataArray::Association::Point))
+    pointOrders = makeFieldOrders(seq.cells, seq.numPoints, false, traversal);
+  if (lossyOf(DataArray::Association::Cell))
+    cellOrders = makeFieldOrders(seq.cells, seq.numPoints, true);
 
   // One segment is a 1.x file, byte for byte what the codec wrote before
   // segments existed; several make a 2.x file, and lossy arrays a 3.x one
@@ -165,7 +163,7 @@ EncodeResult encodeWithLevels(const Sequence& seq, const EncoderOptions& opt, in
               ? ", segment " + std::to_string(k + 1) + " of " + std::to_string(segments.size()) : ""));
           std::vector<double> reached;
           encodeLossyArray(slice, tuples, segments[k].frames, bounds[i],
-            a.association == DataArray::Association::Point ? *pointOrder : cellOrder,
+            (a.association == DataArray::Association::Point ? pointOrders : cellOrders).pointers(),
             segmentArrays[k].back(), reached);
           for (std::size_t c = 0; c < reached.size(); ++c)
             report.maxError[c] = std::max(report.maxError[c], reached[c]);

@@ -125,8 +125,9 @@ struct FileDecoder::Internal
   // 1.x: the bands and the time-varying arrays as pieces of Memory.
   std::vector<Piece> Bands1, Arrays1;
 
-  mutable std::once_flag MeshOnce, CellMeshOnce;
-  mutable CodingOrder Mesh, CellMesh;
+  mutable std::once_flag MeshOnce, PointFieldsOnce, CellFieldsOnce;
+  mutable CodingOrder Mesh;
+  mutable FieldOrderSet PointFields, CellFields;
 
   ~Internal()
   {
@@ -194,11 +195,15 @@ struct FileDecoder::Internal
   /// The coding orders of the lossy arrays (3.x).
   TupleOrders orders() const
   {
-    return [this](DataArray::Association a) -> const CodingOrder& {
+    return [this](DataArray::Association a) -> FieldOrders {
       if (a == DataArray::Association::Point)
-        return mesh();
-      std::call_once(CellMeshOnce, [this] { CellMesh = makeCellCodingOrder(Cells, Head.numPoints); });
-      return CellMesh;
+      {
+        std::call_once(PointFieldsOnce,
+          [this] { PointFields = makeFieldOrders(Cells, Head.numPoints, false, Traversal); });
+        return PointFields.pointers();
+      }
+      std::call_once(CellFieldsOnce, [this] { CellFields = makeFieldOrders(Cells, Head.numPoints, true); });
+      return CellFields.pointers();
     };
   }
   template <class Real>

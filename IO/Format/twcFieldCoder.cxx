@@ -12,6 +12,8 @@
 #include <cmath>
 #include <cstdlib>
 #include <cstring>
+#include <functional>
+#include <cstdio>
 #include <limits>
 
 namespace twc
@@ -29,7 +31,7 @@ constexpr int MaxFieldLevels = 4;
 /// final quantizer's step (twice the bound): the residual layer corrects
 /// what exceeds the bound; finer steps cost more in the bands and less in
 /// the residual, and the best mix depends on the field.
-constexpr double StepMultipliers[] = { 0.35, 0.5, 0.7, 1.0, 1.4 };
+constexpr double StepMultipliers[] = { 0.5, 0.7, 1.0, 1.4 };
 /// Coded track modes.
 constexpr std::uint8_t TrackDirect = 0; ///< the values quantized to the bound, mesh-predicted
 constexpr std::uint8_t TrackLifted = 1; ///< wavelet bands, then the residual to the bound
@@ -126,6 +128,8 @@ bool roundAll(const double* v, std::size_t n, std::int32_t* q)
 struct TrackCoding
 {
   std::uint8_t mode = TrackDirect;
+  std::uint8_t order = 0; ///< which coding order (FieldOrders)
+  int multiplier = -1;    ///< lifted: the index in StepMultipliers
   int levels = 0;
   std::vector<double> steps;
   std::vector<std::vector<std::uint8_t>> bands; ///< lifted: the wavelet bands, coarse to fine
@@ -142,7 +146,7 @@ TrackCoding codeDirect(const std::vector<double>& y, std::size_t frames, std::si
   c.residualIndices.resize(y.size());
   if (!roundAll(y.data(), y.size(), c.residualIndices.data()))
     return c; // bytes stays at its maximum: not codable this way
-  encodeBand(c.residualIndices.data(), BandView{ frames, tuples }, false, c.residual, &order, true);
+  encodeBand(c.residualIndices.data(), BandView{ frames, tuples }, false, c.residual, &order, true, true);
   c.lifted.assign(y.size(), 0.0);
   c.bytes = c.residual.size();
   return c;
@@ -172,7 +176,7 @@ TrackCoding codeLifted(const std::vector<double>& y, const std::vector<double>& 
   {
     c.bands.emplace_back();
     encodeBand(q.data() + layout.begin[b] * fs, BandView{ layout.count[b], tuples }, false,
-      c.bands.back(), &order, true);
+      c.bands.back(), &order, true, true);
     bytes += c.bands.back().size() + 4 + 8;
   }
   reconstructLifted(q.data(), frames, tuples, levels, c.steps, c.lifted);
@@ -182,7 +186,7 @@ TrackCoding codeLifted(const std::vector<double>& y, const std::vector<double>& 
   c.residualIndices.resize(y.size());
   if (!roundAll(rest.data(), rest.size(), c.residualIndices.data()))
     return TrackCoding{};
-  encodeBand(c.residualIndices.data(), BandView{ frames, tuples }, false, c.residual, &order, true);
+  encodeBand(c.residualIndices.data(), BandView{ frames, tuples }, false, c.residual, &order, true, true);
   c.bytes = bytes + c.residual.size();
   return c;
 }
@@ -252,7 +256,14 @@ std::string FieldBound::describe() const
   switch (kind)
   {
     case Kind::Absolute:
-      return "abs:" + formatNumber(value);
+    {
+      if (components.empty())
+        return "abs:" + formatNumber(value);
+      std::string s = "abs:";
+      for (std::size_t c = 0; c < components.size(); ++c)
+        s += (c ? "," : "") + formatNumber(components[c]);
+      return s;
+    }
     case Kind::Relative:
       return "rel:" + formatNumber(value);
     case Kind::Drop:
@@ -270,28 +281,49 @@ bool lossyCodable(const DataArray& a)
 std::vector<double> absoluteBounds(const DataArray& a, std::size_t tuples, const FieldBound& bound)
 {
   const std::size_t nc = static_cast<std::size_t>(a.components);
+  if (bound.kind == FieldBound::Kind::Absolute && !bound.components.empty())
+  {
+    if (bound.components.size() != nc)
+      throw Error("The data array '" + a.name + "' has " + std::to_string(nc) + " components, not " +
+        std::to_string(bound.components.size()) + " as its bounds.");
+    return bound.components;
+  }
   std::vector<double> out(nc, bound.value);
   if (bound.kind != FieldBound::Kind::Relative)
     return out;
-  std::vector<double> lo(nc, std::numeric_limits<double>::infinity()), hi(nc, -lo[0]);
-  const std::size_t n = a.values.size() / valueBytes(a.vtkType);
+  const std::vector<double> r = componentRanges(a);
+  for (std::size_t c = 0; c < nc; ++c)
+    out[c] = r[2 * c + 1] > r[2 * c] ? bound.value * (r[2 * c + 1] - r[2 * c]) : 0.0;
   (void)tuples;
+  return out;
+}
+
+std::vector<double> componentRanges(const DataArray& a)
+{
+  const std::size_t nc = static_cast<std::size_t>(a.components);
+  std::vector<double> r;
+  for (std::size_t c = 0; c < nc; ++c)
+  {
+    r.push_back(std::numeric_limits<double>::infinity());
+    r.push_back(-std::numeric_limits<double>::infinity());
+  }
+  if (!(a.vtkType == 10 || a.vtkType == 11))
+    return r;
+  const std::size_t n = a.values.size() / valueBytes(a.vtkType);
   for (std::size_t i = 0; i < n; ++i)
   {
     const double v = loadValue(a, i);
     if (!std::isfinite(v))
       continue;
     const std::size_t c = i % nc;
-    lo[c] = std::min(lo[c], v);
-    hi[c] = std::max(hi[c], v);
+    r[2 * c] = std::min(r[2 * c], v);
+    r[2 * c + 1] = std::max(r[2 * c + 1], v);
   }
-  for (std::size_t c = 0; c < nc; ++c)
-    out[c] = hi[c] > lo[c] ? bound.value * (hi[c] - lo[c]) : 0.0;
-  return out;
+  return r;
 }
 
 void encodeFieldValues(const DataArray& a, std::size_t tuples, std::size_t frames,
-  const std::vector<double>& bounds, const CodingOrder& order, std::vector<std::uint8_t>& out,
+  const std::vector<double>& bounds, const FieldOrders& orders, std::vector<std::uint8_t>& out,
   std::vector<double>& maxError)
 {
   const std::size_t nc = static_cast<std::size_t>(a.components);
@@ -354,9 +386,6 @@ void encodeFieldValues(const DataArray& a, std::size_t tuples, std::size_t frame
             std::isfinite(x) ? (x - comps[c].center) / (2 * comps[c].bound) : 0.0;
         }
   }
-  constexpr std::size_t NumMultipliers = sizeof(StepMultipliers) / sizeof(StepMultipliers[0]);
-  const std::size_t ways = 1 + (levels > 0 ? NumMultipliers : 0);
-  std::vector<TrackCoding> tried(tracks.size() * ways);
   std::vector<std::vector<double>> transformed(tracks.size());
   parallelFor(tracks.size(), 1, [&](std::size_t k0, std::size_t k1) {
     for (std::size_t k = k0; k < k1; ++k)
@@ -366,29 +395,57 @@ void encodeFieldValues(const DataArray& a, std::size_t tuples, std::size_t frame
         forwardTransform(transformed[k].data(), frames, fs, FieldScheme, levels);
       }
   });
-  parallelFor(tried.size(), 1, [&](std::size_t i0, std::size_t i1) {
-    for (std::size_t i = i0; i < i1; ++i)
-    {
-      const std::size_t k = i / ways, w = i % ways;
-      tried[i] = w == 0 ? codeDirect(normalized[k], frames, tuples, order)
-                        : codeLifted(normalized[k], transformed[k], frames, tuples, levels, gains,
-                            StepMultipliers[w - 1], order);
-    }
+  // The search, each stage in parallel over the tracks: the values coded
+  // directly in each order; the order that codes them smaller then lifted
+  // at the two middle steps; then one step further the way that won (the
+  // bytes are close to unimodal in the step).
+  const auto better = [](const TrackCoding& x, const TrackCoding& y) { return x.bytes < y.bytes; };
+  const auto stage = [&](std::size_t perTrack, const std::function<TrackCoding(std::size_t, std::size_t)>& code) {
+    std::vector<TrackCoding> tried(tracks.size() * perTrack);
+    parallelFor(tried.size(), 1, [&](std::size_t i0, std::size_t i1) {
+      for (std::size_t i = i0; i < i1; ++i)
+        tried[i] = code(i / perTrack, i % perTrack);
+    });
+    for (std::size_t k = 0; k < tracks.size(); ++k)
+      for (std::size_t w = 0; w < perTrack; ++w)
+      {
+        if (std::getenv("TWC_FIELD_DEBUG"))
+          std::fprintf(stderr, "field %s track %zu: order %d levels %d: %zu bytes\n", a.name.c_str(), k,
+            tried[k * perTrack + w].order, tried[k * perTrack + w].levels, tried[k * perTrack + w].bytes);
+        if (better(tried[k * perTrack + w], best[k]))
+          best[k] = std::move(tried[k * perTrack + w]);
+      }
+  };
+  stage(NumFieldOrders, [&](std::size_t k, std::size_t o) {
+    TrackCoding c = codeDirect(normalized[k], frames, tuples, *orders[o]);
+    c.order = static_cast<std::uint8_t>(o);
+    return c;
   });
+  std::vector<std::uint8_t> order(tracks.size());
   for (std::size_t k = 0; k < tracks.size(); ++k)
+    order[k] = best[k].order;
+  const auto lifted = [&](std::size_t k, int m) {
+    TrackCoding c = codeLifted(normalized[k], transformed[k], frames, tuples, levels, gains,
+      StepMultipliers[m], *orders[order[k]]);
+    c.order = order[k];
+    c.multiplier = m;
+    return c;
+  };
+  if (levels > 0)
   {
-    std::size_t pick = k * ways;
-    for (std::size_t w = 1; w < ways; ++w)
-      if (tried[k * ways + w].bytes < tried[pick].bytes)
-        pick = k * ways + w;
-    if (tried[pick].bytes == std::numeric_limits<std::size_t>::max())
+    stage(2, [&](std::size_t k, std::size_t w) { return lifted(k, static_cast<int>(w) + 1); });
+    stage(1, [&](std::size_t k, std::size_t) {
+      // Past the better middle step, if lifting won at all.
+      const int m = best[k].mode == TrackLifted ? (best[k].multiplier == 1 ? 0 : 3) : -1;
+      return m < 0 ? TrackCoding{} : lifted(k, m);
+    });
+  }
+  for (std::size_t k = 0; k < tracks.size(); ++k)
+    if (best[k].bytes == std::numeric_limits<std::size_t>::max())
     {
       throw Error("The data array '" + a.name + "' cannot be coded within its bound: its values "
         "span more than 2^30 times the bound. Give a larger bound or keep it lossless.");
     }
-    best[k] = std::move(tried[pick]);
-  }
-  tried.clear();
 
   // The values the decoder will produce, checked against the bound: those
   // that rounding (or a value that is not finite) puts outside are stored
@@ -437,6 +494,7 @@ void encodeFieldValues(const DataArray& a, std::size_t tuples, std::size_t frame
   {
     const TrackCoding& tc = best[k];
     o.u8(tc.mode);
+    o.u8(tc.order);
     if (tc.mode == TrackLifted)
     {
       o.u8(static_cast<std::uint8_t>(tc.levels));
@@ -468,7 +526,7 @@ void describeFieldValues(ByteReader& r, DataArray& a)
 }
 
 void decodeFieldValues(ByteReader& r, DataArray& a, std::size_t tuples, std::size_t frames,
-  const CodingOrder& order)
+  const FieldOrders& orders)
 {
   if (!(a.vtkType == 10 || a.vtkType == 11) || !a.timeVarying)
   {
@@ -478,7 +536,7 @@ void decodeFieldValues(ByteReader& r, DataArray& a, std::size_t tuples, std::siz
   readComponents(r, a, comps);
   const std::size_t nc = static_cast<std::size_t>(a.components);
   const std::size_t total = tuples * frames * nc;
-  if (order.size() != tuples)
+  if (orders[0]->size() != tuples || orders[1]->size() != tuples)
   {
     throw Error("The lossy data array '" + a.name + "' does not match the mesh: the file is corrupt.");
   }
@@ -497,6 +555,10 @@ void decodeFieldValues(ByteReader& r, DataArray& a, std::size_t tuples, std::siz
   for (const Track& track : tracks)
   {
     const std::uint8_t mode = r.u8();
+    const std::uint8_t which = r.u8();
+    if (which >= NumFieldOrders)
+      throw Error("The lossy data array '" + a.name + "' uses an unknown coding order: the file is corrupt.");
+    const CodingOrder& order = *orders[which];
     int levels = 0;
     std::vector<double> steps;
     q.assign(frames * fs, 0);
@@ -516,7 +578,7 @@ void decodeFieldValues(ByteReader& r, DataArray& a, std::size_t tuples, std::siz
         const std::uint8_t* p = r.take(static_cast<std::size_t>(n));
         const BandView view{ layout.count[b], tuples };
         checkBandStream(p, static_cast<std::size_t>(n), view);
-        decodeBand(p, static_cast<std::size_t>(n), view, false, q.data() + layout.begin[b] * fs, &order, true);
+        decodeBand(p, static_cast<std::size_t>(n), view, false, q.data() + layout.begin[b] * fs, &order, true, true);
       }
     }
     else if (mode != TrackDirect)
@@ -530,7 +592,7 @@ void decodeFieldValues(ByteReader& r, DataArray& a, std::size_t tuples, std::siz
     const BandView view{ frames, tuples };
     checkBandStream(p, static_cast<std::size_t>(n), view);
     residual.assign(frames * fs, 0);
-    decodeBand(p, static_cast<std::size_t>(n), view, false, residual.data(), &order, true);
+    decodeBand(p, static_cast<std::size_t>(n), view, false, residual.data(), &order, true, true);
     for (std::size_t t = 0; t < frames; ++t)
       for (std::size_t v = 0; v < tuples; ++v)
         for (std::size_t s = 0; s < track.components.size(); ++s)
@@ -563,7 +625,10 @@ void decodeFieldValues(ByteReader& r, DataArray& a, std::size_t tuples, std::siz
   }
 }
 
-CodingOrder makeCellCodingOrder(const CellArray& cells, std::size_t numPoints)
+namespace
+{
+/// Lines between the cells that share a face: the cells' own mesh.
+CellArray cellLinks(const CellArray& cells, std::size_t numPoints)
 {
   const std::size_t nc = cells.numCells();
   // The points' cells, then for each cell the cells that share enough of
@@ -623,7 +688,23 @@ CodingOrder makeCellCodingOrder(const CellArray& cells, std::size_t numPoints)
       count[d] = 0;
     }
   }
-  return makeCodingOrder(links, nc);
+  return links;
+}
+} // namespace
+
+FieldOrderSet makeFieldOrders(const CellArray& cells, std::size_t numPoints, bool cellData,
+  const std::vector<std::int64_t>& traversal)
+{
+  FieldOrderSet set;
+  const CellArray links = cellData ? cellLinks(cells, numPoints) : CellArray();
+  const CellArray& mesh = cellData ? links : cells;
+  const std::size_t n = cellData ? cells.numCells() : numPoints;
+  set.orders[0] = !cellData && !traversal.empty() ? makeCodingOrder(mesh, n, traversal) : makeCodingOrder(mesh, n);
+  std::vector<std::int64_t> identity(n);
+  for (std::size_t i = 0; i < n; ++i)
+    identity[i] = static_cast<std::int64_t>(i);
+  set.orders[1] = makeCodingOrder(mesh, n, identity);
+  return set;
 }
 
 } // namespace twc

@@ -17,6 +17,7 @@
 #include "twcCodingOrder.h"
 #include "twcSequence.h"
 
+#include <array>
 #include <cstddef>
 #include <cstdint>
 #include <string>
@@ -26,6 +27,13 @@ namespace twc
 {
 
 class ByteReader;
+
+/// The coding orders a field track may use: 0, the mesh's (breadth first,
+/// as the geometry's); 1, the tuples' own order (the solver's numbering,
+/// often a structured sweep that keeps equal values together), each with
+/// its mesh neighbours coded before it. The encoder tries both.
+constexpr std::size_t NumFieldOrders = 2;
+using FieldOrders = std::array<const CodingOrder*, NumFieldOrders>;
 
 /// What the user asked for one array (`--field NAME=...`, `--fields ...`).
 struct FieldBound
@@ -39,6 +47,9 @@ struct FieldBound
   };
   Kind kind = Kind::Lossless;
   double value = 0;
+  /// Absolute only: one bound per component instead of `value` (what a first
+  /// pass over a stream makes of a relative bound, once it knows the ranges).
+  std::vector<double> components;
 
   /// Parses "abs:E", "rel:E", "lossless" or "drop"; throws twc::Error in words.
   static FieldBound parse(const std::string& text);
@@ -50,6 +61,10 @@ struct FieldBound
 /// (integer and id arrays stay exact whatever is asked).
 bool lossyCodable(const DataArray& a);
 
+/// The smallest and largest finite value of each component over all the
+/// array's values: lo0, hi0, lo1, hi1... (+inf, -inf for a component with none).
+std::vector<double> componentRanges(const DataArray& a);
+
 /// The absolute bound per component of `a` (`tuples` tuples a frame, all its
 /// frames) for `bound` (Absolute or Relative): for Relative, `value` times the
 /// range of the component's finite values over every frame.
@@ -59,26 +74,34 @@ std::vector<double> absoluteBounds(const DataArray& a, std::size_t tuples, const
 /// of float32 or float64) to `out`: what follows the array's description in
 /// an ARRY payload of coding 2. `bounds` holds one absolute bound per
 /// component (> 0; 0 only for a component whose values are all one number);
-/// `order` is the coding order of the tuples (points through their edges,
-/// cells through their faces). `maxError` receives the largest error of
+/// `orders` are the coding orders of the tuples (points through their
+/// edges, cells through their faces). `maxError` receives the largest error of
 /// each component on the values the decoder will produce.
 void encodeFieldValues(const DataArray& a, std::size_t tuples, std::size_t frames,
-  const std::vector<double>& bounds, const CodingOrder& order, std::vector<std::uint8_t>& out,
+  const std::vector<double>& bounds, const FieldOrders& orders, std::vector<std::uint8_t>& out,
   std::vector<double>& maxError);
 
 /// The inverse: reads from `r` (positioned after the description, tuples and
 /// frames) into a.values, every size checked against the bytes before
 /// anything is allocated. Fills a.coding's bounds and errors.
 void decodeFieldValues(ByteReader& r, DataArray& a, std::size_t tuples, std::size_t frames,
-  const CodingOrder& order);
+  const FieldOrders& orders);
 
 /// Reads the bounds and errors only (for `twc info`), leaving the values.
 void describeFieldValues(ByteReader& r, DataArray& a);
 
-/// The coding order of the cells for cell fields: breadth first over cells
-/// that share a face (3 points for volume cells, 2 for surface cells, 1 for
-/// lines and vertices).
-CodingOrder makeCellCodingOrder(const CellArray& cells, std::size_t numPoints);
+/// The coding orders of a field: of the points (`numPoints`) or, with
+/// `cellData`, of the cells, through cells that share a face (3 points for
+/// volume cells, 2 for surface cells, 1 for lines and vertices). Order 0 of
+/// the points is the geometry's coding order (`traversal`, the valence
+/// coder's, when it is not empty; else breadth first).
+struct FieldOrderSet
+{
+  std::array<CodingOrder, NumFieldOrders> orders;
+  FieldOrders pointers() const { return { &orders[0], &orders[1] }; }
+};
+FieldOrderSet makeFieldOrders(const CellArray& cells, std::size_t numPoints, bool cellData,
+  const std::vector<std::int64_t>& traversal = {});
 
 } // namespace twc
 

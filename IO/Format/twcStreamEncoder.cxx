@@ -19,6 +19,8 @@
 #include <cmath>
 #include <numeric>
 
+#include "twcFieldCoder.h"
+
 namespace twc
 {
 
@@ -43,6 +45,9 @@ struct Stream
   std::size_t Handed = 0; ///< frames already in coded (or modelled) segments
   std::vector<double> Times;
   std::vector<std::size_t> Varying; ///< indices in Layout.arrays of the time-varying arrays
+  std::vector<bool> Lossy;          ///< of each time-varying array: coded within a bound
+  FieldOrderSet PointFields, CellFields; ///< the coding orders of lossy arrays
+  std::vector<ArrayReport> Reports;     ///< of each time-varying array, summed over segments
 
   Stream(const Sequence& layout, const EncoderOptions& opt)
     : Opt(opt)
@@ -85,12 +90,29 @@ struct Stream
       Mesh = traversal.empty() ? makeCodingOrder(Layout.cells, Layout.numPoints)
                                : makeCodingOrder(Layout.cells, Layout.numPoints, traversal);
     }
+    Layout.arrays.erase(std::remove_if(Layout.arrays.begin(), Layout.arrays.end(),
+                          [&](const DataArray& a) { return opt.boundOf(a).kind == FieldBound::Kind::Drop; }),
+      Layout.arrays.end());
     for (std::size_t i = 0; i < Layout.arrays.size(); ++i)
     {
       DataArray& a = Layout.arrays[i];
       if (a.timeVarying)
       {
         Varying.push_back(i);
+        const FieldBound& b = opt.boundOf(a);
+        Lossy.push_back(lossyCodable(a) && (b.kind == FieldBound::Kind::Absolute || b.kind == FieldBound::Kind::Relative));
+        ArrayReport r;
+        r.name = a.name;
+        r.association = a.association;
+        r.components = a.components;
+        r.timeVarying = true;
+        r.lossy = Lossy.back();
+        r.maxError.assign(r.lossy ? a.components : 0, 0.0);
+        Reports.push_back(r);
+        if (r.lossy && a.association == DataArray::Association::Point && PointFields.orders[0].size() == 0)
+          PointFields = makeFieldOrders(Layout.cells, Layout.numPoints, false, traversal);
+        if (r.lossy && a.association == DataArray::Association::Cell && CellFields.orders[0].size() == 0)
+          CellFields = makeFieldOrders(Layout.cells, Layout.numPoints, true);
         a.values.clear();
       }
     }
@@ -264,16 +286,42 @@ struct Stream
       a.values.clear();
   }
 
-  /// The ARRY payloads of the pending frames' time-varying arrays.
-  std::vector<std::vector<std::uint8_t>> segmentArrays() const
+  bool anyLossy() const { return std::find(Lossy.begin(), Lossy.end(), true) != Lossy.end(); }
+
+  /// The ARRY payloads of the pending frames' time-varying arrays; with
+  /// `report`, their bytes and errors are added to Reports. A relative bound
+  /// the caller did not turn into absolute ones (from a first pass over the
+  /// whole range, as `twc encode` does) takes each segment's own range: a
+  /// range within the whole one, so the bound asked still holds.
+  std::vector<std::vector<std::uint8_t>> segmentArrays(bool report = false)
   {
     std::vector<std::vector<std::uint8_t>> out;
-    for (const DataArray& a : Pending.arrays)
+    for (std::size_t i = 0; i < Pending.arrays.size(); ++i)
     {
+      const DataArray& a = Pending.arrays[i];
+      const std::size_t tuples =
+        a.association == DataArray::Association::Point ? Layout.numPoints : Layout.cells.numCells();
       out.emplace_back();
-      encodeArray(a,
-        a.association == DataArray::Association::Point ? Layout.numPoints : Layout.cells.numCells(),
-        Pending.numFrames, out.back());
+      if (Lossy[i])
+      {
+        std::vector<double> reached;
+        encodeLossyArray(a, tuples, Pending.numFrames, absoluteBounds(a, tuples, Opt.boundOf(a)),
+          (a.association == DataArray::Association::Cell ? CellFields : PointFields).pointers(),
+          out.back(), reached);
+        if (report)
+        {
+          Reports[i].bound = absoluteBounds(a, tuples, Opt.boundOf(a));
+          for (std::size_t c = 0; c < reached.size(); ++c)
+            Reports[i].maxError[c] = std::max(Reports[i].maxError[c], reached[c]);
+        }
+      }
+      else
+        encodeArray(a, tuples, Pending.numFrames, out.back());
+      if (report)
+      {
+        Reports[i].bytes += out.back().size();
+        Reports[i].values += tuples * static_cast<std::size_t>(a.components) * Pending.numFrames;
+      }
     }
     return out;
   }
@@ -301,7 +349,7 @@ struct Stream
     h.numFrames = Frames;
     h.segmentFrames = SegmentFrames;
     std::vector<std::uint8_t> out, head;
-    writePreamble(out, 2, 0);
+    writePreamble(out, anyLossy() ? 3 : 2, 0);
     writeHeader(h, head);
     appendSection(out, format::TagHeader, head.data(), head.size());
     appendSection(out, format::TagConnectivity, Conn.data(), Conn.size());
@@ -512,7 +560,7 @@ struct StreamEncoder::Internal
     throwIfInterrupted();
     const int levels = S.levelsOf(seg.numFrames);
     const SegmentSpan span{ S.Handed, seg.numFrames, levels };
-    const std::vector<std::vector<std::uint8_t>> arrays = S.segmentArrays();
+    const std::vector<std::vector<std::uint8_t>> arrays = S.segmentArrays(true);
     const std::size_t fixed = Stream::segmentFixed(levels, seg.numFrames, arrays);
     CodedBands bands;
     EncoderOptions o = S.Opt;
@@ -673,6 +721,7 @@ StreamEncoder::Result StreamEncoder::finish()
     }
     EncodeResult r = encode(whole, o);
     writeFileAtomically(I->Path, r.bytes);
+    result.arrays = r.arrays;
     result.header = r.header;
     result.fileBytes = r.bytes.size();
     result.segments = 1;
@@ -715,6 +764,20 @@ StreamEncoder::Result StreamEncoder::finish()
   f.writeAt(0, prologue.data(), format::PreambleSize + format::SectionHeaderSize + format::HeaderSegmentedSize);
   result.fileBytes = f.size();
   f.commit();
+  std::size_t k = 0;
+  for (const DataArray& a : s.Layout.arrays)
+  {
+    if (a.timeVarying)
+    {
+      result.arrays.push_back(s.Reports[k++]);
+      continue;
+    }
+    ArrayReport r;
+    r.name = a.name;
+    r.association = a.association;
+    r.components = a.components;
+    result.arrays.push_back(r);
+  }
   result.header = I->Head;
   result.segments = I->Segments;
   result.passes = I->Passes;

@@ -76,6 +76,7 @@ public:
     std::size_t segments = 0;
     int passes = 0;
     std::vector<std::int64_t> pointOrder; ///< as EncodeResult::pointOrder
+    std::vector<ArrayReport> arrays;      ///< the layout's arrays that were kept, in order
     double bitsPerVertexPerFrame() const;
   };
   Result finish();

@@ -435,6 +435,78 @@ def case_segments(cli, a):
     return 0
 
 
+def read_series_arrays(folder):
+    """{name: array (T, tuples, components)} of the point and cell arrays of a decoded series."""
+    from vtkmodules.vtkIOXML import vtkXMLUnstructuredGridReader
+    from vtkmodules.util.numpy_support import vtk_to_numpy
+    import numpy
+    frames = {}
+    for f in sorted(glob.glob(os.path.join(folder, "*.vtu"))):
+        r = vtkXMLUnstructuredGridReader()
+        r.SetFileName(f)
+        r.Update()
+        for attr in ("GetPointData", "GetCellData"):
+            data = getattr(r.GetOutput(), attr)()
+            for i in range(data.GetNumberOfArrays()):
+                x = vtk_to_numpy(data.GetArray(i))
+                frames.setdefault(data.GetArrayName(i), []).append(x.reshape(len(x), -1))
+    return {k: numpy.array(v) for k, v in frames.items()}
+
+
+def case_fields(cli, a):
+    """Lossy fields of real solver output (CalculiX plate: U, S): every decoded value within
+    its bound, rel and abs, in memory and streamed; the bytes far below the exact arrays';
+    twc info reports the bounds and errors; bad --field values are refused in words."""
+    import numpy
+    folder = os.path.join(a.shared, "sim-calculix-plate-dynamic")
+    source = os.path.join(folder, "plate.pvd")
+    if not os.path.exists(source):
+        print(f"SKIP: {source} is absent (../shared/data)")
+        return SKIP
+    original = read_series_arrays(os.path.join(folder, "vtu"))
+    exact = cli.path("exact.twc")
+    cli.run("encode", source, "-o", exact, "--kg-error", "0.5")
+    exact_bytes = {x["name"]: x["bytes"] for x in cli.json("info", exact)["arrays"]}
+    check(exact_bytes["U"] > 3_000_000 and exact_bytes["S"] > 7_000_000, f"exact arrays: {exact_bytes}")
+    for label, extra in (("memory", ()), ("stream", ("--stream", "--segment", "32"))):
+        twc = cli.path(f"fields-{label}.twc")
+        cli.run("encode", source, "-o", twc, "--kg-error", "0.5", "--field", "U=rel:1e-3",
+                "--fields", "abs:0.5", *extra)
+        info = cli.json("info", twc)
+        check(info["format"] == "3.0", f"a file with lossy fields is format {info['format']}")
+        arrays = {x["name"]: x for x in info["arrays"]}
+        u, s = arrays["U"], arrays["S"]
+        check(u["coding"] == "lossy" and s["coding"] == "lossy", "the arrays are not lossy")
+        rng = original["U"].max(axis=(0, 1)).astype(float) - original["U"].min(axis=(0, 1))
+        check(numpy.allclose(u["bound"], 1e-3 * rng, rtol=1e-9), f"U bounds {u['bound']} vs {1e-3 * rng}")
+        check(s["bound"] == [0.5] * 6, f"S bounds {s['bound']}")
+        # SZ3 needs 4.5 and 2.5 bits per value for U and S at rel 1e-3 (issue 9).
+        check(u["bits_per_value"] < 2.0, f"U takes {u['bits_per_value']} bits per value")
+        check(s["bytes"] * 10 < exact_bytes["S"], f"S takes {s['bytes']} bytes")
+        pvd = cli.path(f"fields-{label}.pvd")
+        cli.run("decode", twc, "-o", pvd)
+        decoded = read_series_arrays(cli.path(f"fields-{label}"))
+        for name, x in (("U", u), ("S", s)):
+            err = numpy.abs(decoded[name].astype(float) - original[name]).max(axis=(0, 1))
+            check(numpy.all(err <= numpy.array(x["bound"])), f"{label} {name}: error {err} over {x['bound']}")
+            check(numpy.all(err > 0.5 * numpy.array(x["bound"])), f"{label} {name}: error {err} far below the bound")
+            check(numpy.allclose(err, x["max_error"], rtol=1e-6), f"{name}: info says {x['max_error']}, decoded {err}")
+        print(f"{label}: U {u['bytes']} bytes ({u['bits_per_value']:.3f} bits/value), "
+              f"S {s['bytes']} bytes ({s['bits_per_value']:.3f}), exact {exact_bytes}")
+    cli.run("encode", source, "-o", cli.path("bad.twc"), "--field", "pressure=rel:1e-3", expect=1,
+            says="'pressure', which the input does not have (it has 'U', 'S')")
+    cli.run("encode", source, "-o", cli.path("bad.twc"), "--field", "U=rel:0", expect=2,
+            says="must be a positive number")
+    cli.run("encode", source, "-o", cli.path("bad.twc"), "--field", "U", expect=2,
+            says="--field takes NAME=BOUND")
+    check(not os.path.exists(cli.path("bad.twc")), "a refused encode left a file")
+    # Dropped: not in the file at all.
+    twc = cli.path("dropped.twc")
+    cli.run("encode", source, "-o", twc, "--kg-error", "0.5", "--field", "S=drop", "--field", "U=abs:0.01")
+    check([x["name"] for x in cli.json("info", twc)["arrays"]] == ["U"], "S was not dropped")
+    return 0
+
+
 CASES = {name[5:]: f for name, f in globals().items() if name.startswith("case_")}
 
 

@@ -328,9 +328,9 @@ TEST(Fields, DamagedFieldsAreRefusedNotCrashed)
   // Garbage after a valid field description.
   std::vector<std::uint8_t> field;
   std::vector<double> reached;
-  const twc::CodingOrder order = twc::makeCodingOrder(s.cells, s.numPoints);
-  twc::encodeLossyArray(s.arrays[0], s.numPoints, 16, { 0.01, 0.01, 0.01 }, order, field, reached);
-  const twc::TupleOrders orders = [&](twc::DataArray::Association) -> const twc::CodingOrder& { return order; };
+  const twc::FieldOrderSet set = twc::makeFieldOrders(s.cells, s.numPoints, false);
+  twc::encodeLossyArray(s.arrays[0], s.numPoints, 16, { 0.01, 0.01, 0.01 }, set.pointers(), field, reached);
+  const twc::TupleOrders orders = [&](twc::DataArray::Association) { return set.pointers(); };
   const twc::DataArray back = twc::decodeArray(field.data(), field.size(), s.numPoints, s.cells.numCells(), 16, 0, orders);
   EXPECT_LE(maxErrors(s.arrays[0], back)[0], 0.01);
   std::mt19937 rng(1);
