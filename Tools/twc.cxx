@@ -833,6 +833,9 @@ int encodeCommand(int argc, char** argv)
     arrayBytes += static_cast<double>(array.values.size());
   printReport(a, seq, seq.numFrames, seq.arrays, r.header, opt, r.iterations, written.numSegments(),
     r.bytes.size(), e, !r.pointOrder.empty(), arrayBytes, r.arrays);
+  if (!r.pointsFrom.empty())
+    std::printf("points    rebuilt from the array '%s' (reference coordinates + %s, within the target): "
+                "the motion is stored once\n", r.pointsFrom.c_str(), r.pointsFrom.c_str());
   std::printf("time      read %.3f s, encode %.3f s (transform %.3f s, allocation %.3f s, the rest "
               "quantization and coding)\n",
     readTime, encodeTime, r.transformSeconds, r.allocationSeconds);
@@ -951,6 +954,8 @@ int infoCommand(int argc, char** argv)
     std::printf("points      renumbered in traversal order (encoded with --renumber)\n");
   }
   std::printf("mesh        %s\n", info.mesh.c_str());
+  if (!info.pointsFrom.empty())
+    std::printf("points      rebuilt as the reference coordinates + the array '%s'\n", info.pointsFrom.c_str());
   if (info.segments.size() > 1)
   {
     // Each segment has its own steps (in its SEGM section).

@@ -8,6 +8,7 @@ add_library(twc_format STATIC
   twcConnectivityCoder.cxx
   twcContainer.cxx
   twcDecoder.cxx
+  twcDisplacement.cxx
   twcFieldCoder.cxx
   twcHeader.cxx
   twcInfo.cxx

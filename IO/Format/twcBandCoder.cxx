@@ -276,7 +276,7 @@ inline std::int64_t predict(int mode, const NeighbourSums& n, std::int64_t previ
   return std::clamp<std::int64_t>(p, -MaxQuantizedMagnitude, MaxQuantizedMagnitude);
 }
 
-/// The Similar predictor's memory: a hash of each point's indices in the
+/// The Repeated predictor's memory: a hash of each point's indices in the
 /// band's frames so far, and, within the frame being coded, the last point
 /// coded with each history. A point whose history equals that of a point
 /// coded before it in this frame is predicted by that point's index: values

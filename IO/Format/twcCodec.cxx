@@ -7,6 +7,7 @@
 #include "twcCodingOrder.h"
 #include "twcConnectivityCoder.h"
 #include "twcDecoder.h"
+#include "twcDisplacement.h"
 #include "twcFormat.h"
 #include "twcInputCheck.h"
 #include "twcMemory.h"
@@ -125,7 +126,16 @@ EncodeResult encodeWithLevels(const Sequence& seq, const EncoderOptions& opt, in
   // segments existed; several make a 2.x file, and lossy arrays a 3.x one
   // (with the 2.x layout, even for one segment).
   std::vector<SegmentSpan> segments = splitSegments(seq.numFrames, opt.segmentFrames, levels);
-  const bool segmented = segments.size() > 1 || lossy;
+  // A displacement array that is the points' motion may carry them (3.x):
+  // tried for every target but a rate, which asks for a size, not a quality.
+  std::optional<std::size_t> displacement;
+  if (opt.rebuildFromDisplacement && opt.control != RateControl::Rate)
+  {
+    displacement = findDisplacement(seq);
+    if (displacement && result.arrays[*displacement].dropped)
+      displacement.reset();
+  }
+  const bool segmented = segments.size() > 1 || lossy || displacement;
   if (segments.size() == 1)
     segments = splitSegments(seq.numFrames, 0, levels);
   h.segmentFrames = !segmented ? 0
@@ -182,6 +192,62 @@ EncodeResult encodeWithLevels(const Sequence& seq, const EncoderOptions& opt, in
     report.bytes = arrays.back().size();
     report.values = tuples * static_cast<std::size_t>(a.components) * (a.timeVarying ? seq.numFrames : 1);
   }
+  // The points rebuilt from the displacement as the decoder will have it,
+  // kept if they meet the geometry's target: the bands then code nothing.
+  std::vector<std::uint8_t> disp;
+  Sequence zeros;
+  if (displacement)
+  {
+    const DataArray& d = seq.arrays[*displacement];
+    DataArray decoded = d;
+    if (result.arrays[*displacement].lossy)
+    {
+      // Its segments decoded back, in order.
+      decoded.values.clear();
+      std::size_t k = 0; // its place among the segments' arrays
+      for (std::size_t i = 0; i < *displacement; ++i)
+        k += seq.arrays[i].timeVarying && !result.arrays[i].dropped ? 1 : 0;
+      for (std::size_t g = 0; g < segments.size(); ++g)
+      {
+        const std::vector<std::uint8_t>& piece = segmentArrays[g][k];
+        const DataArray part = decodeArray(piece.data(), piece.size(), seq.numPoints, seq.cells.numCells(),
+          segments[g].frames, NoMemoryLimit, [&](DataArray::Association) { return pointOrders.pointers(); });
+        decoded.values.insert(decoded.values.end(), part.values.begin(), part.values.end());
+      }
+    }
+    const DataArray reference = referenceOf(seq, d);
+    Sequence rebuilt;
+    rebuilt.scalar = seq.scalar;
+    rebuilt.numPoints = seq.numPoints;
+    rebuilt.numFrames = seq.numFrames;
+    rebuilt.times = seq.times;
+    rebuilt.allocatePoints();
+    addDisplacement(rebuilt, reference, decoded);
+    const ErrorStats e = compareSequences(seq, rebuilt);
+    const bool meets = opt.control == RateControl::KGError ? e.kgError <= opt.kgError
+      : opt.control == RateControl::MaxError                ? e.maxError <= opt.maxError
+                                                            : e.maxError <= 0.5 * opt.step;
+    if (meets)
+    {
+      // Its place among the file's arrays: the static ones come first, then
+      // the time-varying ones in their order.
+      std::size_t index = 0;
+      for (std::size_t i = 0; i < seq.arrays.size(); ++i)
+        if (!result.arrays[i].dropped && (!seq.arrays[i].timeVarying || i < *displacement))
+          ++index;
+      writeDisplacement(index, reference, seq.numPoints, disp);
+      arrayBytes += disp.size() + format::SectionHeaderSize;
+      result.pointsFrom = d.name;
+      zeros.kind = seq.kind;
+      zeros.scalar = seq.scalar;
+      zeros.numPoints = seq.numPoints;
+      zeros.numFrames = seq.numFrames;
+      zeros.times = seq.times;
+      zeros.allocatePoints();
+    }
+    else
+      displacement.reset();
+  }
   std::size_t fixed = head.size() + conn.size() + arrayBytes +
     (segmented ? containerOverhead(2 + arrays.size()) + segmentedOverhead(segments, seq.numFrames)
                : containerOverhead(3 + h.numBands() + arrays.size()) + times.size());
@@ -206,7 +272,12 @@ EncodeResult encodeWithLevels(const Sequence& seq, const EncoderOptions& opt, in
       " bits per vertex per frame cannot be met: the header, time values, connectivity and data "
       "arrays alone take " + bpvf(fixed) + ". Ask for more than that" + shrink + ".");
   }
-  CodedBands bands = codeBands(seq, opt, segments, fixed, mesh, segmented);
+  // With the points rebuilt from a displacement the bands code zeros.
+  EncoderOptions zeroOptions = opt;
+  zeroOptions.control = RateControl::Step;
+  zeroOptions.step = 1;
+  CodedBands bands = displacement ? codeBands(zeros, zeroOptions, segments, fixed, mesh, segmented)
+                                  : codeBands(seq, opt, segments, fixed, mesh, segmented);
   result.step = bands.parameter;
   result.iterations = bands.passes;
   result.transformSeconds = bands.transformSeconds;
@@ -241,9 +312,11 @@ EncodeResult encodeWithLevels(const Sequence& seq, const EncoderOptions& opt, in
     opt.reportProgress(1.0);
     return result;
   }
-  writePreamble(out, lossy ? 3 : 2, 0);
+  writePreamble(out, lossy || displacement ? 3 : 2, 0);
   appendSection(out, format::TagHeader, head.data(), head.size());
   appendSection(out, format::TagConnectivity, conn.data(), conn.size());
+  if (displacement)
+    appendSection(out, format::TagDisplacement, disp.data(), disp.size());
   for (const auto& p : arrays)
   {
     appendSection(out, format::TagArray, p.data(), p.size());
@@ -402,6 +475,7 @@ FileInfo inspect(const std::uint8_t* data, std::size_t size, std::uint64_t maxMe
   info.header = file.header();
   info.times = file.times();
   info.renumbered = file.renumbered();
+  info.pointsFrom = file.displacementArray();
   const CellArray& cells = file.cells();
   info.numCells = cells.numCells();
   info.mesh = analyzeForValence(cells, info.header.numPoints).describe();

@@ -76,6 +76,10 @@ struct EncoderOptions
   /// stay exact whatever is asked. A lossy array makes a format 3.0 file.
   std::vector<std::pair<std::string, FieldBound>> fieldBounds;
   FieldBound otherFields;
+  /// Let a displacement array that is the points' motion carry them (the
+  /// reference coordinates stored once, the points rebuilt as reference +
+  /// array) when that meets the geometry's target (not a rate target).
+  bool rebuildFromDisplacement = true;
   /// What is asked for `a`, before the exceptions above.
   const FieldBound& boundOf(const DataArray& a) const
   {
@@ -147,6 +151,7 @@ struct EncodeResult
 {
   std::vector<std::uint8_t> bytes;
   std::vector<ArrayReport> arrays; ///< in the sequence's order
+  std::string pointsFrom;          ///< the displacement array the points are rebuilt from, if any
   Header header;
   double step = 0;    ///< the search parameter finally used: global step, or lambda
   int iterations = 0; ///< coding (or reconstruction) passes the rate control made
@@ -201,6 +206,7 @@ struct FileInfo
   std::string mesh;              ///< the cells as the valence coder sees them, in words
   std::vector<double> times;
   std::vector<SegmentSpan> segments; ///< one for a 1.x file
+  std::string pointsFrom;            ///< the array the points are rebuilt from (3.x), if any
 };
 /// `maxMemory` as in DecoderOptions: the cells are decoded to describe them.
 FileInfo inspect(const std::uint8_t* data, std::size_t size, std::uint64_t maxMemory = 0);

@@ -7,6 +7,7 @@
 #include "twcCodingOrder.h"
 #include "twcConnectivityCoder.h"
 #include "twcContainer.h"
+#include "twcDisplacement.h"
 #include "twcFieldCoder.h"
 #include "twcFormat.h"
 #include "twcMemory.h"
@@ -18,6 +19,7 @@
 #include <cmath>
 #include <cstring>
 #include <mutex>
+#include <optional>
 
 #include <fcntl.h>
 #include <sys/stat.h>
@@ -117,6 +119,8 @@ struct FileDecoder::Internal
   bool Renumbered = false;
   std::vector<DataArray> Static;
   std::vector<DataArray> VaryingDescriptions;
+  /// 3.x: the points are reference + this array (twcDisplacement.h).
+  std::optional<DisplacementSection> Displacement;
   /// The arrays in the file's order: (time-varying, index in Static or the
   /// time-varying ones). A 2.x file holds the static ones first.
   std::vector<std::pair<bool, std::size_t>> ArrayOrder;
@@ -342,7 +346,14 @@ void FileDecoder::Internal::openSegmented()
       throw Error("Section " + tagName(sh.tag) + " at byte " + std::to_string(offset) +
         " runs past the file's index: the file is truncated or corrupt.");
     }
-    if (sh.tag == format::TagHeader || sh.tag == format::TagConnectivity || sh.tag == format::TagArray)
+    if (sh.tag == format::TagDisplacement && Major >= 3)
+    {
+      if (!haveConn || Displacement)
+        throw Error("The displacement section is out of place or repeated: the file is corrupt.");
+      const Piece p = section(offset, sh.tag, buffer);
+      Displacement = readDisplacement(p.data, p.size, Head.numPoints, Cells.numCells(), Head.scalar, Limit);
+    }
+    else if (sh.tag == format::TagHeader || sh.tag == format::TagConnectivity || sh.tag == format::TagArray)
     {
       const Piece p = section(offset, sh.tag, buffer);
       if (sh.tag == format::TagHeader)
@@ -539,6 +550,14 @@ const CellArray& FileDecoder::cells() const { return I->Cells; }
 const std::vector<DataArray>& FileDecoder::staticArrays() const { return I->Static; }
 std::vector<DataArray> FileDecoder::timeVaryingArrays() const { return I->VaryingDescriptions; }
 
+std::string FileDecoder::displacementArray() const
+{
+  if (!I->Displacement || I->Displacement->arrayIndex >= I->ArrayOrder.size())
+    return {};
+  const auto& [varying, index] = I->ArrayOrder[I->Displacement->arrayIndex];
+  return varying ? I->VaryingDescriptions[index].name : I->Static[index].name;
+}
+
 std::vector<DataArray> FileDecoder::describeTimeVaryingArrays() const
 {
   std::vector<DataArray> all = I->VaryingDescriptions;
@@ -691,6 +710,16 @@ DecodeResult FileDecoder::decodeFrames(std::size_t first, std::size_t last, cons
         a.coding.maxError[k] = std::max(a.coding.maxError[k], c.maxError[k]);
     }
     seq.arrays.push_back(std::move(a));
+  }
+  if (I->Displacement)
+  {
+    // The bands hold what the displacement does not (zeros, as written).
+    const std::size_t k = I->Displacement->arrayIndex;
+    if (k >= seq.arrays.size() || !seq.arrays[k].timeVarying || seq.arrays[k].components != 3 ||
+      seq.arrays[k].association != DataArray::Association::Point ||
+      !(seq.arrays[k].vtkType == 10 || seq.arrays[k].vtkType == 11))
+      throw Error("The displacement section names an array that cannot be the points' motion: the file is corrupt.");
+    addDisplacement(seq, I->Displacement->reference, seq.arrays[k]);
   }
   return result;
 }

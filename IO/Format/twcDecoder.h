@@ -41,6 +41,8 @@ public:
   /// The same, with what every segment holds of each (bytes, largest
   /// errors): reads the whole file.
   std::vector<DataArray> describeTimeVaryingArrays() const;
+  /// The array the points are rebuilt from (reference + array), or empty.
+  std::string displacementArray() const;
   bool renumbered() const;
   std::size_t fileBytes() const;
 

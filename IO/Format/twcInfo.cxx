@@ -121,6 +121,10 @@ std::vector<InfoRow> infoRows(const FileInfo& info)
     {
       name = "ARRY " + describeArray(info.arrays[array++]);
     }
+    if (name == "DISP")
+    {
+      name = "DISP (points = reference + " + info.pointsFrom + ")";
+    }
     if (name == "CONN")
     {
       name = std::string("CONN (") + connectivityCoderName(connectivityCoderOf(s.data, s.size)) + ")";
@@ -163,6 +167,7 @@ std::string infoJson(const FileInfo& info, const std::string& file)
     << ",\n  \"points\": " << h.numPoints << ",\n  \"time_steps\": " << h.numFrames
     << ",\n  \"cells\": " << info.numCells
     << ",\n  \"renumbered\": " << (info.renumbered ? "true" : "false")
+    << ",\n  \"points_from\": " << (info.pointsFrom.empty() ? std::string("null") : jsonString(info.pointsFrom))
     << ",\n  \"mesh\": " << jsonString(info.mesh)
     << ",\n  \"wavelet\": " << jsonString(schemeInfo(h.scheme).name)
     << ",\n  \"levels\": " << h.levels << ",\n  \"time_range\": [" << number(info.times.front())

@@ -483,6 +483,12 @@ def case_fields(cli, a):
         # SZ3 needs 4.5 and 2.5 bits per value for U and S at rel 1e-3 (issue 9).
         check(u["bits_per_value"] < 2.0, f"U takes {u['bits_per_value']} bits per value")
         check(s["bytes"] * 10 < exact_bytes["S"], f"S takes {s['bytes']} bytes")
+        if label == "memory":
+            # points = X + U: the points are rebuilt from U, their error is U's.
+            check(info["points_from"] == "U", f"points_from is {info['points_from']}")
+            moved = cli.json("compare", source, twc)
+            check(moved["max_error"] <= max(u["bound"]) * (1 + 1e-6) + 1e-5,
+                  f"points max error {moved['max_error']} over U's bounds {u['bound']}")
         pvd = cli.path(f"fields-{label}.pvd")
         cli.run("decode", twc, "-o", pvd)
         decoded = read_series_arrays(cli.path(f"fields-{label}"))

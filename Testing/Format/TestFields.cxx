@@ -354,3 +354,87 @@ TEST(Fields, DamagedFieldsAreRefusedNotCrashed)
 }
 
 } // namespace
+
+namespace
+{
+/// A grid whose points are X + D(t), with D (float32, "disp") a wave.
+twc::Sequence makeDisplaced(std::size_t nx, std::size_t ny, std::size_t T)
+{
+  twc::Sequence s = makeGrid(nx, ny, T);
+  twc::DataArray d = makeField("disp", twc::DataArray::Association::Point, 10, 3, s.numPoints, T, nx, 9);
+  for (std::size_t i = 0; i < s.numValues(); ++i)
+  {
+    float u;
+    std::memcpy(&u, d.values.data() + 4 * i, 4);
+    u -= 100.0f * static_cast<float>(i % 3); // makeField offsets the components
+    std::memcpy(d.values.data() + 4 * i, &u, 4);
+    s.points32[i] = s.points32[i] + u;
+  }
+  s.arrays.push_back(d);
+  return s;
+}
+
+double maxPointError(const twc::Sequence& a, const twc::Sequence& b)
+{
+  double e = 0;
+  for (std::size_t i = 0; i < a.numValues(); ++i)
+    e = std::max(e, std::fabs(double(a.points32[i]) - b.points32[i]));
+  return e;
+}
+} // namespace
+
+TEST(Displacement, PointsAreRebuiltFromTheArrayThatIsTheirMotion)
+{
+  const twc::Sequence s = makeDisplaced(20, 12, 24);
+  twc::EncoderOptions opt;
+  opt.control = twc::RateControl::KGError;
+  opt.kgError = 0.5;
+  // Exact displacement: the points come back to the rounding of X + D.
+  {
+    const twc::EncodeResult r = twc::encode(s, opt);
+    EXPECT_EQ(r.pointsFrom, "disp");
+    EXPECT_EQ(r.bytes[8], 3);
+    const twc::DecodeResult d = twc::decode(r.bytes.data(), r.bytes.size());
+    EXPECT_LT(maxPointError(s, d.sequence), 1e-5);
+    EXPECT_EQ(arrayNamed(d.sequence, "disp").values, s.arrays[0].values);
+    const twc::FileInfo info = twc::inspect(r.bytes.data(), r.bytes.size());
+    EXPECT_EQ(info.pointsFrom, "disp");
+    // Without the rebuild, the motion is coded twice: the file is larger.
+    twc::EncoderOptions twice = opt;
+    twice.rebuildFromDisplacement = false;
+    twice.fieldBounds = { { "disp", twc::FieldBound::parse("abs:0.01") } };
+    twc::EncoderOptions once = twice;
+    once.rebuildFromDisplacement = true;
+    const twc::EncodeResult a = twc::encode(s, twice), b = twc::encode(s, once);
+    EXPECT_TRUE(a.pointsFrom.empty());
+    EXPECT_EQ(b.pointsFrom, "disp");
+    EXPECT_LT(b.bytes.size(), a.bytes.size());
+    // The points within the displacement's bound (and its rounding).
+    const twc::DecodeResult db = twc::decode(b.bytes.data(), b.bytes.size());
+    EXPECT_LE(maxPointError(s, db.sequence), 0.01 + 1e-5);
+    EXPECT_LE(maxErrors(s.arrays[0], arrayNamed(db.sequence, "disp"))[0], 0.01);
+  }
+  // A rate target asks for a size: the geometry is coded as always.
+  {
+    twc::EncoderOptions rate;
+    rate.rate = 400;
+    EXPECT_TRUE(twc::encode(s, rate).pointsFrom.empty());
+  }
+  // A displacement too coarse for the geometry's target is not used.
+  {
+    twc::EncoderOptions strict = opt;
+    strict.control = twc::RateControl::MaxError;
+    strict.maxError = 0.001;
+    strict.fieldBounds = { { "disp", twc::FieldBound::parse("abs:0.05") } };
+    const twc::EncodeResult r = twc::encode(s, strict);
+    EXPECT_TRUE(r.pointsFrom.empty());
+    const twc::DecodeResult d = twc::decode(r.bytes.data(), r.bytes.size());
+    EXPECT_LE(maxPointError(s, d.sequence), 0.001);
+  }
+  // An array that is not the motion (the points moved otherwise) is left alone.
+  {
+    twc::Sequence other = s;
+    other.points32[5] += 0.25f;
+    EXPECT_TRUE(twc::encode(other, opt).pointsFrom.empty());
+  }
+}
