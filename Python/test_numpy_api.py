@@ -311,6 +311,41 @@ def test_segments():
         twc.compress(positions, hexes, times, cell_type="hexahedron", segment=-1)
 
 
+def test_lossy_fields():
+    """fields=: the time-varying float arrays within their bounds (a 3.0 file), the
+    static int32 material exact, what each got in decompress().coding."""
+    positions, hexes, times, point_data, cell_data = hex_grid(frames=40)
+    exact = twc.compress(positions, hexes, times, cell_type="hexahedron", kg_error=1,
+                         point_data=point_data, cell_data=cell_data)
+    data = twc.compress(positions, hexes, times, cell_type="hexahedron", kg_error=1,
+                        point_data=point_data, cell_data=cell_data, fields="rel:1e-3")
+    assert twc.info(data)["format"] == "3.0" and len(data) < len(exact)
+    d = twc.decompress(data)
+    for name, original in point_data.items():
+        coding = d.coding[("point", name)]
+        err = np.abs(d.point_data[name].astype(float) - original)
+        if original.dtype.kind == "f" and original.ndim >= 2 and original.shape[0] == 40:
+            assert coding["lossy"]
+            o = original.reshape(40, original.shape[1], -1).astype(np.float64)
+            rng = o.max(axis=(0, 1)) - o.min(axis=(0, 1))
+            np.testing.assert_allclose(coding["bound"], 1e-3 * rng, rtol=1e-12)
+            assert err.reshape(40, original.shape[1], -1).max(axis=(0, 1)).tolist() <= coding["bound"]
+        else:
+            assert not coding["lossy"] and err.max() == 0
+    for name, original in cell_data.items():
+        assert np.array_equal(d.cell_data[name], original) or d.coding[("cell", name)]["lossy"]
+    one = twc.compress(positions, hexes, times, cell_type="hexahedron", kg_error=1,
+                       point_data=point_data, cell_data=cell_data,
+                       fields={"temperature": "abs:0.05", "*": "lossless"})
+    t = twc.decompress(one)
+    assert t.coding[("point", "temperature")]["bound"] == [0.05]
+    assert np.abs(t.point_data["temperature"] - point_data["temperature"]).max() <= 0.05
+    with pytest.raises(ValueError, match="fields must be"):
+        twc.compress(positions, hexes, times, cell_type="hexahedron", fields=3)
+    with pytest.raises(ValueError, match="not a field bound"):
+        twc.compress(positions, hexes, times, cell_type="hexahedron", fields="relative")
+
+
 # --- errors ---------------------------------------------------------------------------
 
 def test_errors_are_exceptions_with_sentences():

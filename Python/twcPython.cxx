@@ -72,7 +72,7 @@ py::bytes encode(py::array points, const py::array_t<double, py::array::c_style 
   const py::array_t<std::int64_t, py::array::c_style | py::array::forcecast>& connectivity,
   bool unstructured, const std::vector<ArrayTuple>& arrays, const std::string& control,
   double target, const std::string& wavelet, int levels, bool autoLevels, bool renumber,
-  std::size_t segment)
+  std::size_t segment, const std::vector<std::pair<std::string, std::string>>& fields)
 {
   twc::Sequence seq;
   seq.kind = unstructured ? twc::DatasetKind::UnstructuredGrid : twc::DatasetKind::PolyData;
@@ -132,6 +132,14 @@ py::bytes encode(py::array points, const py::array_t<double, py::array::c_style 
   opt.autoLevels = autoLevels;
   opt.renumberPoints = renumber;
   opt.segmentFrames = segment;
+  for (const auto& [name, bound] : fields)
+  {
+    // "*": every array not named.
+    if (name == "*")
+      opt.otherFields = twc::FieldBound::parse(bound);
+    else
+      opt.fieldBounds.emplace_back(name, twc::FieldBound::parse(bound));
+  }
 
   twc::EncodeResult r;
   {
@@ -195,6 +203,11 @@ py::dict decode(const py::buffer& data, int level, std::int64_t first, std::int6
       py::bytes(reinterpret_cast<const char*>(a.values.data()), a.values.size())));
   }
   r["arrays"] = arrays;
+  py::list coding;
+  for (const twc::DataArray& a : s.arrays)
+    coding.append(py::make_tuple(a.name, a.association == twc::DataArray::Association::Cell ? 1 : 0,
+      a.coding.lossy, a.coding.bound, a.coding.maxError));
+  r["coding"] = coding;
   return r;
 }
 
@@ -216,7 +229,7 @@ PYBIND11_MODULE(_twccore, m)
   m.def("encode", &encode, py::arg("points"), py::arg("times"), py::arg("types"), py::arg("offsets"),
     py::arg("connectivity"), py::arg("unstructured"), py::arg("arrays"), py::arg("control"),
     py::arg("target"), py::arg("wavelet"), py::arg("levels"), py::arg("auto_levels"),
-    py::arg("renumber"), py::arg("segment"));
+    py::arg("renumber"), py::arg("segment"), py::arg("fields"));
   m.def("decode", &decode, py::arg("data"), py::arg("level") = -1, py::arg("first") = -1,
     py::arg("last") = -1);
   m.def("info_json", &infoJson, py::arg("data"));

@@ -189,7 +189,8 @@ def _data_arrays(data, association, frames, tuples, what):
 
 def compress(positions, cells=None, times=None, *, rate=None, kg_error=None, max_error=None,
              step=None, wavelet="4,2", levels=None, point_data=None, cell_data=None,
-             cell_type=None, dataset=None, renumber=False, segment=DEFAULT_SEGMENT):
+             cell_type=None, dataset=None, renumber=False, segment=DEFAULT_SEGMENT,
+             fields=None):
     """Compress an animated mesh to the bytes of a .twc file.
 
     positions  (T, V, 3) array: V points in each of T frames. float32 stays float32
@@ -220,6 +221,12 @@ def compress(positions, cells=None, times=None, *, rate=None, kg_error=None, max
                static (F instead of V for cell data). A 2-D array of shape (T, V)
                is time-varying scalars. A time-varying array whose frames are all
                equal is stored once, as `twc encode` stores it.
+    fields     how the time-varying float arrays of point_data and cell_data are
+               kept, as `twc encode --field`: a bound for every one ("rel:1e-3":
+               every decoded value within 1e-3 of its component's range over all
+               frames; "abs:0.01": within 0.01; "lossless", the default; "drop"), or
+               a dict name -> bound, the key "*" for those not named. Integer and
+               static arrays stay exact. decompress(...).coding says what each got.
     renumber   drop the point ids (as `twc encode --renumber`): the decoded points
                come in the connectivity coder's traversal order.
     segment    code the frames in time segments of this many frames (default 128,
@@ -291,7 +298,20 @@ def compress(positions, cells=None, times=None, *, rate=None, kg_error=None, max
               + _data_arrays(cell_data, 1, frames, types.size, "cell_data"))
     return _twccore.encode(p, t, types, offsets, connectivity, unstructured, arrays, control,
                            target, wavelet, n_levels, auto_levels, bool(renumber),
-                           _segment_length(segment))
+                           _segment_length(segment), _field_bounds(fields))
+
+
+def _field_bounds(fields):
+    """compress(fields=...) as (name, bound) pairs, "*" for the arrays not named."""
+    if fields is None:
+        return []
+    if isinstance(fields, str):
+        return [("*", fields)]
+    if not isinstance(fields, dict) or not all(
+            isinstance(k, str) and isinstance(v, str) for k, v in fields.items()):
+        raise ValueError("fields must be a bound such as 'rel:1e-3', or a dict of array name "
+                         "-> bound, not %r." % (fields,))
+    return list(fields.items())
 
 
 class Decoded:
@@ -307,10 +327,13 @@ class Decoded:
     point_data, cell_data
                      dicts name -> (T', V[, k]) time-varying or (V[, k]) static
     renumbered       the points come in traversal order (compressed with renumber)
+    coding           dict (association, name) -> how the file kept each array:
+                     {"lossy": bool, "bound": [per component], "max_error": [...]}
+                     (association 'point' or 'cell'; bound and max_error empty if exact)
     """
 
     __slots__ = ("positions", "times", "original_frames", "cells", "cell_types", "dataset",
-                 "point_data", "cell_data", "renumbered")
+                 "point_data", "cell_data", "renumbered", "coding")
 
     def __repr__(self):
         return ("<twc.Decoded %s: %d frames of %d points, %d cells, point_data %s, "
@@ -408,6 +431,9 @@ def decompress(data, level=None, frames=None):
         else:
             a = a.reshape(shape)
         (out.cell_data if association else out.point_data)[name] = a
+    out.coding = {("cell" if association else "point", name):
+                  {"lossy": lossy, "bound": list(bound), "max_error": list(reached)}
+                  for name, association, lossy, bound, reached in d["coding"]}
     return out
 
 
