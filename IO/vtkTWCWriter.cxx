@@ -207,6 +207,7 @@ public:
   }
   vtkTWCTemporalGather Gather;
   std::unique_ptr<StreamedWrite> Stream;
+  std::vector<std::pair<std::string, std::string>> FieldBounds; ///< SetFieldBound's, in order
 };
 
 vtkStandardNewMacro(vtkTWCWriter);
@@ -220,7 +221,58 @@ vtkTWCWriter::vtkTWCWriter()
 vtkTWCWriter::~vtkTWCWriter()
 {
   this->SetFileName(nullptr);
+  this->SetDefaultFieldBound(nullptr);
   delete this->Internals;
+}
+
+void vtkTWCWriter::SetFieldBound(const char* name, const char* bound)
+{
+  if (!name || !bound)
+    return;
+  for (auto& [n, b] : this->Internals->FieldBounds)
+    if (n == name)
+    {
+      if (b != bound)
+      {
+        b = bound;
+        this->Modified();
+      }
+      return;
+    }
+  this->Internals->FieldBounds.emplace_back(name, bound);
+  this->Modified();
+}
+
+void vtkTWCWriter::ClearFieldBounds()
+{
+  if (!this->Internals->FieldBounds.empty())
+  {
+    this->Internals->FieldBounds.clear();
+    this->Modified();
+  }
+}
+
+namespace
+{
+/// The writer's field bounds in the encoder options (twc::Error for a bad one).
+void setFieldOptions(twc::EncoderOptions& options,
+  const std::vector<std::pair<std::string, std::string>>& bounds, const char* others)
+{
+  const auto parse = [](const std::string& name, const std::string& text) {
+    try
+    {
+      return twc::FieldBound::parse(text);
+    }
+    catch (const twc::Error& e)
+    {
+      throw twc::Error("the field bound of " + name + ": " + e.what());
+    }
+  };
+  for (const auto& [name, bound] : bounds)
+    options.fieldBounds.emplace_back(name, parse("'" + name + "'", bound));
+  if (others && *others)
+    options.otherFields = parse("the other arrays", others);
+}
 }
 
 int vtkTWCWriter::FillInputPortInformation(int, vtkInformation* info)
@@ -364,6 +416,7 @@ int vtkTWCWriter::WriteGathered(vtkInformation* request, vtkInformationVector** 
     twc::EncoderOptions options = encoderOptions(this->Wavelet, this->Levels, this->TargetMode,
       this->Rate, this->KGError, this->MaxError, this->Step);
     options.segmentFrames = static_cast<std::size_t>(this->SegmentLength);
+    setFieldOptions(options, this->Internals->FieldBounds, this->DefaultFieldBound);
     // Reading the steps is the first half; encoding most of the rest, and
     // decoding the file to measure it the last tenth.
     const double encodeShare = this->MeasureErrors ? 0.4 : 0.5;
@@ -436,6 +489,7 @@ int vtkTWCWriter::WriteStreamed(vtkInformation* request, vtkInformationVector** 
       s.Options = encoderOptions(this->Wavelet, this->Levels, this->TargetMode, this->Rate,
         this->KGError, this->MaxError, this->Step);
       s.Options.segmentFrames = static_cast<std::size_t>(this->SegmentLength);
+      setFieldOptions(s.Options, this->Internals->FieldBounds, this->DefaultFieldBound);
     }
     if (!stream)
     {
@@ -663,6 +717,9 @@ void vtkTWCWriter::PrintSelf(ostream& os, vtkIndent indent)
   os << indent << "FileName: " << (this->FileName ? this->FileName : "(none)") << "\n";
   os << indent << "TargetMode: " << modes[this->TargetMode] << "\n";
   os << indent << "Arrays: " << this->Arrays << "\n";
+  os << indent << "DefaultFieldBound: " << (this->DefaultFieldBound ? this->DefaultFieldBound : "lossless") << "\n";
+  for (const auto& [name, bound] : this->Internals->FieldBounds)
+    os << indent << "FieldBound " << name << ": " << bound << "\n";
   os << indent << "Rate: " << this->Rate << "\n";
   os << indent << "KGError: " << this->KGError << "\n";
   os << indent << "MaxError: " << this->MaxError << "\n";

@@ -112,6 +112,23 @@ public:
   ///@}
 
   ///@{
+  /**
+   * How the time-varying float arrays are kept, as `twc encode --field`:
+   * "lossless" (the default), "rel:E" (every decoded value within E times
+   * its component's range over all steps; a streamed write takes the range
+   * of each time segment, which keeps the bound), "abs:E" (within E), or
+   * "drop". SetFieldBound(name, bound) sets one array's (a point and a cell
+   * array of that name both); DefaultFieldBound is that of the others.
+   * Integer and static arrays stay exact. A bound that is not one of these
+   * fails the write with an error that says so.
+   */
+  vtkSetStringMacro(DefaultFieldBound);
+  vtkGetStringMacro(DefaultFieldBound);
+  void SetFieldBound(const char* name, const char* bound);
+  void ClearFieldBounds();
+  ///@}
+
+  ///@{
   /** Lifting scheme: 0 [2,0], 1 [2,2], 2 [4,2] (default), 3 [6,2]. */
   vtkSetClampMacro(Wavelet, int, 0, 3);
   vtkGetMacro(Wavelet, int);
@@ -227,6 +244,7 @@ protected:
   void WriteData() override;
 
   char* FileName = nullptr;
+  char* DefaultFieldBound = nullptr;
   int TargetMode = TARGET_RATE;
   int Arrays = ARRAYS_ALL;
   double Rate = 2.0;

@@ -267,6 +267,34 @@
           bytes count in the rate.
         </Documentation>
       </IntVectorProperty>
+      <StringVectorProperty name="DefaultFieldBound"
+                            label="Field Bound"
+                            command="SetDefaultFieldBound"
+                            number_of_elements="1"
+                            default_values="lossless">
+        <Documentation>
+          How the time-varying float arrays are kept: "lossless" (exactly, the
+          default), "rel:1e-3" (every decoded value within 1e-3 times its
+          component's range over all time steps, as zfp and SZ3 users set
+          bounds), "abs:0.01" (within 0.01), or "drop". Integer and static
+          arrays stay exact. Arrays named in Field Bounds per Array take theirs.
+        </Documentation>
+      </StringVectorProperty>
+      <StringVectorProperty name="FieldBounds"
+                            label="Field Bounds per Array"
+                            command="SetFieldBound"
+                            clean_command="ClearFieldBounds"
+                            repeat_command="1"
+                            number_of_elements_per_command="2"
+                            number_of_elements="0">
+        <Documentation>
+          Pairs of an array name and its bound (as Field Bound), e.g. "U",
+          "rel:1e-3", "p", "abs:0.5": the arrays named here take their own.
+        </Documentation>
+        <Hints>
+          <AllowRestoreDefaults />
+        </Hints>
+      </StringVectorProperty>
       <IntVectorProperty name="Wavelet"
                          command="SetWavelet"
                          number_of_elements="1"

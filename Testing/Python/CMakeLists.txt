@@ -26,6 +26,16 @@ else()
 endif()
 
 if(TWC_PVPYTHON)
+  # Lossy fields through SaveData (per-array and default bounds, gathered and
+  # streamed) and OpenDataFile, on the shared CalculiX plate.
+  add_test(NAME twc_paraview_fields
+    COMMAND "${TWC_PVPYTHON}" --force-offscreen-rendering "${_here}/test_fields.py"
+      --plugin ${_plugin} --twc $<TARGET_FILE:twc>
+      --shared "${TWC_SHARED_DATA_DIR}" --work "${_work}/fields")
+  set_tests_properties(twc_paraview_fields PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 600)
+endif()
+
+if(TWC_PVPYTHON)
   # Every kind of VTK input (image data, table, empty grid, one step, PVD,
   # multiblock, Exodus, glTF, .twc) through every filter, the reader and the
   # writer: a correct answer or an error in words, never a crash or a hang.
