@@ -394,6 +394,16 @@ def main():
                     if data[8] == 2:
                         for target in ("fuzz_decode", "fuzz_inspect", "fuzz_decode_crcfix"):
                             put(target, "%s-seg8" % name, data)
+            if small or name == "blow":
+                # Format 3.0: lossy arrays (and, for the blow molding, the
+                # points rebuilt from its displacement), whole files.
+                out = os.path.join(work, "%s-fields.twc" % name)
+                if encode(args.twc, source, out, ["--kg-error", "5", "--fields", "rel:1e-2", "--segment", "8"]):
+                    with open(out, "rb") as f:
+                        data = f.read()
+                    if data[8] == 3:
+                        for target in ("fuzz_decode", "fuzz_inspect", "fuzz_decode_crcfix"):
+                            put(target, "%s-fields" % name, data)
     finally:
         shutil.rmtree(work, ignore_errors=True)
 
