@@ -44,7 +44,7 @@ usage:
   twc encode INPUT -o OUT.twc [--rate BPVF | --kg-error PCT | --max-error ABS | --step Q]
              [--wavelet 4,2] [--levels N|auto] [--allocation model|uniform|operational]
              [--arrays all|static|none] [--field NAME=BOUND]... [--fields BOUND]
-             [--renumber] [--paper-weights] [--paper]
+             [--no-displacement] [--renumber] [--paper-weights] [--paper]
              [--animation NAME|INDEX] [--fps F] [--segment L] [--stream]
              [--threads N] [--max-memory SIZE]
   twc decode IN.twc -o OUT.pvd [--level K] [--frames A:B] [--threads N] [--max-memory SIZE]
@@ -75,7 +75,7 @@ const CommandHelp Commands[] = {
     "twc encode INPUT -o OUT.twc [--rate BPVF | --kg-error PCT | --max-error ABS | --step Q]\n"
     "           [--wavelet 4,2] [--levels N|auto] [--allocation model|uniform|operational]\n"
     "           [--arrays all|static|none] [--field NAME=BOUND]... [--fields BOUND]\n"
-    "           [--renumber] [--paper-weights] [--paper]\n"
+    "           [--no-displacement] [--renumber] [--paper-weights] [--paper]\n"
     "           [--animation NAME|INDEX] [--fps F] [--segment L] [--stream]\n"
     "           [--threads N] [--max-memory SIZE]",
     R"(compress INPUT into OUT.twc; prints the rate, the KG error and the maximum error reached
@@ -97,6 +97,10 @@ const CommandHelp Commands[] = {
                   steps (as zfp and SZ3 users set bounds); 'lossless' (default)
                   or 'drop'. Repeat for each array; integer arrays stay exact
   --fields BOUND  the same for every array not named by --field
+  --no-displacement
+                  code the points as geometry even where a point array is their
+                  motion (points = reference + array; by default the points are then
+                  rebuilt from the array when that meets the target)
   --renumber      keep the mesh and its motion but not the point ids (nor the cell
                   order, without cell arrays): saves the permutation's bits; the
                   decoded points come in the connectivity coder's traversal order
@@ -187,7 +191,7 @@ struct Args
 
 /// Options that take no value.
 const std::set<std::string> Flags = { "--json", "--paper-weights", "--paper",
-  "--self-intersections", "--renumber", "--stream" };
+  "--self-intersections", "--renumber", "--stream", "--no-displacement" };
 
 Args parseArgs(int argc, char** argv, const std::vector<std::string>& valued)
 {
@@ -718,6 +722,7 @@ int encodeCommand(int argc, char** argv)
   opt.paperWeights = a.flags.count("--paper-weights") > 0;
   opt.paperCoding = a.flags.count("--paper") > 0;
   opt.renumberPoints = a.flags.count("--renumber") > 0;
+  opt.rebuildFromDisplacement = a.flags.count("--no-displacement") == 0;
   if (a.options.count("--wavelet"))
   {
     try

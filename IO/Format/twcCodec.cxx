@@ -192,10 +192,13 @@ EncodeResult encodeWithLevels(const Sequence& seq, const EncoderOptions& opt, in
     report.bytes = arrays.back().size();
     report.values = tuples * static_cast<std::size_t>(a.components) * (a.timeVarying ? seq.numFrames : 1);
   }
-  // The points rebuilt from the displacement as the decoder will have it,
-  // kept if they meet the geometry's target: the bands then code nothing.
+  // The points as reference + the displacement as decoded: the bands then
+  // code the reference coordinates, the same in every frame (about one frame
+  // of geometry), within what the geometry's target leaves once the
+  // displacement's own error is counted.
   std::vector<std::uint8_t> disp;
-  Sequence zeros;
+  Sequence references;
+  EncoderOptions referenceOptions = opt;
   if (displacement)
   {
     const DataArray& d = seq.arrays[*displacement];
@@ -215,19 +218,27 @@ EncodeResult encodeWithLevels(const Sequence& seq, const EncoderOptions& opt, in
         decoded.values.insert(decoded.values.end(), part.values.begin(), part.values.end());
       }
     }
-    const DataArray reference = referenceOf(seq, d);
-    Sequence rebuilt;
-    rebuilt.scalar = seq.scalar;
-    rebuilt.numPoints = seq.numPoints;
-    rebuilt.numFrames = seq.numFrames;
-    rebuilt.times = seq.times;
-    rebuilt.allocatePoints();
-    addDisplacement(rebuilt, reference, decoded);
+    references = referenceSequence(seq, d);
+    Sequence rebuilt = references;
+    addDisplacement(rebuilt, decoded);
     const ErrorStats e = compareSequences(seq, rebuilt);
-    const bool meets = opt.control == RateControl::KGError ? e.kgError <= opt.kgError
-      : opt.control == RateControl::MaxError                ? e.maxError <= opt.maxError
-                                                            : e.maxError <= 0.5 * opt.step;
-    if (meets)
+    bool usable = false;
+    if (opt.control == RateControl::KGError && e.kgError < opt.kgError)
+    {
+      // The two errors add in squares; the reference's KG error counts
+      // against its own spread, the target against the moving points'.
+      usable = true;
+      referenceOptions.kgError = std::sqrt(opt.kgError * opt.kgError - e.kgError * e.kgError) *
+        spread(seq) / spread(references);
+    }
+    else if (opt.control == RateControl::MaxError && e.maxError < opt.maxError)
+    {
+      usable = true;
+      referenceOptions.maxError = opt.maxError - e.maxError;
+    }
+    else if (opt.control == RateControl::Step)
+      usable = true;
+    if (usable)
     {
       // Its place among the file's arrays: the static ones come first, then
       // the time-varying ones in their order.
@@ -235,15 +246,9 @@ EncodeResult encodeWithLevels(const Sequence& seq, const EncoderOptions& opt, in
       for (std::size_t i = 0; i < seq.arrays.size(); ++i)
         if (!result.arrays[i].dropped && (!seq.arrays[i].timeVarying || i < *displacement))
           ++index;
-      writeDisplacement(index, reference, seq.numPoints, disp);
+      writeDisplacement(index, disp);
       arrayBytes += disp.size() + format::SectionHeaderSize;
       result.pointsFrom = d.name;
-      zeros.kind = seq.kind;
-      zeros.scalar = seq.scalar;
-      zeros.numPoints = seq.numPoints;
-      zeros.numFrames = seq.numFrames;
-      zeros.times = seq.times;
-      zeros.allocatePoints();
     }
     else
       displacement.reset();
@@ -272,11 +277,8 @@ EncodeResult encodeWithLevels(const Sequence& seq, const EncoderOptions& opt, in
       " bits per vertex per frame cannot be met: the header, time values, connectivity and data "
       "arrays alone take " + bpvf(fixed) + ". Ask for more than that" + shrink + ".");
   }
-  // With the points rebuilt from a displacement the bands code zeros.
-  EncoderOptions zeroOptions = opt;
-  zeroOptions.control = RateControl::Step;
-  zeroOptions.step = 1;
-  CodedBands bands = displacement ? codeBands(zeros, zeroOptions, segments, fixed, mesh, segmented)
+  // With the points rebuilt from a displacement the bands code the reference.
+  CodedBands bands = displacement ? codeBands(references, referenceOptions, segments, fixed, mesh, segmented)
                                   : codeBands(seq, opt, segments, fixed, mesh, segmented);
   result.step = bands.parameter;
   result.iterations = bands.passes;

@@ -119,8 +119,9 @@ struct FileDecoder::Internal
   bool Renumbered = false;
   std::vector<DataArray> Static;
   std::vector<DataArray> VaryingDescriptions;
-  /// 3.x: the points are reference + this array (twcDisplacement.h).
-  std::optional<DisplacementSection> Displacement;
+  /// 3.x: the points are what the bands give + this array (its index
+  /// among the file's arrays; twcDisplacement.h).
+  std::optional<std::size_t> Displacement;
   /// The arrays in the file's order: (time-varying, index in Static or the
   /// time-varying ones). A 2.x file holds the static ones first.
   std::vector<std::pair<bool, std::size_t>> ArrayOrder;
@@ -351,7 +352,7 @@ void FileDecoder::Internal::openSegmented()
       if (!haveConn || Displacement)
         throw Error("The displacement section is out of place or repeated: the file is corrupt.");
       const Piece p = section(offset, sh.tag, buffer);
-      Displacement = readDisplacement(p.data, p.size, Head.numPoints, Cells.numCells(), Head.scalar, Limit);
+      Displacement = readDisplacement(p.data, p.size);
     }
     else if (sh.tag == format::TagHeader || sh.tag == format::TagConnectivity || sh.tag == format::TagArray)
     {
@@ -552,9 +553,9 @@ std::vector<DataArray> FileDecoder::timeVaryingArrays() const { return I->Varyin
 
 std::string FileDecoder::displacementArray() const
 {
-  if (!I->Displacement || I->Displacement->arrayIndex >= I->ArrayOrder.size())
+  if (!I->Displacement || *I->Displacement >= I->ArrayOrder.size())
     return {};
-  const auto& [varying, index] = I->ArrayOrder[I->Displacement->arrayIndex];
+  const auto& [varying, index] = I->ArrayOrder[*I->Displacement];
   return varying ? I->VaryingDescriptions[index].name : I->Static[index].name;
 }
 
@@ -713,13 +714,13 @@ DecodeResult FileDecoder::decodeFrames(std::size_t first, std::size_t last, cons
   }
   if (I->Displacement)
   {
-    // The bands hold what the displacement does not (zeros, as written).
-    const std::size_t k = I->Displacement->arrayIndex;
+    // The bands hold the reference coordinates.
+    const std::size_t k = *I->Displacement;
     if (k >= seq.arrays.size() || !seq.arrays[k].timeVarying || seq.arrays[k].components != 3 ||
       seq.arrays[k].association != DataArray::Association::Point ||
       !(seq.arrays[k].vtkType == 10 || seq.arrays[k].vtkType == 11))
       throw Error("The displacement section names an array that cannot be the points' motion: the file is corrupt.");
-    addDisplacement(seq, I->Displacement->reference, seq.arrays[k]);
+    addDisplacement(seq, seq.arrays[k]);
   }
   return result;
 }

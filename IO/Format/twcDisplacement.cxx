@@ -1,7 +1,6 @@
 // SPDX-License-Identifier: BSD-3-Clause
 #include "twcDisplacement.h"
 
-#include "twcArrayCoder.h"
 #include "twcByteIO.h"
 
 #include <algorithm>
@@ -65,61 +64,71 @@ std::optional<std::size_t> findDisplacement(const Sequence& seq)
   return std::nullopt;
 }
 
-DataArray referenceOf(const Sequence& seq, const DataArray& displacement)
+Sequence referenceSequence(const Sequence& seq, const DataArray& displacement)
 {
-  DataArray r;
-  r.name = "reference";
-  r.association = DataArray::Association::Point;
-  r.components = 3;
-  r.timeVarying = false;
-  r.vtkType = seq.scalar == ScalarKind::Float32 ? 10 : 11;
-  r.values.resize(seq.valuesPerFrame() * DataArray::valueSize(r.vtkType));
-  for (std::size_t i = 0; i < seq.valuesPerFrame(); ++i)
-  {
-    const double p = seq.scalar == ScalarKind::Float32 ? double(seq.points32[i]) : seq.points64[i];
-    const double x = p - valueOf(displacement, i);
-    if (r.vtkType == 10)
+  Sequence r;
+  r.kind = seq.kind;
+  r.scalar = seq.scalar;
+  r.numPoints = seq.numPoints;
+  r.numFrames = seq.numFrames;
+  r.times = seq.times;
+  r.allocatePoints();
+  const std::size_t fs = seq.valuesPerFrame();
+  visitPoints(r, [&](auto& points) {
+    using Real = typename std::decay_t<decltype(points)>::value_type;
+    const std::vector<Real>& p = pointsOf<Real>(seq);
+    for (std::size_t i = 0; i < fs; ++i)
     {
-      const float f = static_cast<float>(x);
-      std::memcpy(r.values.data() + 4 * i, &f, 4);
+      const Real x = static_cast<Real>(double(p[i]) - valueOf(displacement, i));
+      for (std::size_t t = 0; t < seq.numFrames; ++t)
+        points[t * fs + i] = x;
     }
-    else
-      std::memcpy(r.values.data() + 8 * i, &x, 8);
-  }
+  });
   return r;
 }
 
-void addDisplacement(Sequence& seq, const DataArray& reference, const DataArray& displacement)
+void addDisplacement(Sequence& seq, const DataArray& displacement)
 {
-  const std::size_t fs = seq.valuesPerFrame(), n = seq.numFrames * fs;
+  const std::size_t n = seq.numFrames * seq.valuesPerFrame();
   visitPoints(seq, [&](auto& points) {
     using Real = typename std::decay_t<decltype(points)>::value_type;
     for (std::size_t i = 0; i < n; ++i)
-      points[i] = static_cast<Real>(double(points[i]) + valueOf(reference, i % fs) + valueOf(displacement, i));
+      points[i] = static_cast<Real>(double(points[i]) + valueOf(displacement, i));
   });
 }
 
-void writeDisplacement(std::size_t arrayIndex, const DataArray& reference, std::size_t numPoints,
-  std::vector<std::uint8_t>& out)
+double spread(const Sequence& seq)
+{
+  double sum = 0;
+  for (std::size_t t = 0; t < seq.numFrames; ++t)
+    for (int c = 0; c < 3; ++c)
+    {
+      double mean = 0;
+      for (std::size_t v = 0; v < seq.numPoints; ++v)
+        mean += seq.coordinate(t, v, c);
+      mean /= static_cast<double>(seq.numPoints);
+      for (std::size_t v = 0; v < seq.numPoints; ++v)
+      {
+        const double d = seq.coordinate(t, v, c) - mean;
+        sum += d * d;
+      }
+    }
+  return std::sqrt(sum);
+}
+
+void writeDisplacement(std::size_t arrayIndex, std::vector<std::uint8_t>& out)
 {
   ByteWriter o(out);
   o.varint(arrayIndex);
-  encodeArray(reference, numPoints, 1, out);
 }
 
-DisplacementSection readDisplacement(const std::uint8_t* data, std::size_t size, std::size_t numPoints,
-  std::size_t numCells, ScalarKind scalar, std::uint64_t memoryLimit)
+std::size_t readDisplacement(const std::uint8_t* data, std::size_t size)
 {
   ByteReader r(data, size, "displacement section");
-  DisplacementSection d;
-  d.arrayIndex = static_cast<std::size_t>(r.varint());
-  d.reference = decodeArray(data + r.position(), r.remaining(), numPoints, numCells, 1, memoryLimit);
-  if (d.reference.association != DataArray::Association::Point || d.reference.components != 3 ||
-    d.reference.timeVarying || d.reference.vtkType != (scalar == ScalarKind::Float32 ? 10 : 11))
-  {
-    throw Error("The displacement section's reference coordinates are damaged: the file is corrupt.");
-  }
-  return d;
+  const std::uint64_t k = r.varint();
+  if (r.remaining() != 0 || k > (std::uint64_t(1) << 32))
+    throw Error("The displacement section is damaged: the file is corrupt.");
+  return static_cast<std::size_t>(k);
 }
 
 } // namespace twc

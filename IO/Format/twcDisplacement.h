@@ -3,9 +3,9 @@
 // solvers write the deformed points and the displacement that made them
 // (Exodus readers apply DISPL to the coordinates; CalculiX output converted
 // with points = X + U). Stored twice, the motion costs twice: instead the
-// file keeps the reference coordinates X once and the array, and the
-// decoder rebuilds every frame's points as X + U. The geometry's bands then
-// code nothing.
+// geometry's bands code the reference coordinates X (the same in every
+// frame: about one frame's bytes) and the decoder adds the array, U, to
+// them. The points are then as accurate as X and U together.
 #ifndef twcDisplacement_h
 #define twcDisplacement_h
 
@@ -24,27 +24,24 @@ namespace twc
 /// points' precision: its index in seq.arrays. The first such array.
 std::optional<std::size_t> findDisplacement(const Sequence& seq);
 
-/// The reference coordinates points(0) - D(0), as a static point array of
-/// the points' precision (named "reference").
-DataArray referenceOf(const Sequence& seq, const DataArray& displacement);
+/// The reference coordinates points(0) - D(0) in every frame of a sequence
+/// like `seq` (its kind, precision, points and times; no cells or arrays):
+/// what the bands code.
+Sequence referenceSequence(const Sequence& seq, const DataArray& displacement);
 
-/// points(t) += reference + D(t) for every frame of `seq` (D's frames are
-/// seq's), each sum computed in float64 and stored in the points'
-/// precision: what the decoder does, and the encoder to check it.
-void addDisplacement(Sequence& seq, const DataArray& reference, const DataArray& displacement);
+/// points(t) += D(t) for every frame of `seq` (D's frames are seq's), each
+/// sum computed in float64 and stored in the points' precision: what the
+/// decoder does to the reference the bands give, and the encoder to check it.
+void addDisplacement(Sequence& seq, const DataArray& displacement);
+
+/// ||G - E(G)||, the KG error's denominator: the points' spread about each
+/// frame's mean.
+double spread(const Sequence& seq);
 
 /// The DISP payload: the index of the displacement array among the file's
-/// arrays (in the order they are written) and the reference as an ARRY
-/// payload; and its inverse, every size checked.
-void writeDisplacement(std::size_t arrayIndex, const DataArray& reference, std::size_t numPoints,
-  std::vector<std::uint8_t>& out);
-struct DisplacementSection
-{
-  std::size_t arrayIndex = 0;
-  DataArray reference;
-};
-DisplacementSection readDisplacement(const std::uint8_t* data, std::size_t size, std::size_t numPoints,
-  std::size_t numCells, ScalarKind scalar, std::uint64_t memoryLimit);
+/// arrays (in the order they are written); and its inverse.
+void writeDisplacement(std::size_t arrayIndex, std::vector<std::uint8_t>& out);
+std::size_t readDisplacement(const std::uint8_t* data, std::size_t size);
 
 } // namespace twc
 

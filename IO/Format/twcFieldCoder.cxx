@@ -409,9 +409,6 @@ void encodeFieldValues(const DataArray& a, std::size_t tuples, std::size_t frame
     for (std::size_t k = 0; k < tracks.size(); ++k)
       for (std::size_t w = 0; w < perTrack; ++w)
       {
-        if (std::getenv("TWC_FIELD_DEBUG"))
-          std::fprintf(stderr, "field %s track %zu: order %d levels %d: %zu bytes\n", a.name.c_str(), k,
-            tried[k * perTrack + w].order, tried[k * perTrack + w].levels, tried[k * perTrack + w].bytes);
         if (better(tried[k * perTrack + w], best[k]))
           best[k] = std::move(tried[k * perTrack + w]);
       }

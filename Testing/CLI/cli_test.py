@@ -484,11 +484,17 @@ def case_fields(cli, a):
         check(u["bits_per_value"] < 2.0, f"U takes {u['bits_per_value']} bits per value")
         check(s["bytes"] * 10 < exact_bytes["S"], f"S takes {s['bytes']} bytes")
         if label == "memory":
-            # points = X + U: the points are rebuilt from U, their error is U's.
+            # points = X + U: the bands code X, U adds the motion; the KG target holds, and
+            # the file is smaller than with the motion coded twice (--no-displacement).
             check(info["points_from"] == "U", f"points_from is {info['points_from']}")
             moved = cli.json("compare", source, twc)
-            check(moved["max_error"] <= max(u["bound"]) * (1 + 1e-6) + 1e-5,
-                  f"points max error {moved['max_error']} over U's bounds {u['bound']}")
+            check(moved["kg_error_percent"] <= 0.5 * 1.01, f"KG {moved['kg_error_percent']} %")
+            twice = cli.path("twice.twc")
+            cli.run("encode", source, "-o", twice, "--kg-error", "0.5", "--field", "U=rel:1e-3",
+                    "--fields", "abs:0.5", "--no-displacement")
+            check(cli.json("info", twice)["points_from"] is None, "--no-displacement rebuilt the points")
+            check(info["bytes"] < os.path.getsize(twice),
+                  f"{info['bytes']} bytes, with the motion twice {os.path.getsize(twice)}")
         pvd = cli.path(f"fields-{label}.pvd")
         cli.run("decode", twc, "-o", pvd)
         decoded = read_series_arrays(cli.path(f"fields-{label}"))

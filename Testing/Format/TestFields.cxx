@@ -9,6 +9,7 @@
 #include "twcContainer.h"
 #include "twcDecoder.h"
 #include "twcFieldCoder.h"
+#include "twcMetrics.h"
 
 #include <gtest/gtest.h>
 
@@ -389,30 +390,37 @@ TEST(Displacement, PointsAreRebuiltFromTheArrayThatIsTheirMotion)
   twc::EncoderOptions opt;
   opt.control = twc::RateControl::KGError;
   opt.kgError = 0.5;
-  // Exact displacement: the points come back to the rounding of X + D.
+  // The bands code the reference, the array adds the motion: the target
+  // holds for the points, and the file is smaller than with the motion coded
+  // twice (as geometry and as the array).
+  for (const char* bound : { "lossless", "abs:0.01" })
   {
-    const twc::EncodeResult r = twc::encode(s, opt);
-    EXPECT_EQ(r.pointsFrom, "disp");
-    EXPECT_EQ(r.bytes[8], 3);
-    const twc::DecodeResult d = twc::decode(r.bytes.data(), r.bytes.size());
-    EXPECT_LT(maxPointError(s, d.sequence), 1e-5);
-    EXPECT_EQ(arrayNamed(d.sequence, "disp").values, s.arrays[0].values);
-    const twc::FileInfo info = twc::inspect(r.bytes.data(), r.bytes.size());
-    EXPECT_EQ(info.pointsFrom, "disp");
-    // Without the rebuild, the motion is coded twice: the file is larger.
-    twc::EncoderOptions twice = opt;
+    twc::EncoderOptions once = opt;
+    once.fieldBounds = { { "disp", twc::FieldBound::parse(bound) } };
+    twc::EncoderOptions twice = once;
     twice.rebuildFromDisplacement = false;
-    twice.fieldBounds = { { "disp", twc::FieldBound::parse("abs:0.01") } };
-    twc::EncoderOptions once = twice;
-    once.rebuildFromDisplacement = true;
     const twc::EncodeResult a = twc::encode(s, twice), b = twc::encode(s, once);
     EXPECT_TRUE(a.pointsFrom.empty());
-    EXPECT_EQ(b.pointsFrom, "disp");
-    EXPECT_LT(b.bytes.size(), a.bytes.size());
-    // The points within the displacement's bound (and its rounding).
-    const twc::DecodeResult db = twc::decode(b.bytes.data(), b.bytes.size());
-    EXPECT_LE(maxPointError(s, db.sequence), 0.01 + 1e-5);
-    EXPECT_LE(maxErrors(s.arrays[0], arrayNamed(db.sequence, "disp"))[0], 0.01);
+    EXPECT_EQ(b.pointsFrom, "disp") << bound;
+    EXPECT_EQ(b.bytes[8], 3);
+    EXPECT_LT(b.bytes.size(), a.bytes.size()) << bound;
+    const twc::DecodeResult d = twc::decode(b.bytes.data(), b.bytes.size());
+    EXPECT_LE(twc::compareSequences(s, d.sequence).kgError, opt.kgError * 1.01) << bound;
+    const std::vector<double> e = maxErrors(s.arrays[0], arrayNamed(d.sequence, "disp"));
+    EXPECT_LE(e[0], std::string(bound) == "lossless" ? 0.0 : 0.01) << bound;
+    EXPECT_EQ(twc::inspect(b.bytes.data(), b.bytes.size()).pointsFrom, "disp");
+  }
+  // A maximum error holds for the points: the reference takes what the
+  // displacement leaves of it.
+  {
+    twc::EncoderOptions max = opt;
+    max.control = twc::RateControl::MaxError;
+    max.maxError = 0.02;
+    max.fieldBounds = { { "disp", twc::FieldBound::parse("abs:0.01") } };
+    const twc::EncodeResult r = twc::encode(s, max);
+    EXPECT_EQ(r.pointsFrom, "disp");
+    const twc::DecodeResult d = twc::decode(r.bytes.data(), r.bytes.size());
+    EXPECT_LE(maxPointError(s, d.sequence), 0.02);
   }
   // A rate target asks for a size: the geometry is coded as always.
   {
