@@ -429,8 +429,9 @@ EncodeResult encode(const Sequence& seq, const EncoderOptions& opt)
   {
     throw Error("The quantizer rounding must lie in (0, 1/2].");
   }
-  for (const auto& [name, bound] : opt.fieldBounds)
+  for (const auto& named : opt.fieldBounds)
   {
+    const std::string& name = named.first; // (a structured binding cannot be captured in C++17)
     if (std::none_of(seq.arrays.begin(), seq.arrays.end(), [&](const DataArray& a) { return a.name == name; }))
     {
       std::string names;
