@@ -7,6 +7,7 @@
 
 #include <cstddef>
 #include <cstdint>
+#include <cstring>
 #include <stdexcept>
 #include <string>
 #include <type_traits>
@@ -89,6 +90,20 @@ struct DataArray
 
   /// Bytes of one value of `vtkType`, 0 for a type the codec does not carry.
   static std::size_t valueSize(int vtkType);
+  /// Value i (frames, tuples and components flattened) of a float32 or
+  /// float64 array (vtkType 10 or 11), as a double.
+  double realValue(std::size_t i) const
+  {
+    if (vtkType == 10)
+    {
+      float f;
+      std::memcpy(&f, values.data() + 4 * i, 4);
+      return f;
+    }
+    double d;
+    std::memcpy(&d, values.data() + 8 * i, 8);
+    return d;
+  }
   /// Bytes of one frame's block for `tuples` tuples.
   std::size_t frameBytes(std::size_t tuples) const
   {

@@ -11,22 +11,6 @@
 namespace twc
 {
 
-namespace
-{
-double valueOf(const DataArray& a, std::size_t i)
-{
-  if (a.vtkType == 10)
-  {
-    float f;
-    std::memcpy(&f, a.values.data() + 4 * i, 4);
-    return f;
-  }
-  double d;
-  std::memcpy(&d, a.values.data() + 8 * i, 8);
-  return d;
-}
-} // namespace
-
 std::optional<std::size_t> findDisplacement(const Sequence& seq)
 {
   if (seq.numFrames < 2 || seq.numPoints == 0)
@@ -44,7 +28,7 @@ std::optional<std::size_t> findDisplacement(const Sequence& seq)
     for (std::size_t i = 0; i < n; ++i)
     {
       const double p = seq.scalar == ScalarKind::Float32 ? double(seq.points32[i]) : seq.points64[i];
-      scale = std::max({ scale, std::fabs(p), std::fabs(valueOf(d, i)) });
+      scale = std::max({ scale, std::fabs(p), std::fabs(d.realValue(i)) });
     }
     const bool single = seq.scalar == ScalarKind::Float32 || d.vtkType == 10;
     const double tolerance =
@@ -54,7 +38,7 @@ std::optional<std::size_t> findDisplacement(const Sequence& seq)
     {
       const double p = seq.scalar == ScalarKind::Float32 ? double(seq.points32[i]) : seq.points64[i];
       const double p0 = seq.scalar == ScalarKind::Float32 ? double(seq.points32[i % fs]) : seq.points64[i % fs];
-      const double x = p - valueOf(d, i), x0 = p0 - valueOf(d, i % fs);
+      const double x = p - d.realValue(i), x0 = p0 - d.realValue(i % fs);
       same = std::fabs(x - x0) <= tolerance;
       moves = moves || p != p0;
     }
@@ -79,7 +63,7 @@ Sequence referenceSequence(const Sequence& seq, const DataArray& displacement)
     const std::vector<Real>& p = pointsOf<Real>(seq);
     for (std::size_t i = 0; i < fs; ++i)
     {
-      const Real x = static_cast<Real>(double(p[i]) - valueOf(displacement, i));
+      const Real x = static_cast<Real>(double(p[i]) - displacement.realValue(i));
       for (std::size_t t = 0; t < seq.numFrames; ++t)
         points[t * fs + i] = x;
     }
@@ -93,7 +77,7 @@ void addDisplacement(Sequence& seq, const DataArray& displacement)
   visitPoints(seq, [&](auto& points) {
     using Real = typename std::decay_t<decltype(points)>::value_type;
     for (std::size_t i = 0; i < n; ++i)
-      points[i] = static_cast<Real>(double(points[i]) + valueOf(displacement, i));
+      points[i] = static_cast<Real>(double(points[i]) + displacement.realValue(i));
   });
 }
 

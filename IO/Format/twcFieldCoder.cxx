@@ -38,18 +38,7 @@ constexpr std::uint8_t TrackLifted = 1; ///< wavelet bands, then the residual to
 
 std::size_t valueBytes(int vtkType) { return DataArray::valueSize(vtkType); }
 
-double loadValue(const DataArray& a, std::size_t i)
-{
-  if (a.vtkType == 10)
-  {
-    float f;
-    std::memcpy(&f, a.values.data() + 4 * i, 4);
-    return f;
-  }
-  double d;
-  std::memcpy(&d, a.values.data() + 8 * i, 8);
-  return d;
-}
+double loadValue(const DataArray& a, std::size_t i) { return a.realValue(i); }
 
 /// Stores `v` in the array's type; returns the value stored, as read back.
 double storeValue(DataArray& a, std::size_t i, double v)

@@ -86,18 +86,7 @@ twc::DataArray makeField(const std::string& name, twc::DataArray::Association as
   return a;
 }
 
-double valueAt(const twc::DataArray& a, std::size_t i)
-{
-  if (a.vtkType == 10)
-  {
-    float f;
-    std::memcpy(&f, a.values.data() + 4 * i, 4);
-    return f;
-  }
-  double d;
-  std::memcpy(&d, a.values.data() + 8 * i, 8);
-  return d;
-}
+double valueAt(const twc::DataArray& a, std::size_t i) { return a.realValue(i); }
 
 /// The largest |decoded - original| of each component over the frames.
 std::vector<double> maxErrors(const twc::DataArray& original, const twc::DataArray& decoded)
