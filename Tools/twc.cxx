@@ -11,6 +11,7 @@
 #include "twcInputCheck.h"
 #include "twcMeshCheck.h"
 #include "twcMemory.h"
+#include "twcArrayMetrics.h"
 #include "twcMetrics.h"
 #include "twcOutput.h"
 #include "twcVTKSequence.h"
@@ -279,6 +280,26 @@ std::string number(double v)
   char buf[32];
   std::snprintf(buf, sizeof buf, "%.9g", v);
   return buf;
+}
+
+/// `s` as the inside of a JSON string.
+std::string jsonEscaped(const std::string& s)
+{
+  std::string o;
+  for (char c : s)
+  {
+    if (c == '"' || c == '\\')
+      o += '\\';
+    if (static_cast<unsigned char>(c) < 0x20)
+    {
+      char buf[8];
+      std::snprintf(buf, sizeof buf, "\\u%04x", c);
+      o += buf;
+      continue;
+    }
+    o += c;
+  }
+  return o;
 }
 
 const char* kindName(twc::DatasetKind k)
@@ -1024,6 +1045,13 @@ int compareCommand(int argc, char** argv)
     frames.clear(); // every frame, in order
   }
   const twc::ErrorStats e = twc::compareSequences(original, other, frames);
+  const std::vector<twc::ArrayError> arrays = twc::compareArrays(original, other, frames);
+  const auto list = [](const std::vector<double>& v, const char* sep) {
+    std::string s;
+    for (std::size_t c = 0; c < v.size(); ++c)
+      s += (c ? sep : "") + number(v[c]);
+    return s;
+  };
   if (a.json)
   {
     std::printf("{\n  \"points\": %zu,\n  \"frames\": %zu,\n  \"kg_error_percent\": %s,\n"
@@ -1035,7 +1063,16 @@ int compareCommand(int argc, char** argv)
     {
       std::printf(",\n  \"bpvf\": %s", number(bpvf).c_str());
     }
-    std::printf("\n}\n");
+    std::printf(",\n  \"arrays\": [");
+    for (std::size_t i = 0; i < arrays.size(); ++i)
+    {
+      const twc::ArrayError& x = arrays[i];
+      std::printf("%s\n    {\"name\": \"%s\", \"association\": \"%s\", \"max_error\": [%s], \"rms_error\": [%s]}",
+        i ? "," : "", jsonEscaped(x.name).c_str(),
+        x.association == twc::DataArray::Association::Point ? "point" : "cell",
+        list(x.maxError, ", ").c_str(), list(x.rmsError, ", ").c_str());
+    }
+    std::printf("%s]\n}\n", arrays.empty() ? "" : "\n  ");
     return 0;
   }
   std::printf("compared    %zu points x %zu time steps\n", e.points, e.frames);
@@ -1046,6 +1083,12 @@ int compareCommand(int argc, char** argv)
   if (bpvf >= 0)
   {
     std::printf("rate        %.4f bits per vertex per frame (whole file)\n", bpvf);
+  }
+  for (const twc::ArrayError& x : arrays)
+  {
+    std::printf("array       %s (%s): max error %s, RMS error %s\n", x.name.c_str(),
+      x.association == twc::DataArray::Association::Point ? "point" : "cell",
+      list(x.maxError, " ").c_str(), list(x.rmsError, " ").c_str());
   }
   return 0;
 }

@@ -4,6 +4,7 @@ add_library(twc_core STATIC
   twcGGDModel.cxx
   twcInputCheck.cxx
   twcLifting.cxx
+  twcArrayMetrics.cxx
   twcMetrics.cxx
   twcParallel.cxx
   twcQuantizer.cxx

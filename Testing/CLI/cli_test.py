@@ -495,6 +495,13 @@ def case_fields(cli, a):
             check(cli.json("info", twice)["points_from"] is None, "--no-displacement rebuilt the points")
             check(info["bytes"] < os.path.getsize(twice),
                   f"{info['bytes']} bytes, with the motion twice {os.path.getsize(twice)}")
+        # twc compare measures each array against the original: info's errors.
+        compared = {x["name"]: x for x in cli.json("compare", source, twc)["arrays"]}
+        for name, x in (("U", u), ("S", s)):
+            check(numpy.allclose(compared[name]["max_error"], x["max_error"], rtol=1e-6),
+                  f"compare {name} {compared[name]['max_error']} != info {x['max_error']}")
+            check(all(0 < r < m for r, m in zip(compared[name]["rms_error"], compared[name]["max_error"])),
+                  f"compare {name} RMS {compared[name]['rms_error']}")
         pvd = cli.path(f"fields-{label}.pvd")
         cli.run("decode", twc, "-o", pvd)
         decoded = read_series_arrays(cli.path(f"fields-{label}"))
