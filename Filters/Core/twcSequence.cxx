@@ -148,6 +148,8 @@ void Sequence::validate() const
     }
   });
   cells.validate(numPoints);
+  if (!blocks.empty())
+    validateBlocks(blocks, numPoints, cells);
   for (const DataArray& a : arrays)
   {
     if (DataArray::valueSize(a.vtkType) == 0)
@@ -167,6 +169,54 @@ void Sequence::validate() const
       throw Error("The data array '" + a.name + "' holds " + std::to_string(a.values.size()) +
         " bytes where " + std::to_string(expected) + " are expected.");
     }
+  }
+}
+
+std::string Block::label() const
+{
+  std::string out;
+  for (const std::string& name : path)
+    out += (out.empty() ? "" : "/") + (name.empty() ? std::string("(unnamed)") : name);
+  if (piece != NoPiece)
+    out += "[" + std::to_string(piece) + "]";
+  return out.empty() ? "(root)" : out;
+}
+
+void validateBlocks(const std::vector<Block>& blocks, std::size_t numPoints, const CellArray& cells)
+{
+  std::size_t point = 0, cell = 0;
+  for (std::size_t b = 0; b < blocks.size(); ++b)
+  {
+    const Block& k = blocks[b];
+    if (k.firstPoint != point || k.firstCell != cell || k.numPoints > numPoints - point ||
+      k.numCells > cells.numCells() - cell)
+    {
+      throw Error("Block " + std::to_string(b) + " (" + k.label() +
+        ") does not follow the previous block's points and cells.");
+    }
+    if (k.kind != DatasetKind::PolyData && k.kind != DatasetKind::UnstructuredGrid)
+      throw Error("Block " + std::to_string(b) + " (" + k.label() + ") has an unknown dataset kind.");
+    for (std::size_t c = k.firstCell; c < k.firstCell + k.numCells; ++c)
+    {
+      for (std::int64_t i = cells.offsets[c]; i < cells.offsets[c + 1]; ++i)
+      {
+        const std::int64_t id = cells.connectivity[static_cast<std::size_t>(i)];
+        if (id < static_cast<std::int64_t>(k.firstPoint) ||
+          id >= static_cast<std::int64_t>(k.firstPoint + k.numPoints))
+        {
+          throw Error("Cell " + std::to_string(c - k.firstCell) + " of block " + std::to_string(b) +
+            " (" + k.label() + ") uses a point of another block.");
+        }
+      }
+    }
+    point += k.numPoints;
+    cell += k.numCells;
+  }
+  if (point != numPoints || cell != cells.numCells())
+  {
+    throw Error("The blocks hold " + std::to_string(point) + " points and " + std::to_string(cell) +
+      " cells, but the sequence " + std::to_string(numPoints) + " and " +
+      std::to_string(cells.numCells()) + ".");
   }
 }
 

@@ -111,6 +111,55 @@ struct DataArray
   }
 };
 
+/// One leaf of a composite dataset (a multiblock or partitioned collection:
+/// Exodus element blocks, glTF meshes, Group Datasets) within a Sequence that
+/// holds every leaf's points and cells concatenated in hierarchy order (each
+/// leaf keeps its own points, even where leaves share nodes). A Sequence
+/// without blocks is one plain dataset.
+struct Block
+{
+  /// Piece value of a leaf that is a dataset of its own (not a partition).
+  static constexpr std::uint32_t NoPiece = 0xFFFFFFFFu;
+  /// The names from the root's child down to the leaf's own (empty where a
+  /// level has no name); for a partition of a partitioned dataset the last
+  /// name is that of the partitioned dataset, and `piece` its index there.
+  std::vector<std::string> path;
+  std::uint32_t piece = NoPiece;
+  std::uint32_t flatIndex = 0; ///< VTK's composite flat index of the leaf in the input
+  DatasetKind kind = DatasetKind::UnstructuredGrid;
+  std::size_t firstPoint = 0, numPoints = 0; ///< its points within the Sequence's
+  std::size_t firstCell = 0, numCells = 0;   ///< its cells within the Sequence's
+  /// The arrays the leaf has (matched by name and association with the
+  /// Sequence's arrays; the others are zeros over its points or cells, to be
+  /// dropped again when the leaf is rebuilt), and which of them VTK designates
+  /// as its global ids.
+  struct Array
+  {
+    std::string name;
+    std::uint8_t association = 0; ///< DataArray::Association
+    bool globalIds = false;
+    bool operator==(const Array& o) const
+    {
+      return name == o.name && association == o.association && globalIds == o.globalIds;
+    }
+  };
+  std::vector<Array> arrays;
+
+  bool operator==(const Block& o) const
+  {
+    return path == o.path && piece == o.piece && flatIndex == o.flatIndex && kind == o.kind &&
+      firstPoint == o.firstPoint && numPoints == o.numPoints && firstCell == o.firstCell &&
+      numCells == o.numCells && arrays == o.arrays;
+  }
+  /// The path as a person reads it ("Element Blocks/block_1", "[3]" for a partition).
+  std::string label() const;
+};
+
+/// Throws twc::Error unless the blocks' points and cells follow each other
+/// from 0 and cover exactly `numPoints` and `numCells`, and every cell of a
+/// block uses only the block's points.
+void validateBlocks(const std::vector<Block>& blocks, std::size_t numPoints, const CellArray& cells);
+
 /// Which data arrays travel with the geometry (`twc encode --arrays`, the
 /// writer's Data Arrays property).
 enum class ArraySelection
@@ -135,6 +184,8 @@ struct Sequence
   std::vector<double> points64;
   CellArray cells;
   std::vector<DataArray> arrays; ///< point and cell data, kept exactly
+  /// The leaves of a composite input, in order (empty: one plain dataset).
+  std::vector<Block> blocks;
 
   std::size_t valuesPerFrame() const { return 3 * numPoints; }
   std::size_t numValues() const { return 3 * numPoints * numFrames; }

@@ -2,6 +2,7 @@
 add_library(twc_format STATIC
   twcArrayCoder.cxx
   twcBandCoder.cxx
+  twcBlocks.cxx
   twcCellCoder.cxx
   twcCodec.cxx
   twcCodingOrder.cxx

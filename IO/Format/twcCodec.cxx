@@ -3,6 +3,7 @@
 
 #include "twcArrayCoder.h"
 #include "twcBandCoder.h"
+#include "twcBlocks.h"
 #include "twcByteIO.h"
 #include "twcCodingOrder.h"
 #include "twcConnectivityCoder.h"
@@ -135,7 +136,9 @@ EncodeResult encodeWithLevels(const Sequence& seq, const EncoderOptions& opt, in
     if (displacement && result.arrays[*displacement].dropped)
       displacement.reset();
   }
-  const bool segmented = segments.size() > 1 || lossy || displacement;
+  // A block table (a composite input) makes a 3.x file too.
+  const bool hasBlocks = !seq.blocks.empty();
+  const bool segmented = segments.size() > 1 || lossy || displacement || hasBlocks;
   if (segments.size() == 1)
     segments = splitSegments(seq.numFrames, 0, levels);
   h.segmentFrames = !segmented ? 0
@@ -253,8 +256,23 @@ EncodeResult encodeWithLevels(const Sequence& seq, const EncoderOptions& opt, in
     else
       displacement.reset();
   }
-  std::size_t fixed = head.size() + conn.size() + arrayBytes +
-    (segmented ? containerOverhead(2 + arrays.size()) + segmentedOverhead(segments, seq.numFrames)
+  std::vector<std::uint8_t> blocks;
+  if (hasBlocks)
+  {
+    std::vector<DataArray> kept; // described: the block table needs the names
+    for (std::size_t i = 0; i < seq.arrays.size(); ++i)
+    {
+      if (result.arrays[i].dropped)
+        continue;
+      kept.emplace_back();
+      kept.back().name = seq.arrays[i].name;
+      kept.back().association = seq.arrays[i].association;
+    }
+    writeBlocks(seq.blocks, kept, blocks);
+  }
+  std::size_t fixed = head.size() + conn.size() + arrayBytes + blocks.size() +
+    (segmented ? containerOverhead(2 + arrays.size() + (hasBlocks ? 1 : 0)) +
+        segmentedOverhead(segments, seq.numFrames)
                : containerOverhead(3 + h.numBands() + arrays.size()) + times.size());
 
   // A rate target below what the file takes whatever the quantization is
@@ -314,9 +332,11 @@ EncodeResult encodeWithLevels(const Sequence& seq, const EncoderOptions& opt, in
     opt.reportProgress(1.0);
     return result;
   }
-  writePreamble(out, lossy || displacement ? 3 : 2, 0);
+  writePreamble(out, lossy || displacement || hasBlocks ? 3 : 2, 0);
   appendSection(out, format::TagHeader, head.data(), head.size());
   appendSection(out, format::TagConnectivity, conn.data(), conn.size());
+  if (hasBlocks)
+    appendSection(out, format::TagBlocks, blocks.data(), blocks.size());
   if (displacement)
     appendSection(out, format::TagDisplacement, disp.data(), disp.size());
   for (const auto& p : arrays)
@@ -440,6 +460,12 @@ EncodeResult encode(const Sequence& seq, const EncoderOptions& opt)
       throw Error("A bound is given for the data array '" + name + "', which the input does not have (" +
         (names.empty() ? std::string("it has none") : "it has " + names) + ").");
     }
+  }
+  if (!seq.blocks.empty() && opt.renumberPoints)
+  {
+    throw Error("The input has " + std::to_string(seq.blocks.size()) +
+      " blocks, whose points would be mixed by renumbering: leave out --renumber (or apply Merge "
+      "Blocks first).");
   }
   const bool cellArrays = std::any_of(seq.arrays.begin(), seq.arrays.end(), [&](const DataArray& a) {
     return a.association == DataArray::Association::Cell && opt.boundOf(a).kind != FieldBound::Kind::Drop;

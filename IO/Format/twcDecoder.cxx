@@ -3,6 +3,7 @@
 
 #include "twcArrayCoder.h"
 #include "twcBandCoder.h"
+#include "twcBlocks.h"
 #include "twcByteIO.h"
 #include "twcCodingOrder.h"
 #include "twcConnectivityCoder.h"
@@ -122,6 +123,7 @@ struct FileDecoder::Internal
   /// 3.x: the points are what the bands give + this array (its index
   /// among the file's arrays; twcDisplacement.h).
   std::optional<std::size_t> Displacement;
+  std::vector<Block> Blocks; ///< 3.x: the block table of a composite input
   /// The arrays in the file's order: (time-varying, index in Static or the
   /// time-varying ones). A 2.x file holds the static ones first.
   std::vector<std::pair<bool, std::size_t>> ArrayOrder;
@@ -354,7 +356,8 @@ void FileDecoder::Internal::openSegmented()
       const Piece p = section(offset, sh.tag, buffer);
       Displacement = readDisplacement(p.data, p.size);
     }
-    else if (sh.tag == format::TagHeader || sh.tag == format::TagConnectivity || sh.tag == format::TagArray)
+    else if (sh.tag == format::TagHeader || sh.tag == format::TagConnectivity || sh.tag == format::TagArray ||
+      (sh.tag == format::TagBlocks && Major >= 3))
     {
       const Piece p = section(offset, sh.tag, buffer);
       if (sh.tag == format::TagHeader)
@@ -374,6 +377,13 @@ void FileDecoder::Internal::openSegmented()
           throw Error("The file has two CONN sections: it is corrupt.");
         decodeGlobals(p);
         haveConn = true;
+      }
+      else if (sh.tag == format::TagBlocks)
+      {
+        if (!haveConn || !Blocks.empty())
+          throw Error("The file's block table is not where it belongs (once, after the cells): "
+                      "it is corrupt.");
+        Blocks = readBlocks(p.data, p.size, Head.numPoints, Cells);
       }
       else
       {
@@ -586,6 +596,7 @@ std::vector<DataArray> FileDecoder::describeTimeVaryingArrays() const
   return all;
 }
 bool FileDecoder::renumbered() const { return I->Renumbered; }
+const std::vector<Block>& FileDecoder::blocks() const { return I->Blocks; }
 std::size_t FileDecoder::fileBytes() const { return static_cast<std::size_t>(I->Size); }
 std::size_t FileDecoder::numSegments() const { return I->Spans.size(); }
 const SegmentSpan& FileDecoder::segment(std::size_t k) const { return I->Spans.at(k); }
@@ -650,6 +661,7 @@ DecodeResult FileDecoder::decodeFrames(std::size_t first, std::size_t last, cons
   seq.scalar = h.scalar;
   seq.numPoints = h.numPoints;
   seq.cells = I->Cells;
+  seq.blocks = I->Blocks;
   // The frames asked for, in order, from the segments decoded.
   std::vector<std::pair<std::size_t, std::size_t>> keep; // (part, frame within it)
   for (std::size_t k = 0; k < parts.size(); ++k)

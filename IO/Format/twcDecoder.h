@@ -44,6 +44,8 @@ public:
   /// The array the points are rebuilt from (reference + array), or empty.
   std::string displacementArray() const;
   bool renumbered() const;
+  /// The block table of a composite input (3.x), empty for one dataset.
+  const std::vector<Block>& blocks() const;
   std::size_t fileBytes() const;
 
   std::size_t numSegments() const;

@@ -42,6 +42,7 @@ constexpr std::uint32_t TagEnd = makeTag('T', 'E', 'N', 'D');          ///< last
 constexpr std::uint32_t TagSegment = makeTag('S', 'E', 'G', 'M'); ///< 2.x: one per time segment
 constexpr std::uint32_t TagIndex = makeTag('I', 'N', 'D', 'X');   ///< 2.x: where the segments are
 constexpr std::uint32_t TagDisplacement = makeTag('D', 'I', 'S', 'P'); ///< 3.x: points = reference + an array
+constexpr std::uint32_t TagBlocks = makeTag('B', 'L', 'K', 'S');  ///< 3.x: the block table of a composite input, after CONN
 
 /// HEAD payload size: kind u8, scalar u8, scheme u8, levels u8, points u64,
 /// frames u64, then per band and coordinate a step (f64) and an offset (f64).

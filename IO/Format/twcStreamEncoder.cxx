@@ -2,6 +2,7 @@
 #include "twcStreamEncoder.h"
 
 #include "twcArrayCoder.h"
+#include "twcBlocks.h"
 #include "twcByteIO.h"
 #include "twcCodingOrder.h"
 #include "twcConnectivityCoder.h"
@@ -57,9 +58,18 @@ struct Stream
     Layout.numPoints = layout.numPoints;
     Layout.cells = layout.cells;
     Layout.arrays = layout.arrays;
+    Layout.blocks = layout.blocks;
     if (Layout.numPoints == 0)
       throw Error("The sequence has no points: there is nothing to encode.");
     Layout.cells.validate(Layout.numPoints);
+    if (!Layout.blocks.empty())
+    {
+      validateBlocks(Layout.blocks, Layout.numPoints, Layout.cells);
+      if (opt.renumberPoints)
+        throw Error("The input has " + std::to_string(Layout.blocks.size()) +
+          " blocks, whose points would be mixed by renumbering: leave out --renumber (or apply "
+          "Merge Blocks first).");
+    }
     if (!(opt.rounding > 0 && opt.rounding <= 0.5))
       throw Error("The quantizer rounding must lie in (0, 1/2].");
     if (opt.control == RateControl::Step && !(std::isfinite(opt.step) && opt.step > 0))
@@ -349,10 +359,17 @@ struct Stream
     h.numFrames = Frames;
     h.segmentFrames = SegmentFrames;
     std::vector<std::uint8_t> out, head;
-    writePreamble(out, anyLossy() ? 3 : 2, 0);
+    // Lossy arrays or a block table (a composite input) make a 3.x file.
+    writePreamble(out, anyLossy() || !Layout.blocks.empty() ? 3 : 2, 0);
     writeHeader(h, head);
     appendSection(out, format::TagHeader, head.data(), head.size());
     appendSection(out, format::TagConnectivity, Conn.data(), Conn.size());
+    if (!Layout.blocks.empty())
+    {
+      std::vector<std::uint8_t> blocks;
+      writeBlocks(Layout.blocks, Layout.arrays, blocks);
+      appendSection(out, format::TagBlocks, blocks.data(), blocks.size());
+    }
     for (const DataArray& a : Layout.arrays)
     {
       if (a.timeVarying)
