@@ -9,6 +9,7 @@
 add_library(twc_vtkio STATIC
   twcVTKSequence.cxx     # every input form -> twc::Sequence
   twcVTKSeriesWriter.cxx # twc::Sequence -> VTK datasets, PVD collections
+  twcVTKComposite.cxx    # composite datasets <-> one point set and a block table
   twcGLTFInput.cxx)      # glTF animations through vtkGLTFReader
 target_include_directories(twc_vtkio PUBLIC "${CMAKE_CURRENT_SOURCE_DIR}")
 target_link_libraries(twc_vtkio
@@ -28,6 +29,7 @@ target_link_libraries(twc_vtkio
     # Its interface names NetCDF::NetCDF and hdf5::hdf5: dev.sh installs
     # libnetcdf-dev and libhdf5-dev so that these targets exist.
     VTK::IOExodus
+    VTK::IOIOSS # vtkIOSSReader: Exodus files as ParaView 5.11 opens them
   PRIVATE
     twc_format) # twcOutput: outputs that are complete or absent
 target_compile_options(twc_vtkio PRIVATE $<$<CXX_COMPILER_ID:GNU,Clang>:-Wall -Wextra>)

@@ -17,11 +17,12 @@
 #include <vtkFileSeriesReader.h>
 #include <vtkGenericDataObjectReader.h>
 #include <vtkGlobFileNames.h>
+#include <vtkIOSSReader.h>
+#include <vtkDataArraySelection.h>
 #include <vtkIdList.h>
 #include <vtkIdTypeArray.h>
 #include <vtkInformation.h>
 #include <vtkInformationDoubleVectorKey.h>
-#include <vtkMergeBlocks.h>
 #include <vtkNew.h>
 #include <vtkObjectFactory.h>
 #include <vtkPLYReader.h>
@@ -204,6 +205,8 @@ struct Frame
   /// The numeric point and cell data arrays (string and other non-numeric
   /// arrays are not carried).
   std::vector<std::pair<DataArray::Association, vtkSmartPointer<vtkDataArray>>> Arrays;
+  /// The leaves of a composite step (flattenDataObject), empty for one dataset.
+  std::vector<Block> Blocks;
 };
 
 /// The numeric, named arrays of `data` that the codec can carry.
@@ -267,57 +270,18 @@ Frame frameOf(vtkPointSet* pointSet, const std::string& where)
   return frame;
 }
 
-/// A reader's output as one point set. Pieces and blocks (a PVD with several
-/// parts, a .vtm) are appended without merging points: merging coincident
-/// points could join nodes that are distinct and move apart later.
-vtkSmartPointer<vtkPointSet> asPointSet(vtkDataObject* data, const std::string& where)
+/// A reader's output as one step: a point set as it is, a composite dataset
+/// (a PVD with several parts, a .vtm, Exodus, glTF) as its leaves joined
+/// with their block table (flattenDataObject, the conversion the plugin
+/// uses too). Points are not merged: merging coincident points could join
+/// nodes that are distinct and move apart later.
+Frame frameOfData(vtkDataObject* data, const std::string& where)
 {
-  if (auto* pointSet = vtkPointSet::SafeDownCast(data))
-  {
-    return pointSet;
-  }
-  auto* composite = vtkCompositeDataSet::SafeDownCast(data);
-  if (!composite)
-  {
-    throw Error(where + " holds a " + data->GetClassName() +
-      ", which is not a point set: TWC compresses datasets with explicit points "
-      "(polydata, unstructured or structured grids).");
-  }
-  std::vector<vtkPointSet*> leaves;
-  bool allPolyData = true;
-  vtkSmartPointer<vtkCompositeDataIterator> it;
-  it.TakeReference(composite->NewIterator());
-  for (it->InitTraversal(); !it->IsDoneWithTraversal(); it->GoToNextItem())
-  {
-    vtkDataObject* leaf = it->GetCurrentDataObject();
-    auto* pointSet = vtkPointSet::SafeDownCast(leaf);
-    if (!pointSet)
-    {
-      throw Error(where + " holds a block of type " + leaf->GetClassName() +
-        ", which is not a point set: TWC compresses datasets with explicit points.");
-    }
-    leaves.push_back(pointSet);
-    allPolyData = allPolyData && vtkPolyData::SafeDownCast(pointSet);
-  }
-  if (leaves.empty())
-  {
-    throw Error(where + " has no points.");
-  }
-  if (leaves.size() == 1)
-  {
-    return leaves.front();
-  }
-  vtkNew<vtkMergeBlocks> merge;
-  merge->SetMergePoints(false);
-  merge->SetOutputDataSetType(allPolyData ? VTK_POLY_DATA : VTK_UNSTRUCTURED_GRID);
-  merge->SetInputData(composite);
-  ErrorCapture errors(merge);
-  merge->Update();
-  if (errors.HasErrors())
-  {
-    throw Error("Cannot join the blocks of " + where + errors.Details() + ".");
-  }
-  return vtkPointSet::SafeDownCast(merge->GetOutputDataObject(0));
+  std::vector<Block> blocks;
+  vtkSmartPointer<vtkPointSet> flat = flattenDataObject(data, blocks, where);
+  Frame frame = frameOf(flat, where);
+  frame.Blocks = std::move(blocks);
+  return frame;
 }
 
 /// Values of a coordinate array appended to `out` in type T. Float and double
@@ -371,6 +335,7 @@ public:
       this->Seq.scalar = frame.Coordinates->GetDataType() == VTK_FLOAT ? ScalarKind::Float32
                                                                       : ScalarKind::Float64;
       this->FirstClassName = frame.ClassName;
+      this->Seq.blocks = std::move(frame.Blocks);
     }
     else
     {
@@ -470,6 +435,10 @@ private:
     {
       this->Fail(where + " is a " + frame.ClassName + " but " + first + " is a " +
         this->FirstClassName);
+    }
+    if (frame.Blocks != this->Seq.blocks)
+    {
+      this->Fail(where + " has other blocks (or blocks of other sizes or arrays) than " + first);
     }
     if (numPoints != this->Seq.numPoints)
     {
@@ -692,7 +661,7 @@ Frame readFrameFile(const std::string& file)
       std::string(SingleFileFormats) + " file.");
   }
   vtkSmartPointer<vtkDataObject> data = runReader(reader, file);
-  return frameOf(asPointSet(data, file), file);
+  return frameOfData(data, file);
 }
 
 /// Files that are one time step each, at `times` (or their index when the
@@ -888,7 +857,7 @@ Sequence readPVD(const std::string& file)
   if (times.empty())
   {
     // No timestep attributes: the whole collection is one step.
-    builder.Add(frameOf(asPointSet(runReader(reader, file), file), file), 0.0, "time step 0");
+    builder.Add(frameOfData(runReader(reader, file), file), 0.0, "time step 0");
     return builder.Finish();
   }
   builder.Reserve(times.size());
@@ -896,7 +865,7 @@ Sequence readPVD(const std::string& file)
   {
     const std::string where = file + ", " + stepName(k, times[k]) + ",";
     vtkSmartPointer<vtkDataObject> data = runReader(reader, file, &times[k]);
-    builder.Add(frameOf(asPointSet(data, where), where), times[k], stepName(k, times[k]));
+    builder.Add(frameOfData(data, where), times[k], stepName(k, times[k]));
   }
   return builder.Finish();
 }
@@ -912,135 +881,47 @@ bool looksLikeNetCDF(const std::string& file)
   return std::memcmp(magic, "CDF", 3) == 0 || std::memcmp(magic, "\x89HDF\r\n\x1a\n", 8) == 0;
 }
 
-bool isFloatExact(double value)
-{
-  return std::fabs(value) <= std::numeric_limits<float>::max() &&
-    static_cast<double>(static_cast<float>(value)) == value;
-}
-
-/// Whether positions - nodes, the displacement the reader added, is exactly floats.
-bool displacementIsFloatExact(vtkDataArray* positions, const std::vector<double>& nodes)
-{
-  std::vector<double> values;
-  appendValues(values, positions);
-  for (std::size_t i = 0; i < values.size(); ++i)
-  {
-    if (!isFloatExact(values[i] - nodes[i]))
-    {
-      return false;
-    }
-  }
-  return true;
-}
-
-/// The nodes of one Exodus step, all element blocks' cells joined.
-Frame exodusFrame(vtkDataObject* data, const std::string& where)
-{
-  Frame frame;
-  frame.Kind = DatasetKind::UnstructuredGrid;
-  frame.ClassName = "vtkUnstructuredGrid";
-  vtkSmartPointer<vtkCompositeDataIterator> it;
-  it.TakeReference(vtkCompositeDataSet::SafeDownCast(data)->NewIterator());
-  for (it->InitTraversal(); !it->IsDoneWithTraversal(); it->GoToNextItem())
-  {
-    auto* block = vtkUnstructuredGrid::SafeDownCast(it->GetCurrentDataObject());
-    if (!block || !block->GetPoints())
-    {
-      continue;
-    }
-    if (!frame.Coordinates)
-    {
-      frame.Coordinates = block->GetPoints()->GetData();
-      // Every block carries all nodes (points are not squeezed), so the
-      // nodal fields of the first block are those of the whole mesh.
-      collectArrays(block->GetPointData(), DataArray::Association::Point, frame);
-    }
-    else if (block->GetNumberOfPoints() != frame.Coordinates->GetNumberOfTuples())
-    {
-      throw Error(where + " has element blocks with different node counts.");
-    }
-    const CellArray cells = unstructuredGridCells(block);
-    const std::int64_t base = frame.Cells.offsets.back();
-    frame.Cells.types.insert(frame.Cells.types.end(), cells.types.begin(), cells.types.end());
-    for (std::size_t c = 1; c < cells.offsets.size(); ++c)
-    {
-      frame.Cells.offsets.push_back(base + cells.offsets[c]);
-    }
-    frame.Cells.connectivity.insert(
-      frame.Cells.connectivity.end(), cells.connectivity.begin(), cells.connectivity.end());
-  }
-  if (!frame.Coordinates || frame.Coordinates->GetNumberOfTuples() == 0)
-  {
-    throw Error(where + " has no element block with nodes.");
-  }
-  rejectPolyhedra(frame.Cells, where);
-  return frame;
-}
-
+/// An Exodus II file read as ParaView 5.11 reads it when a user opens it:
+/// with the IOSS reader (its default for .e, .exo, .g ... files) and that
+/// reader's default settings in ParaView (every element block, no node or
+/// side set, every nodal and element field, ids read, unused points removed
+/// from each block, displacements applied), so that the command line and
+/// the plugin build the same sequence from the same file: each block with
+/// its own points (nodes shared by two blocks appear in both), in double as
+/// the reader gives them, the blocks in a block table.
 Sequence readExodus(const std::string& file)
 {
-  vtkNew<vtkExodusIIReader> reader;
+  vtkNew<vtkIOSSReader> reader;
   reader->SetFileName(file.c_str());
-  // Every block then carries all the file's nodes in the file's order, so the
-  // blocks join by concatenating their cells: nodes shared by blocks appear
-  // once and distinct nodes that happen to coincide stay distinct (merging
-  // points by position, as vtkMergeBlocks does, would join them).
-  reader->SetSqueezePoints(false);
+  // ParaView's IOSSReader proxy (readers_ioss.xml) differs from the class
+  // defaults in these; the rest (ReadIds, RemoveUnusedPoints,
+  // ApplyDisplacements, ReadGlobalFields, ReadQAAndInformationRecords,
+  // ScanForRelatedFiles on; GroupNumericVectorFieldComponents, GenerateFileId
+  // off) are the same.
+  reader->SetDisplacementMagnitude(1.0);
   updateInformation(reader, file);
-  for (int b = 0; b < reader->GetNumberOfObjects(vtkExodusIIReader::ELEM_BLOCK); ++b)
+  // Every element block and every field of blocks and nodes, as ParaView selects them.
+  for (int type : { vtkIOSSReader::ELEMENTBLOCK, vtkIOSSReader::NODEBLOCK })
   {
-    reader->SetObjectStatus(vtkExodusIIReader::ELEM_BLOCK, b, 1);
+    vtkDataArraySelection* fields = reader->GetFieldSelection(type);
+    fields->EnableAllArrays();
   }
-  // The nodal results (temperatures, stresses...) travel as point arrays.
-  // Element results are not carried yet: they live per block.
-  reader->SetAllArrayStatus(vtkExodusIIReader::NODAL, 1);
+  reader->GetElementBlockSelection()->EnableAllArrays();
   std::vector<double> times = timeSteps(reader);
   const bool hasTime = !times.empty();
   if (!hasTime)
   {
     times.push_back(0.0); // a mesh without results: one step
   }
-
-  // vtkExodusIIReader returns doubles whatever the file stores, and the word
-  // size it read is not public. A single-precision file has times, node
-  // coordinates and displacements that are all exactly floats; a double file
-  // practically never does (any value like 0.1 gives it away), and if it does,
-  // floats hold its values exactly. So read the undeformed nodes once to tell.
-  reader->SetApplyDisplacements(false);
-  const std::string first = file + ", " + stepName(0, times[0]) + ",";
-  std::vector<double> nodes;
-  appendValues(nodes, exodusFrame(runReader(reader, file, hasTime ? &times[0] : nullptr), first)
-                        .Coordinates);
-  reader->SetApplyDisplacements(true); // the default: positions = coordinates + displacement
-  bool singlePrecision = std::all_of(times.begin(), times.end(),
-                           [](double t) { return isFloatExact(t); }) &&
-    std::all_of(nodes.begin(), nodes.end(), [](double x) { return isFloatExact(x); });
-
   SequenceBuilder builder(file, "time step");
   builder.Reserve(times.size());
   for (std::size_t k = 0; k < times.size(); ++k)
   {
     const std::string where = file + ", " + stepName(k, times[k]) + ",";
-    Frame frame = exodusFrame(runReader(reader, file, hasTime ? &times[k] : nullptr), where);
-    if (singlePrecision &&
-      static_cast<std::size_t>(frame.Coordinates->GetNumberOfValues()) == nodes.size())
-    {
-      // For float data the reader's double sum is exact, so subtracting gives
-      // the displacement back exactly.
-      singlePrecision = displacementIsFloatExact(frame.Coordinates, nodes);
-    }
-    builder.Add(std::move(frame), times[k], stepName(k, times[k]));
+    builder.Add(frameOfData(runReader(reader, file, hasTime ? &times[k] : nullptr), where), times[k],
+      stepName(k, times[k]));
   }
-  Sequence seq = builder.Finish();
-  if (singlePrecision && seq.scalar == ScalarKind::Float64)
-  {
-    // Rounding the reader's double sums gives what float arithmetic on the
-    // file's float coordinates and displacements gives.
-    seq.points32.assign(seq.points64.begin(), seq.points64.end());
-    seq.points64 = std::vector<double>();
-    seq.scalar = ScalarKind::Float32;
-  }
-  return seq;
+  return builder.Finish();
 }
 
 } // namespace
@@ -1127,6 +1008,7 @@ struct FrameReader::Internal
   ScalarKind Scalar = ScalarKind::Float32;
   std::size_t Points = 0;
   CellArray Cells;
+  std::vector<Block> Blocks;
 };
 
 FrameReader::FrameReader(const std::string& input)
@@ -1156,7 +1038,7 @@ FrameReader::FrameReader(const std::string& input)
       I->Streamed = true;
       I->Step = [this](std::size_t k, const std::string& where) {
         vtkSmartPointer<vtkDataObject> data = runReader(I->PVD, I->Input, &I->Times[k]);
-        return frameOf(asPointSet(data, where), where);
+        return frameOfData(data, where);
       };
       return;
     }
@@ -1244,6 +1126,7 @@ Sequence FrameReader::read(std::size_t first, std::size_t count)
     part.numPoints = w.numPoints;
     part.numFrames = count;
     part.cells = w.cells;
+    part.blocks = w.blocks;
     part.times.assign(w.times.begin() + first, w.times.begin() + first + count);
     const std::size_t fs = 3 * w.numPoints;
     visitPoints(part, [&](auto& p) {
@@ -1282,8 +1165,10 @@ Sequence FrameReader::read(std::size_t first, std::size_t count)
     I->Scalar = part.scalar;
     I->Points = part.numPoints;
     I->Cells = part.cells;
+    I->Blocks = part.blocks;
   }
-  else if (part.numPoints != I->Points || part.kind != I->Kind || !(part.cells == I->Cells))
+  else if (part.numPoints != I->Points || part.kind != I->Kind || !(part.cells == I->Cells) ||
+    part.blocks != I->Blocks)
   {
     throw Error(I->Input + ": the points or cells change between time steps (at the latest by " +
       stepName(first + count - 1, I->Times[first + count - 1]) +

@@ -14,6 +14,7 @@
 #include <string>
 #include <vector>
 
+class vtkDataObject;
 class vtkPointSet;
 
 namespace twc
@@ -58,6 +59,60 @@ std::vector<vtkSmartPointer<vtkPointSet>> toVTKDatasets(const Sequence& seq);
 /// must have the points and cells of frame 0; throws twc::Error naming the first
 /// frame that does not, or for the cases readSequence rejects.
 Sequence fromVTKDatasets(const std::vector<vtkPointSet*>& frames, const std::vector<double>& times);
+
+// --- Composite datasets (implemented in twcVTKComposite.cxx) ---------------------
+
+/// Any dataset TWC takes as one point set: a vtkPointSet as it is (`blocks`
+/// left empty); a composite dataset (vtkMultiBlockDataSet,
+/// vtkPartitionedDataSetCollection, vtkPartitionedDataSet, vtkMultiPieceDataSet:
+/// Exodus and IOSS element blocks and sets, glTF scenes, Group Datasets) as its
+/// leaves' points and cells concatenated in VTK's traversal order (each leaf
+/// keeps its own points, even where leaves share nodes), polydata if every
+/// leaf is and the cells keep polydata's order (verts, lines, polys, strips),
+/// else an unstructured grid; points in double if any leaf's are not float.
+/// Point and cell arrays are matched across the leaves by name and
+/// association (type and components must then agree), filled with zeros in
+/// the leaves that lack them; the global ids VTK designates stay designated.
+/// Field data: the root's, then what the leaves add. `blocks` gets one entry
+/// per leaf (path, flat index, kind, point and cell ranges, arrays it has).
+/// Throws twc::Error with a sentence naming `where` for any other data (image
+/// data, tables...), a leaf that is not a point set, or arrays that disagree.
+vtkSmartPointer<vtkPointSet> flattenDataObject(
+  vtkDataObject* data, std::vector<Block>& blocks, const std::string& where);
+
+/// The inverse of flattenDataObject for frames of the same blocks: each
+/// leaf's points, cells (made once for all the frames that share the joined
+/// cells, and then shared too) and arrays, the zeros that stood in for an
+/// array a leaf lacks dropped; arrays no block lists (a filter's results)
+/// go to every leaf.
+class BlockSplitter
+{
+public:
+  explicit BlockSplitter(std::vector<Block> blocks);
+  ~BlockSplitter();
+  const std::vector<Block>& blocks() const;
+  std::vector<vtkSmartPointer<vtkPointSet>> split(vtkPointSet* flat);
+
+private:
+  struct Internal;
+  std::unique_ptr<Internal> I;
+};
+
+/// The leaves (one per block) as a composite dataset: into a copy of
+/// `structure`'s tree (the input they were flattened from, so that a filter's
+/// output has its input's type, names and hierarchy), or without one into a
+/// new vtkMultiBlockDataSet built from the blocks' paths (a partition comes
+/// back as a piece of a vtkMultiPieceDataSet of its partitioned dataset's name).
+vtkSmartPointer<vtkDataObject> assembleBlocks(const std::vector<vtkSmartPointer<vtkPointSet>>& leaves,
+  const std::vector<Block>& blocks, vtkDataObject* structure = nullptr);
+
+/// fromVTKDatasets for frames of any kind flattenDataObject takes; the
+/// sequence gets the block table (every frame must have frame 0's blocks).
+Sequence fromVTKDataObjects(const std::vector<vtkDataObject*>& frames, const std::vector<double>& times);
+
+/// toVTKDatasets, then, when the sequence has blocks, each frame as a
+/// vtkMultiBlockDataSet of them (assembleBlocks), cells shared across frames.
+std::vector<vtkSmartPointer<vtkDataObject>> toVTKDataObjects(const Sequence& seq);
 
 /// Writes `seq` as a PVD collection: `path` (e.g. out/x.pvd) and one .vtp
 /// (PolyData) or .vtu file per frame in a folder named after the stem next to
