@@ -1,12 +1,15 @@
 // SPDX-License-Identifier: BSD-3-Clause
 #include "vtkTWCTemporalGather.h"
 
+#include "twcVTKSequence.h"
+
 #include "vtkAlgorithm.h"
 #include "vtkCompositeDataSet.h"
 #include "vtkDataObject.h"
 #include "vtkDataSet.h"
 #include "vtkDemandDrivenPipeline.h"
 #include "vtkExecutive.h"
+#include "vtkFieldData.h"
 #include "vtkInformationExecutivePortKey.h"
 #include "vtkInformationExecutivePortVectorKey.h"
 #include "vtkInformation.h"
@@ -26,30 +29,22 @@ vtkTWCTemporalGather::vtkTWCTemporalGather(
 {
 }
 
-namespace
+std::string vtkTWCTemporalGather::WrongInputType(
+  const std::string& label, const std::string& input, vtkDataObject* data)
 {
-/// What is wrong with an input that is not a point set, and what to do.
-std::string whyNotAPointSet(vtkDataObject* data)
-{
-  if (!data)
+  std::string is = data ? std::string("is a ") + data->GetClassName() : "has produced no data";
+  if (data && vtkDataSet::SafeDownCast(data))
   {
-    return "has produced no data";
+    is += ", whose points lie on an implicit grid and cannot move (Clean to Grid turns it into "
+          "an unstructured grid)";
   }
-  std::string is = std::string("is a ") + data->GetClassName();
-  if (vtkCompositeDataSet::SafeDownCast(data))
+  else if (data)
   {
-    return is +
-      " (composite datasets, such as the output of the Exodus, IOSS or glTF readers or of "
-      "Group Datasets, are not supported yet: apply Merge Blocks first)";
+    is += ", which has no points";
   }
-  if (vtkDataSet::SafeDownCast(data))
-  {
-    return is +
-      ", whose points lie on an implicit grid and cannot move (Clean to Grid turns it into "
-      "an unstructured grid)";
-  }
-  return is + ", which has no points";
-}
+  return label +
+    " takes polydata, unstructured grids (and other point sets) and multiblock or partitioned "
+    "collections of them; its " + input + " " + is + ".";
 }
 
 bool vtkTWCTemporalGather::CheckInputTypes(vtkInformationVector** inputVector)
@@ -58,18 +53,36 @@ bool vtkTWCTemporalGather::CheckInputTypes(vtkInformationVector** inputVector)
   {
     vtkInformation* inInfo = inputVector[port]->GetInformationObject(0);
     vtkDataObject* data = inInfo ? inInfo->Get(vtkDataObject::DATA_OBJECT()) : nullptr;
-    if (!vtkPointSet::SafeDownCast(data))
+    if (!vtkPointSet::SafeDownCast(data) && !vtkCompositeDataSet::SafeDownCast(data))
     {
       const std::string name = port < static_cast<int>(this->PortNames.size())
         ? this->PortNames[port]
         : (port == 0 ? std::string("input") : "input " + std::to_string(port));
-      this->Error = this->Label +
-        " takes polydata, an unstructured grid or another dataset with explicit points; its " +
-        name + " " + whyNotAPointSet(data) + ".";
+      this->Error = WrongInputType(this->Label, name, data);
       return false;
     }
   }
   return true;
+}
+
+void vtkTWCTemporalGather::DeclareInputTypes(vtkInformation* info)
+{
+  // What is accepted is vtkPointSet and vtkCompositeDataSet (of point sets),
+  // but the port declares vtkDataObject: with those two declared, VTK's
+  // executive refuses an image or a table itself ("... is of type
+  // vtkImageData, but a vtkPointSet is required"), before the owner can say
+  // that composites are taken too and what to do with an image (measured
+  // in pvpython, 5.11). CheckInputTypes refuses the other types in the
+  // owner's words, at every pass, before anything is read; the ParaView XML
+  // domains (vtkPointSet, composite_data_supported) keep the GUI from
+  // offering the filters for them at all.
+  info->Set(vtkAlgorithm::INPUT_REQUIRED_DATA_TYPE(), "vtkDataObject");
+}
+
+const std::vector<twc::Block>& vtkTWCTemporalGather::GetBlocks(int port) const
+{
+  static const std::vector<twc::Block> none;
+  return port >= 0 && port < static_cast<int>(this->Blocks.size()) ? this->Blocks[port] : none;
 }
 
 void vtkTWCTemporalGather::Abandon()
@@ -195,6 +208,8 @@ void vtkTWCTemporalGather::RequestUpdateExtent(vtkInformationVector** inputVecto
     }
     this->Release();
     this->Frames.assign(ports, {});
+    this->Blocks.assign(ports, {});
+    this->Structures.assign(ports, nullptr);
     this->Gathering = true;
     this->Index = 0;
     this->Retries = 0;
@@ -270,10 +285,68 @@ vtkTWCTemporalGather::Status vtkTWCTemporalGather::RequestData(
       return Failed;
     }
     // A shallow copy: sources build new arrays at each step, so sharing them
-    // costs no memory and stays valid after the input moves on.
+    // costs no memory and stays valid after the input moves on. A composite
+    // step is joined into one point set (its blocks in a table), the same
+    // at every step.
     vtkSmartPointer<vtkDataObject> copy;
-    copy.TakeReference(input->NewInstance());
-    copy->ShallowCopy(input);
+    if (vtkCompositeDataSet::SafeDownCast(input))
+    {
+      std::vector<twc::Block> blocks;
+      const std::string where = this->Label + ": the " +
+        (port < static_cast<int>(this->PortNames.size()) ? this->PortNames[port]
+                                                         : std::string("input")) +
+        " at time " + twc::formatNumber(this->TimeSteps[this->Index]);
+      try
+      {
+        copy = twc::flattenDataObject(input, blocks, where);
+      }
+      catch (const std::exception& e)
+      {
+        this->Error = e.what();
+        request->Remove(vtkStreamingDemandDrivenPipeline::CONTINUE_EXECUTING());
+        this->Abandon();
+        return Failed;
+      }
+      const bool first = this->Index == 0;
+      if (first)
+      {
+        this->Blocks[port] = blocks;
+        vtkSmartPointer<vtkDataObject> structure;
+        structure.TakeReference(input->NewInstance());
+        structure->ShallowCopy(input);
+        this->Structures[port] = structure;
+        if (port == 0)
+          this->Splitter = std::make_shared<twc::BlockSplitter>(blocks);
+      }
+      else if (blocks != this->Blocks[port])
+      {
+        this->Error = where + " has other blocks (or blocks with other points, cells or arrays) "
+          "than at the first time step; TWC needs the same points and cells at every time step.";
+        request->Remove(vtkStreamingDemandDrivenPipeline::CONTINUE_EXECUTING());
+        this->Abandon();
+        return Failed;
+      }
+    }
+    else
+    {
+      if (this->Index == 0)
+      {
+        this->Blocks[port].clear();
+        this->Structures[port] = nullptr;
+        if (port == 0)
+          this->Splitter.reset();
+      }
+      else if (!this->Blocks[port].empty())
+      {
+        this->Error = this->Label + ": the input changed from a composite dataset to a " +
+          input->GetClassName() + " between two time steps.";
+        request->Remove(vtkStreamingDemandDrivenPipeline::CONTINUE_EXECUTING());
+        this->Abandon();
+        return Failed;
+      }
+      copy.TakeReference(input->NewInstance());
+      copy->ShallowCopy(input);
+    }
     if (this->Streaming)
     {
       this->Frames[port].clear(); // only the step just produced
@@ -436,12 +509,44 @@ bool vtkTWCTemporalGather::Stale(vtkMTimeType resultTime) const
 }
 
 int vtkTWCTemporalGather::OutputStep(vtkInformationVector* outputVector,
-  const std::vector<vtkSmartPointer<vtkPointSet>>& results) const
+  const std::vector<vtkSmartPointer<vtkPointSet>>& results)
 {
   vtkInformation* outInfo = outputVector->GetInformationObject(0);
   const std::size_t k = this->RequestedStep(outInfo);
-  vtkPointSet* output = vtkPointSet::GetData(outInfo);
-  output->ShallowCopy(results[k]);
+  vtkDataObject* output = vtkDataObject::GetData(outInfo);
+  if (!output || k >= results.size() || !results[k])
+  {
+    vtkErrorWithObjectMacro(this->Owner, << this->Label << " has no result for time step " << k << ".");
+    return 0;
+  }
+  vtkDataObject* structure = this->Structures.empty() ? nullptr : this->Structures[0].Get();
+  if (structure && this->Splitter && vtkCompositeDataSet::SafeDownCast(output))
+  {
+    try
+    {
+      vtkSmartPointer<vtkDataObject> composite =
+        twc::assembleBlocks(this->Splitter->split(results[k]), this->Splitter->blocks(), structure);
+      output->ShallowCopy(composite);
+      // The results' records (band, level, errors...) on the root.
+      output->GetFieldData()->ShallowCopy(results[k]->GetFieldData());
+    }
+    catch (const std::exception& e)
+    {
+      vtkErrorWithObjectMacro(this->Owner, << this->Label << ": " << e.what());
+      return 0;
+    }
+  }
+  else if (vtkPointSet::SafeDownCast(output) && !structure)
+  {
+    output->ShallowCopy(results[k]);
+  }
+  else
+  {
+    vtkErrorWithObjectMacro(this->Owner, << this->Label << " cannot give a "
+                                         << results[k]->GetClassName() << " as a "
+                                         << output->GetClassName() << ".");
+    return 0;
+  }
   output->GetInformation()->Set(vtkDataObject::DATA_TIME_STEP(), this->TimeSteps[k]);
   return 1;
 }

@@ -21,12 +21,21 @@
  * time values (a reader answers with its nearest step). An input without
  * TIME_STEPS is one step.
  *
- * Every input must be a vtkPointSet. The owners accept any vtkDataObject in
- * FillInputPortInformation, so that vtkCompositeDataPipeline hands them a
- * composite dataset whole instead of running their temporal loop once per
- * block (which breaks the loop: issue 13); the gather then checks the input
- * types itself at each pass and fails, with a sentence naming the owner, the
- * input and what to do, before anything is read.
+ * Every input must be a vtkPointSet or a composite dataset of them
+ * (vtkMultiBlockDataSet, vtkPartitionedDataSetCollection, ...: Exodus, IOSS,
+ * glTF, Group Datasets). The owners' FillInputPortInformation
+ * (DeclareInputTypes) takes any data object, so that vtkCompositeDataPipeline
+ * hands them a composite dataset whole instead of running their temporal
+ * loop once per block (which breaks the loop: issue 13), and so that another
+ * type reaches the gather, which checks the input types at each pass and
+ * fails, with a sentence naming the owner, the input and what it is, before
+ * anything is read.
+ *
+ * Composite steps are joined into one point set as they come in
+ * (twc::flattenDataObject: the leaves' points and cells in a row, with a
+ * block table, GetBlocks), so that the owners compute on one point set as
+ * for a plain input; OutputStep gives their results back in the input's
+ * structure (the same type, hierarchy and block names).
  *
  * Streaming (SetStreaming): for an owner that consumes the steps in order
  * and needs none of them afterwards (the writer of a long sequence), the
@@ -46,7 +55,10 @@
 #include "vtkTimeStamp.h"    // for the gather time
 #include "vtkType.h"         // for vtkMTimeType
 
+#include "twcSequence.h" // for twc::Block
+
 #include <cstddef>
+#include <memory>
 #include <string>
 #include <vector>
 
@@ -55,6 +67,10 @@ class vtkDataObject;
 class vtkInformation;
 class vtkInformationVector;
 class vtkPointSet;
+namespace twc
+{
+class BlockSplitter;
+}
 
 class TWCFILTERS_EXPORT vtkTWCTemporalGather
 {
@@ -107,14 +123,23 @@ public:
   /// From RequestData: keeps the step just produced, or fails if an input
   /// is not a point set.
   Status RequestData(vtkInformation* request, vtkInformationVector** inputVector);
-  /// True if every input's data object is a vtkPointSet; else false, with
-  /// GetError() saying what the input is and what to do.
+  /// True if every input's data object is a vtkPointSet or a composite
+  /// dataset; else false, with GetError() saying what the input is.
   bool CheckInputTypes(vtkInformationVector** inputVector);
+  /// What the owners' FillInputPortInformation declares (vtkDataObject,
+  /// checked by CheckInputTypes: see the .cxx for why).
+  static void DeclareInputTypes(vtkInformation* info);
+  /// The block table of input `port`'s steps (empty for a plain point set).
+  const std::vector<twc::Block>& GetBlocks(int port) const;
+  /// The sentence FillInputPortInformation's callers and the gather use for
+  /// an input of another type (`label` the owner, `data` the input).
+  static std::string WrongInputType(const std::string& label, const std::string& input, vtkDataObject* data);
 
   /// The time values of input 0 (one 0 if it has none).
   const std::vector<double>& GetTimeSteps() const { return this->TimeSteps; }
   std::size_t GetNumberOfSteps() const { return this->TimeSteps.size(); }
-  /// Step k of input `port`, once Ready.
+  /// Step k of input `port`, once Ready: a point set (a composite step
+  /// joined into one, see GetBlocks).
   vtkDataObject* GetFrame(int port, std::size_t k) const;
   /// Increases each time a complete new set of steps is in: results computed
   /// from an older set are stale.
@@ -163,9 +188,11 @@ public:
   bool Stale(vtkMTimeType resultTime) const;
   /// Fills output 0 with results[k] (shallow) for the step k it asks for,
   /// stamped with that step's time: the last part of every gathering
-  /// filter's RequestData. Returns 1, as RequestData does.
+  /// filter's RequestData. For a composite input 0 the result is split back
+  /// into its blocks, in the input's structure. Returns 1, as RequestData
+  /// does, or 0 with an error if the result cannot be split.
   int OutputStep(vtkInformationVector* outputVector,
-    const std::vector<vtkSmartPointer<vtkPointSet>>& results) const;
+    const std::vector<vtkSmartPointer<vtkPointSet>>& results);
   /// Drops the frames: the next update gathers again.
   void Release();
   const std::string& GetError() const { return this->Error; }
@@ -180,6 +207,9 @@ private:
   std::vector<std::string> PortNames;
   std::vector<double> TimeSteps;
   std::vector<std::vector<vtkSmartPointer<vtkDataObject>>> Frames; // [port][step]
+  std::vector<std::vector<twc::Block>> Blocks;                      // [port], of step 0
+  std::vector<vtkSmartPointer<vtkDataObject>> Structures; // [port]: step 0 when composite
+  std::shared_ptr<twc::BlockSplitter> Splitter;            // port 0's, for OutputStep
   std::size_t Index = 0;
   int Retries = 0; // of the current step, see RequestData
   bool Gathering = false;

@@ -18,6 +18,7 @@
 #include "vtkPointData.h"
 #include "vtkPointSet.h"
 #include "vtkSmartPointer.h"
+#include "vtkStringArray.h"
 #include "vtkStreamingDemandDrivenPipeline.h"
 #include "vtkTimeStamp.h"
 
@@ -62,11 +63,10 @@ void vtkTemporalErrorFilter::SetReferenceData(vtkDataObject* data)
 
 int vtkTemporalErrorFilter::FillInputPortInformation(int, vtkInformation* info)
 {
-  // Any data object, not only vtkPointSet: with a required type, the
-  // composite pipeline would run this filter's temporal loop once per block
-  // of a multiblock input (Exodus, glTF), which breaks it and crashed
-  // ParaView. The gather checks the type itself and says what to do.
-  info->Set(vtkAlgorithm::INPUT_REQUIRED_DATA_TYPE(), "vtkDataObject");
+  // Point sets and composite datasets of them (the gather joins the blocks),
+  // handed over whole by vtkCompositeDataPipeline; another type is refused
+  // by the gather in words (DeclareInputTypes says why the port is open).
+  vtkTWCTemporalGather::DeclareInputTypes(info);
   return 1;
 }
 
@@ -94,6 +94,27 @@ vtkSmartPointer<vtkDoubleArray> scalar(const char* name, double value)
   array->SetName(name);
   array->InsertNextValue(value);
   return array;
+}
+
+/// The points of one block as a sequence of their own (no cells or arrays:
+/// what compareSequences needs).
+twc::Sequence pointsOfBlock(const twc::Sequence& seq, const twc::Block& b)
+{
+  twc::Sequence out;
+  out.kind = seq.kind;
+  out.scalar = seq.scalar;
+  out.numPoints = b.numPoints;
+  out.numFrames = seq.numFrames;
+  out.times = seq.times;
+  twc::visitPoints(out, [&](auto& points) {
+    const auto& all = twc::pointsOf<typename std::decay_t<decltype(points)>::value_type>(seq);
+    for (std::size_t t = 0; t < seq.numFrames; ++t)
+    {
+      const auto begin = all.begin() + (t * seq.numPoints + b.firstPoint) * 3;
+      points.insert(points.end(), begin, begin + b.numPoints * 3);
+    }
+  });
+  return out;
 }
 
 } // namespace
@@ -145,9 +166,38 @@ int vtkTemporalErrorFilter::RequestData(
       this->MaxErrorValue = stats.maxError;
 
       const std::size_t V = judged.numPoints;
-      vtkSmartPointer<vtkDoubleArray> globals[] = { scalar("KGError", stats.kgError),
+      std::vector<vtkSmartPointer<vtkAbstractArray>> globals = { scalar("KGError", stats.kgError),
         scalar("RMSE", stats.rmse), scalar("MaxError", stats.maxError),
         scalar("MaxErrorRelative", stats.maxErrorRelative()) };
+      // A composite input: the KG error and the largest error of each block
+      // (in the order of the blocks, named in BlockNames), each against its
+      // own mean, as if it were coded alone.
+      const std::vector<twc::Block>& blocks = internals.Gather.GetBlocks(0);
+      if (!blocks.empty())
+      {
+        vtkNew<vtkDoubleArray> blockKG, blockMax;
+        blockKG->SetName("BlockKGError");
+        blockMax->SetName("BlockMaxError");
+        vtkNew<vtkStringArray> names;
+        names->SetName("BlockNames");
+        for (const twc::Block& b : blocks)
+        {
+          names->InsertNextValue(b.label());
+          if (b.numPoints == 0)
+          {
+            blockKG->InsertNextValue(0);
+            blockMax->InsertNextValue(0);
+            continue;
+          }
+          const twc::ErrorStats one =
+            twc::compareSequences(pointsOfBlock(reference, b), pointsOfBlock(judged, b));
+          blockKG->InsertNextValue(one.kgError);
+          blockMax->InsertNextValue(one.maxError);
+        }
+        globals.push_back(blockKG.Get());
+        globals.push_back(blockMax.Get());
+        globals.push_back(names.Get());
+      }
       for (std::size_t k = 0; k < T; ++k)
       {
         vtkSmartPointer<vtkPointSet> out = twc::vtk::copyOf(frames[k]);

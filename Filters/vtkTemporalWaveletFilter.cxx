@@ -158,11 +158,10 @@ std::vector<vtkSmartPointer<vtkPointSet>> inverse(const std::vector<vtkPointSet*
 
 int vtkTemporalWaveletFilter::FillInputPortInformation(int, vtkInformation* info)
 {
-  // Any data object, not only vtkPointSet: with a required type, the
-  // composite pipeline would run this filter's temporal loop once per block
-  // of a multiblock input (Exodus, glTF), which breaks it and crashed
-  // ParaView. The gather checks the type itself and says what to do.
-  info->Set(vtkAlgorithm::INPUT_REQUIRED_DATA_TYPE(), "vtkDataObject");
+  // Point sets and composite datasets of them (the gather joins the blocks),
+  // handed over whole by vtkCompositeDataPipeline; another type is refused
+  // by the gather in words (DeclareInputTypes says why the port is open).
+  vtkTWCTemporalGather::DeclareInputTypes(info);
   return 1;
 }
 

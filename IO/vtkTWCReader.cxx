@@ -14,6 +14,7 @@
 #include "vtkInformation.h"
 #include "vtkInformationVector.h"
 #include "vtkIntArray.h"
+#include "vtkMultiBlockDataSet.h"
 #include "vtkObjectFactory.h"
 #include "vtkPointData.h"
 #include "vtkPointSet.h"
@@ -57,6 +58,8 @@ public:
   };
   std::vector<Step> Steps;
   int StepLevels = -2;
+  // A file with a block table: the blocks made from the decoded frames.
+  std::unique_ptr<twc::BlockSplitter> Splitter;
 
   // Decoded segments, the most recently used first, all at CacheLevels.
   struct Segment
@@ -80,6 +83,7 @@ public:
     this->Steps.clear();
     this->StepLevels = -2;
     this->CellSource = nullptr;
+    this->Splitter.reset();
     this->Decoder.reset();
     this->Loaded = false;
     this->Warned = false;
@@ -154,7 +158,9 @@ int vtkTWCReader::GetNumberOfCachedSegments() const
 
 int vtkTWCReader::FillOutputPortInformation(int, vtkInformation* info)
 {
-  info->Set(vtkDataObject::DATA_TYPE_NAME(), "vtkPointSet");
+  // A polydata, an unstructured grid, or a multiblock of them for a file
+  // with a block table: RequestDataObject makes the one the file holds.
+  info->Set(vtkDataObject::DATA_TYPE_NAME(), "vtkDataObject");
   return 1;
 }
 
@@ -223,12 +229,21 @@ int vtkTWCReader::RequestDataObject(
   }
   vtkInformation* outInfo = outputVector->GetInformationObject(0);
   const bool polyData = this->Internals->Decoder->header().kind == twc::DatasetKind::PolyData;
+  // A file with a block table (a composite input) gives a multiblock of the
+  // same structure and names; one without gives the dataset, as before.
+  const bool blocks = !this->Internals->Decoder->blocks().empty();
   vtkDataObject* output = vtkDataObject::GetData(outInfo);
-  if (!output || (polyData ? !vtkPolyData::SafeDownCast(output)
-                           : !vtkUnstructuredGrid::SafeDownCast(output)))
+  if (!output ||
+    (blocks ? !vtkMultiBlockDataSet::SafeDownCast(output)
+            : polyData ? !vtkPolyData::SafeDownCast(output)
+                       : !vtkUnstructuredGrid::SafeDownCast(output)))
   {
-    vtkSmartPointer<vtkPointSet> created;
-    if (polyData)
+    vtkSmartPointer<vtkDataObject> created;
+    if (blocks)
+    {
+      created = vtkSmartPointer<vtkMultiBlockDataSet>::New();
+    }
+    else if (polyData)
     {
       created = vtkSmartPointer<vtkPolyData>::New();
     }
@@ -431,15 +446,40 @@ int vtkTWCReader::RequestData(
   }
 
   const vtkInternals::Segment& segment = internals.Cache.front();
-  vtkPointSet* output = vtkPointSet::GetData(outInfo);
+  vtkDataObject* output = vtkDataObject::GetData(outInfo);
+  const std::vector<twc::Block>& blocks = file.blocks();
   if (!output || step.Local >= segment.Frames.size() ||
-    output->GetDataObjectType() != segment.Frames[step.Local]->GetDataObjectType())
+    (blocks.empty() ? output->GetDataObjectType() != segment.Frames[step.Local]->GetDataObjectType()
+                    : !vtkMultiBlockDataSet::SafeDownCast(output)))
   {
     // The file was replaced by one of another kind since the output was made.
     vtkErrorMacro(<< this->FileName << " changed while it was open: reload it.");
     return 0;
   }
-  output->ShallowCopy(segment.Frames[step.Local]);
+  if (blocks.empty())
+  {
+    output->ShallowCopy(segment.Frames[step.Local]);
+  }
+  else
+  {
+    try
+    {
+      // The blocks' cells are made once from the shared cells, and shared
+      // by every frame in turn.
+      if (!internals.Splitter || internals.Splitter->blocks() != blocks)
+        internals.Splitter = std::make_unique<twc::BlockSplitter>(blocks);
+      vtkPointSet* flat = segment.Frames[step.Local];
+      vtkSmartPointer<vtkDataObject> composite =
+        twc::assembleBlocks(internals.Splitter->split(flat), blocks);
+      output->ShallowCopy(composite);
+      output->GetFieldData()->ShallowCopy(flat->GetFieldData());
+    }
+    catch (const std::exception& e)
+    {
+      vtkErrorMacro(<< "Cannot decode " << this->FileName << ": " << e.what());
+      return 0;
+    }
+  }
   output->GetInformation()->Set(vtkDataObject::DATA_TIME_STEP(), step.Time);
   return 1;
 }

@@ -277,11 +277,10 @@ void setFieldOptions(twc::EncoderOptions& options,
 
 int vtkTWCWriter::FillInputPortInformation(int, vtkInformation* info)
 {
-  // Any data object, not only vtkPointSet: with a required type, the
-  // composite pipeline refuses a multiblock input (Exodus, glTF) with "Can not
-  // execute simple algorithm without output ports", which tells a user
-  // nothing. The gather checks the type itself and says what to do.
-  info->Set(vtkAlgorithm::INPUT_REQUIRED_DATA_TYPE(), "vtkDataObject");
+  // Point sets and composite datasets of them (the gather joins the blocks),
+  // handed over whole by vtkCompositeDataPipeline; another type is refused
+  // by the gather in words (DeclareInputTypes says why the port is open).
+  vtkTWCTemporalGather::DeclareInputTypes(info);
   return 1;
 }
 
@@ -405,6 +404,7 @@ int vtkTWCWriter::WriteGathered(vtkInformation* request, vtkInformationVector** 
       frames.push_back(gather.GetFrame(0, k));
     }
     twc::Sequence seq = twc::fromVTKDatasets(twc::vtk::pointSets(frames), gather.GetTimeSteps());
+    seq.blocks = gather.GetBlocks(0); // a composite input's leaves (the frames are joined)
     seq.keepArrays(static_cast<twc::ArraySelection>(std::clamp(this->Arrays, 0, 2)));
     // A point far outside the others costs every other point its precision:
     // said, as twc encode says it, and the file is still written.
@@ -501,6 +501,7 @@ int vtkTWCWriter::WriteStreamed(vtkInformation* request, vtkInformationVector** 
     try
     {
       one = twc::fromVTKDatasets({ frame }, { t });
+      one.blocks = gather.GetBlocks(0);
     }
     catch (const twc::Error& e)
     {
