@@ -50,6 +50,22 @@ if(TWC_PVPYTHON)
 endif()
 
 if(TWC_PVPYTHON)
+  # Composite inputs (issue 9): mug.e through the IOSS and Exodus II readers,
+  # CesiumMan.glb, Group Datasets of the COW through Transform, Quantizer,
+  # inverse, Temporal Error, SaveData and the reader: the input's type and
+  # blocks back, the KG error per block; the CLI's and SaveData's files of
+  # mug.e the same bytes with the same twc compare figures; the decoded mug.e
+  # saved back to .e reopens with its 21 time steps; an image and a table get
+  # an error in words.
+  add_test(NAME twc_paraview_composite
+    COMMAND "${TWC_PVPYTHON}" --force-offscreen-rendering "${_here}/test_composite.py"
+      --plugin ${_plugin} --twc $<TARGET_FILE:twc> --python3 "${TWC_PYTHON3}"
+      --npz2pvd "${CMAKE_SOURCE_DIR}/Testing/tools/npz_to_series.py"
+      --shared "${TWC_SHARED_DATA_DIR}" --work "${_work}/composite")
+  set_tests_properties(twc_paraview_composite PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 900)
+endif()
+
+if(TWC_PVPYTHON)
   # A long sequence (20 000 points, 600 steps from a Programmable Source)
   # through SaveData, streamed in segments: a 2.x file of many segments, the
   # reader stepping through it with one decode per segment, the points within
@@ -79,6 +95,12 @@ if(TWC_PARAVIEW AND TWC_XVFB_RUN AND TWC_EXAMPLES_AVAILABLE)
       --xvfb-run "${TWC_XVFB_RUN}" --plugin-dir ${_plugin_dir} --twc $<TARGET_FILE:twc>
       --examples "${TWC_EXAMPLES_DIR}" --work "${_work}/gui")
   set_tests_properties(twc_paraview_gui PROPERTIES TIMEOUT 600)
+  # The same composite inputs in the GUI, rendered: no crash, the blocks back.
+  add_test(NAME twc_paraview_gui_composite
+    COMMAND "${TWC_PYTHON3}" "${_here}/gui_composite_test.py" --paraview "${TWC_PARAVIEW}"
+      --xvfb-run "${TWC_XVFB_RUN}" --plugin-dir ${_plugin_dir}
+      --shared "${TWC_SHARED_DATA_DIR}" --work "${_work}/gui_composite")
+  set_tests_properties(twc_paraview_gui_composite PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 900)
 else()
   message(STATUS "Testing/Python: no paraview or xvfb-run, twc_paraview_gui not added")
 endif()

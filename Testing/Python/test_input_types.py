@@ -10,8 +10,9 @@ The inputs: ParaView's Wavelet (image data), Sphere (polydata, one static
 step), a table, an empty unstructured grid, a structured grid, a one-step PVD,
 the wave (polydata) and beam (unstructured grid) PVD series, GroupDatasets of
 a PVD (multiblock), the Exodus files of ../shared/data through the IOSS and the
-Exodus II readers (partitioned dataset collection, multiblock), and after
-Merge Blocks, glTF files (multiblock, static and animated), and .twc files
+Exodus II readers (partitioned dataset collection, multiblock: coded block by
+block since issue 9), and after Merge Blocks, glTF files (multiblock, static
+and animated), and .twc files
 through the TWC reader (polydata, unstructured grid, a reduced frame rate).
 
 The operations on each: Temporal Wavelet Transform forward and inverse, the
@@ -42,7 +43,6 @@ START = "@@START "
 OPS = ["forward", "quantizer", "inverse", "chain", "error_input", "error_reference", "save",
        "times", "no_time", "switch"]
 CHILD_TIMEOUT = 300  # seconds for all the operations of one input; a hang fails its operation
-MERGE = "Merge Blocks"  # what every composite input's error must advise
 
 
 # --------------------------------------------------------------------------
@@ -95,8 +95,8 @@ def sources(args):
     work = args.work
     wave_twc, beam_twc = os.path.join(work, "wave.twc"), os.path.join(work, "beam.twc")
     one_step = os.path.join(work, "one_step.pvd")
-    # kind: valid (points P, time steps T, 0 = no time), empty, composite,
-    # implicit (a dataset without explicit points), nopoints (not a dataset),
+    # kind: valid (points P, time steps T, 0 = no time; a composite's type),
+    # empty, implicit (a dataset without explicit points), nopoints (not a dataset),
     # badfile (a reader that fails, with these words). ours: the TWC reader,
     # whose own answers to time requests are checked too.
     return {
@@ -111,26 +111,33 @@ def sources(args):
                          points=2562, steps=120),
         "beam_pvd": dict(build=lambda s, c: s.OpenDataFile(beam), needs=[beam], kind="valid",
                          points=2009, steps=80),
+        # Composite inputs (issue 9): every block with its own points (nodes
+        # that two Exodus blocks share are in both: mug.e's 3774 nodes are
+        # 2694 + 1260 block points), the output of the same type as the input.
         "group_pvd": dict(build=lambda s, c: s.GroupDatasets(Input=[s.OpenDataFile(wave)]),
-                          needs=[wave], kind="composite", type="vtkMultiBlockDataSet"),
+                          needs=[wave], kind="valid", points=2562, steps=120,
+                          type="vtkMultiBlockDataSet"),
         "ioss_mug": dict(build=lambda s, c: s.IOSSReader(FileName=mug), needs=[mug],
-                         kind="composite", type="vtkPartitionedDataSetCollection"),
+                         kind="valid", points=3954, steps=21,
+                         type="vtkPartitionedDataSetCollection"),
         "exodus_mug": dict(build=lambda s, c: s.ExodusIIReader(FileName=mug), needs=[mug],
-                           kind="composite", type="vtkMultiBlockDataSet"),
+                           kind="valid", points=3954, steps=21, type="vtkMultiBlockDataSet"),
         "ioss_blow": dict(build=lambda s, c: s.IOSSReader(FileName=blow), needs=[blow],
-                          kind="composite", type="vtkPartitionedDataSetCollection"),
+                          kind="valid", points=686, steps=10,
+                          type="vtkPartitionedDataSetCollection"),
         "exodus_blow": dict(build=lambda s, c: s.ExodusIIReader(FileName=blow), needs=[blow],
-                            kind="composite", type="vtkMultiBlockDataSet"),
-        # What the composite errors advise works.
+                            kind="valid", points=686, steps=10, type="vtkMultiBlockDataSet"),
+        # Merge Blocks still works: one unstructured grid of the file's nodes.
         "exodus_mug_merged": dict(
             build=lambda s, c: s.MergeBlocks(Input=s.ExodusIIReader(FileName=mug)),
             needs=[mug], kind="valid", points=3774, steps=21),
-        "gltf_fox": dict(build=build_gltf(fox, False), needs=[fox], kind="composite",
-                         type="vtkMultiBlockDataSet"),
-        "gltf_fox_animated": dict(build=build_gltf(fox, True), needs=[fox], kind="composite",
-                                  type="vtkMultiBlockDataSet"),
+        "gltf_fox": dict(build=build_gltf(fox, False), needs=[fox], kind="valid", points=1728,
+                         steps=0, type="vtkMultiBlockDataSet"),
+        "gltf_fox_animated": dict(build=build_gltf(fox, True), needs=[fox], kind="valid",
+                                  points=1728, steps=207, type="vtkMultiBlockDataSet"),
         "gltf_cesiumman_animated": dict(build=build_gltf(cesium, True), needs=[cesium],
-                                        kind="composite", type="vtkMultiBlockDataSet"),
+                                        kind="valid", points=3273, steps=121,
+                                        type="vtkMultiBlockDataSet"),
         "twc_reader_polydata": dict(build=lambda s, c: s.OpenDataFile(wave_twc), needs=[wave],
                                     kind="valid", points=2562, steps=120, ours=True),
         "twc_reader_grid": dict(build=lambda s, c: s.OpenDataFile(beam_twc), needs=[beam],
@@ -162,7 +169,8 @@ def expected(source, op):
     if kind == "valid":
         if op in ("quantizer", "inverse"):
             return "error", ["holds no wavelet coefficients"]
-        return "ok", {"points": source["points"], "steps": source["steps"]}
+        return "ok", {"points": source["points"], "steps": source["steps"],
+                      "type": source.get("type")}
     if kind == "empty":
         # An empty piece (what a parallel run gives the ranks without data) goes
         # through the filters silently; there is nothing to compare or write.
@@ -176,10 +184,7 @@ def expected(source, op):
     if op == "save" and kind in ("implicit", "nopoints"):
         # Not in the writer's domain: ParaView finds no writer for it.
         return "error", ["No matching writer found for extension: twc"]
-    words = [label, source["type"]] + port
-    if kind == "composite":
-        words.append(MERGE)
-    return "error", words
+    return "error", [label, source["type"]] + port
 
 
 # --------------------------------------------------------------------------
@@ -234,7 +239,10 @@ def child(args):
                 "type": proxy.GetDataInformation().GetDataSetTypeAsString()}
 
     def field(proxy, name):
-        array = servermanager.Fetch(proxy).GetFieldData().GetArray(name)
+        # The client-side object (builtin session): Fetch cannot move a
+        # partitioned dataset collection in ParaView 5.11.
+        data = proxy.GetClientSideObject().GetOutputDataObject(0)
+        array = data.GetFieldData().GetArray(name)
         return array.GetValue(0) if array is not None and array.GetNumberOfTuples() else None
 
     def op_forward():
@@ -473,6 +481,12 @@ def judge(source, op, result):
     points, steps = want["points"], want["steps"]
     if result.get("points") != points:
         failures.append("%s points, not %d" % (result.get("points"), points))
+    # A composite input: the filters give its type back, the reader a multiblock.
+    composite = want.get("type")
+    if composite and op in ("forward", "chain", "error_input") and result.get("type") != composite:
+        failures.append("a %s out of a %s" % (result.get("type"), composite))
+    if composite and op == "save" and result.get("type") != "vtkMultiBlockDataSet":
+        failures.append("the file reads back as a %s, not a vtkMultiBlockDataSet" % result.get("type"))
     if op == "save":
         if not result.get("written"):
             failures.append("no file written")
