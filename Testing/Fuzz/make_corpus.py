@@ -105,6 +105,37 @@ def write_series(folder, frames, dataset, cells, point_arrays=None, cell_arrays=
     return os.path.join(folder, "f_*.vtk")
 
 
+def write_vtp(path, points, triangles):
+    """One ASCII XML polydata file of triangles."""
+    with open(path, "w") as f:
+        f.write('<?xml version="1.0"?>\n<VTKFile type="PolyData" version="0.1">\n<PolyData>\n'
+                '<Piece NumberOfPoints="%d" NumberOfPolys="%d">\n' % (len(points), len(triangles)))
+        f.write('<Points><DataArray type="Float32" NumberOfComponents="3" format="ascii">%s'
+                '</DataArray></Points>\n' % " ".join("%r %r %r" % p for p in points))
+        f.write('<Polys><DataArray type="Int64" Name="connectivity" format="ascii">%s</DataArray>'
+                '<DataArray type="Int64" Name="offsets" format="ascii">%s</DataArray></Polys>\n' % (
+                    " ".join("%d" % i for t in triangles for i in t),
+                    " ".join("%d" % (3 * (k + 1)) for k in range(len(triangles)))))
+        f.write("</Piece>\n</PolyData>\n</VTKFile>\n")
+
+
+def write_blocks(folder, frames, triangles):
+    """A PVD of two parts per time step (a multiblock: a 3.0 file with a block
+    table, issue 9); frames: per step, the two parts' point lists."""
+    os.makedirs(folder, exist_ok=True)
+    entries = []
+    for t, parts in enumerate(frames):
+        for b, points in enumerate(parts):
+            name = "b%d_%04d.vtp" % (b, t)
+            write_vtp(os.path.join(folder, name), points, triangles)
+            entries.append('<DataSet timestep="%d" part="%d" file="%s"/>' % (t, b, name))
+    pvd = os.path.join(folder, "blocks.pvd")
+    with open(pvd, "w") as f:
+        f.write('<?xml version="1.0"?>\n<VTKFile type="Collection" version="0.1">\n<Collection>\n%s\n'
+                '</Collection>\n</VTKFile>\n' % "\n".join(entries))
+    return pvd
+
+
 def wave(x, y, t, n):
     return 0.3 * math.sin(0.7 * x + 0.4 * t) * math.cos(0.5 * y - 0.3 * t) + 0.01 * n
 
@@ -404,6 +435,19 @@ def main():
                     if data[8] == 3:
                         for target in ("fuzz_decode", "fuzz_inspect", "fuzz_decode_crcfix"):
                             put(target, "%s-fields" % name, data)
+        # Format 3.0 with a block table: two small grids as the parts of a PVD.
+        rng = random.Random(29)
+        tris = grid_triangles(4, 3)
+        frames = [[[(x + 5.0 * b, y * 1.0, wave(x, y, t, rng.random())) for y in range(3) for x in range(4)]
+                   for b in range(2)] for t in range(8)]
+        out = os.path.join(work, "blocks-kg5.twc")
+        if encode(args.twc, write_blocks(os.path.join(work, "blocks"), frames, tris), out,
+                  ["--kg-error", "5"]):
+            with open(out, "rb") as f:
+                data = f.read()
+            if data[8] == 3:
+                for target in ("fuzz_decode", "fuzz_inspect", "fuzz_decode_crcfix"):
+                    put(target, "blocks-kg5", data)
     finally:
         shutil.rmtree(work, ignore_errors=True)
 
