@@ -147,6 +147,12 @@ Quantized quantizeTyped(const std::vector<vtkPointSet*>& frames, const std::vect
   options.scheme = scheme;
   options.levels = info.levels;
   options.autoLevels = false;
+  // The quantizer shows what quantization does to the coefficients it is
+  // given: points rebuilt from a displacement array (format 3.0 DISP) would
+  // code no coefficients at all ("The encoder chose another decomposition
+  // than the input's" on the beam example, whose points are reference +
+  // displacement).
+  options.rebuildFromDisplacement = false;
   const twc::EncodeResult encoded = twc::encode(reference, options);
   const auto& quantizers = encoded.header.quantizers;
   const twc::SubbandLayout layout(T, info.levels);
