@@ -96,27 +96,6 @@ vtkSmartPointer<vtkDoubleArray> scalar(const char* name, double value)
   return array;
 }
 
-/// The points of one block as a sequence of their own (no cells or arrays:
-/// what compareSequences needs).
-twc::Sequence pointsOfBlock(const twc::Sequence& seq, const twc::Block& b)
-{
-  twc::Sequence out;
-  out.kind = seq.kind;
-  out.scalar = seq.scalar;
-  out.numPoints = b.numPoints;
-  out.numFrames = seq.numFrames;
-  out.times = seq.times;
-  twc::visitPoints(out, [&](auto& points) {
-    const auto& all = twc::pointsOf<typename std::decay_t<decltype(points)>::value_type>(seq);
-    for (std::size_t t = 0; t < seq.numFrames; ++t)
-    {
-      const auto begin = all.begin() + (t * seq.numPoints + b.firstPoint) * 3;
-      points.insert(points.end(), begin, begin + b.numPoints * 3);
-    }
-  });
-  return out;
-}
-
 } // namespace
 
 int vtkTemporalErrorFilter::RequestData(
@@ -190,7 +169,7 @@ int vtkTemporalErrorFilter::RequestData(
             continue;
           }
           const twc::ErrorStats one =
-            twc::compareSequences(pointsOfBlock(reference, b), pointsOfBlock(judged, b));
+            twc::compareSequences(twc::blockPoints(reference, b), twc::blockPoints(judged, b));
           blockKG->InsertNextValue(one.kgError);
           blockMax->InsertNextValue(one.maxError);
         }

@@ -999,6 +999,11 @@ int infoCommand(int argc, char** argv)
   {
     std::printf("array       %s: %s\n", twc::describeArray(d).c_str(), twc::describeCoding(d, info).c_str());
   }
+  for (const twc::Block& b : info.blocks)
+  {
+    std::printf("block       %s: %s, %zu points, %zu cells\n", b.label().c_str(),
+      b.kind == twc::DatasetKind::PolyData ? "polydata" : "unstructured grid", b.numPoints, b.numCells);
+  }
   std::printf("%-56s %12s %10s\n", "section", "bytes", "bpvf");
   for (const twc::InfoRow& r : rows)
   {
@@ -1052,6 +1057,33 @@ int compareCommand(int argc, char** argv)
       s += (c ? sep : "") + number(v[c]);
     return s;
   };
+  // Points are compared by their index: blocks of other sizes (a file of
+  // another reading of the input) would compare unrelated points.
+  const auto sizes = [](const twc::Sequence& s) {
+    std::vector<std::pair<std::size_t, std::size_t>> out;
+    for (const twc::Block& b : s.blocks)
+      out.emplace_back(b.numPoints, b.numCells);
+    return out;
+  };
+  const bool sameBlocks = sizes(original) == sizes(other);
+  if (!sameBlocks)
+  {
+    std::fprintf(stderr,
+      "twc compare: warning: %s has %zu blocks and %s %zu, or blocks of other sizes: the points "
+      "are compared by their index, which may not pair the same points.\n",
+      a.positional[0].c_str(), original.blocks.size(), a.positional[1].c_str(), other.blocks.size());
+  }
+  // The KG error of each block, against its own mean.
+  std::vector<std::pair<std::string, double>> blockKG;
+  if (sameBlocks && original.blocks.size() > 1)
+  {
+    for (const twc::Block& b : original.blocks)
+    {
+      if (b.numPoints > 0)
+        blockKG.emplace_back(b.label(), twc::compareSequences(twc::blockPoints(original, b),
+                                          twc::blockPoints(other, b), frames).kgError);
+    }
+  }
   if (a.json)
   {
     std::printf("{\n  \"points\": %zu,\n  \"frames\": %zu,\n  \"kg_error_percent\": %s,\n"
@@ -1062,6 +1094,13 @@ int compareCommand(int argc, char** argv)
     if (bpvf >= 0)
     {
       std::printf(",\n  \"bpvf\": %s", number(bpvf).c_str());
+    }
+    if (!blockKG.empty())
+    {
+      std::printf(",\n  \"block_kg_error_percent\": {");
+      for (std::size_t i = 0; i < blockKG.size(); ++i)
+        std::printf("%s\"%s\": %s", i ? ", " : "", jsonEscaped(blockKG[i].first).c_str(), number(blockKG[i].second).c_str());
+      std::printf("}");
     }
     std::printf(",\n  \"arrays\": [");
     for (std::size_t i = 0; i < arrays.size(); ++i)
@@ -1089,6 +1128,10 @@ int compareCommand(int argc, char** argv)
     std::printf("array       %s (%s): max error %s, RMS error %s\n", x.name.c_str(),
       x.association == twc::DataArray::Association::Point ? "point" : "cell",
       list(x.maxError, " ").c_str(), list(x.rmsError, " ").c_str());
+  }
+  for (const auto& [label, kg] : blockKG)
+  {
+    std::printf("block KG    %.4f %%  %s\n", kg, label.c_str());
   }
   return 0;
 }

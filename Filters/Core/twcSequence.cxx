@@ -182,6 +182,28 @@ std::string Block::label() const
   return out.empty() ? "(root)" : out;
 }
 
+Sequence blockPoints(const Sequence& seq, const Block& b)
+{
+  if (b.firstPoint > seq.numPoints || b.numPoints > seq.numPoints - b.firstPoint)
+    throw Error("The block " + b.label() + " lies outside the sequence's points.");
+  Sequence out;
+  out.kind = seq.kind;
+  out.scalar = seq.scalar;
+  out.numPoints = b.numPoints;
+  out.numFrames = seq.numFrames;
+  out.times = seq.times;
+  visitPoints(out, [&](auto& points) {
+    const auto& all = pointsOf<typename std::decay_t<decltype(points)>::value_type>(seq);
+    points.reserve(3 * b.numPoints * seq.numFrames);
+    for (std::size_t t = 0; t < seq.numFrames; ++t)
+    {
+      const auto begin = all.begin() + static_cast<std::ptrdiff_t>((t * seq.numPoints + b.firstPoint) * 3);
+      points.insert(points.end(), begin, begin + static_cast<std::ptrdiff_t>(b.numPoints * 3));
+    }
+  });
+  return out;
+}
+
 void validateBlocks(const std::vector<Block>& blocks, std::size_t numPoints, const CellArray& cells)
 {
   std::size_t point = 0, cell = 0;

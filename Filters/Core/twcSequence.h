@@ -206,6 +206,10 @@ struct Sequence
   void validate() const;
 };
 
+/// The points of one block of `seq` as a sequence of their own (its times,
+/// no cells or arrays): what compareSequences needs for a block's errors.
+Sequence blockPoints(const Sequence& seq, const Block& block);
+
 /// The coordinate vector of type Real (float: points32, double: points64).
 template <class Real>
 std::vector<Real>& pointsOf(Sequence& s)

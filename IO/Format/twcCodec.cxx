@@ -504,6 +504,7 @@ FileInfo inspect(const std::uint8_t* data, std::size_t size, std::uint64_t maxMe
   info.header = file.header();
   info.times = file.times();
   info.renumbered = file.renumbered();
+  info.blocks = file.blocks();
   info.pointsFrom = file.displacementArray();
   const CellArray& cells = file.cells();
   info.numCells = cells.numCells();

@@ -207,6 +207,7 @@ struct FileInfo
   std::vector<double> times;
   std::vector<SegmentSpan> segments; ///< one for a 1.x file
   std::string pointsFrom;            ///< the array the points are rebuilt from (3.x), if any
+  std::vector<Block> blocks;         ///< a composite input's leaves (3.x), if any
 };
 /// `maxMemory` as in DecoderOptions: the cells are decoded to describe them.
 FileInfo inspect(const std::uint8_t* data, std::size_t size, std::uint64_t maxMemory = 0);

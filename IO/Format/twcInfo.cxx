@@ -121,6 +121,10 @@ std::vector<InfoRow> infoRows(const FileInfo& info)
     {
       name = "ARRY " + describeArray(info.arrays[array++]);
     }
+    if (name == "BLKS")
+    {
+      name = "BLKS (" + std::to_string(info.blocks.size()) + " blocks)";
+    }
     if (name == "DISP")
     {
       name = "DISP (points = reference + " + info.pointsFrom + ")";
@@ -203,6 +207,27 @@ std::string infoJson(const FileInfo& info, const std::string& file)
     o << "}";
   }
   o << (info.arrays.empty() ? "]" : "\n  ]");
+  o << ",\n  \"blocks\": [";
+  for (std::size_t i = 0; i < info.blocks.size(); ++i)
+  {
+    const Block& b = info.blocks[i];
+    o << (i ? ",\n" : "\n") << "    {\"path\": [";
+    for (std::size_t k = 0; k < b.path.size(); ++k)
+      o << (k ? ", " : "") << jsonString(b.path[k]);
+    o << "], \"piece\": ";
+    if (b.piece == Block::NoPiece)
+      o << "null";
+    else
+      o << b.piece;
+    o << ", \"kind\": \"" << (b.kind == DatasetKind::PolyData ? "polydata" : "unstructured grid")
+      << "\", \"points\": " << b.numPoints << ", \"cells\": " << b.numCells << ", \"arrays\": [";
+    for (std::size_t k = 0; k < b.arrays.size(); ++k)
+      o << (k ? ", " : "") << "{\"name\": " << jsonString(b.arrays[k].name) << ", \"association\": \""
+        << (b.arrays[k].association == 0 ? "point" : "cell") << "\", \"global_ids\": "
+        << (b.arrays[k].globalIds ? "true" : "false") << "}";
+    o << "]}";
+  }
+  o << (info.blocks.empty() ? "]" : "\n  ]");
   o << ",\n  \"sections\": [";
   for (std::size_t i = 0; i < rows.size(); ++i)
   {

@@ -46,7 +46,8 @@ if(TWC_PVPYTHON)
       --pvpython "${TWC_PVPYTHON}" --plugin ${_plugin} --twc $<TARGET_FILE:twc>
       --examples "${TWC_EXAMPLES_DIR}" --shared "${TWC_SHARED_DATA_DIR}"
       --work "${_work}/input_types")
-  set_tests_properties(twc_paraview_input_types PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 900)
+  # About 6 min alone on 2 cores since composite inputs run every operation for real.
+  set_tests_properties(twc_paraview_input_types PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 1800)
 endif()
 
 if(TWC_PVPYTHON)
