@@ -228,7 +228,7 @@ def main():
     figures = []
     for path in (cli, gui):
         r = twc(args, "compare", mug, path)
-        check(r.returncode == 0 and "warning" not in r.stdout.lower(),
+        check(r.returncode == 0 and "warning" not in (r.stdout + r.stderr).lower(),
               "twc compare mug.e %s: no warning" % os.path.basename(path))
         figures.append([l for l in r.stdout.splitlines() if not l.startswith("compared")])
     print("        " + "\n        ".join(figures[0]))
