@@ -12,6 +12,7 @@
 #include "vtkDataObject.h"
 #include "vtkDoubleArray.h"
 #include "vtkFieldData.h"
+#include "twcArrayMetrics.h"
 #include "vtkInformation.h"
 #include "vtkInformationVector.h"
 #include "vtkObjectFactory.h"
@@ -176,6 +177,22 @@ int vtkTemporalErrorFilter::RequestData(
         globals.push_back(blockKG.Get());
         globals.push_back(blockMax.Get());
         globals.push_back(names.Get());
+      }
+      // Each data array both have: its largest and RMS error per component
+      // (a lossy field's bound is on the first), "NAME MaxError" and
+      // "NAME RMSError", one tuple of as many components as the array.
+      for (const twc::ArrayError& a : twc::compareArrays(reference, judged))
+      {
+        if (a.name == "Error" || a.name == "ErrorMagnitude")
+          continue; // this filter's own output, fed back
+        for (const bool largest : { true, false })
+        {
+          vtkNew<vtkDoubleArray> x;
+          x->SetName((a.name + (largest ? " MaxError" : " RMSError")).c_str());
+          x->SetNumberOfComponents(a.components);
+          x->InsertNextTuple(largest ? a.maxError.data() : a.rmsError.data());
+          globals.push_back(x.Get());
+        }
       }
       for (std::size_t k = 0; k < T; ++k)
       {

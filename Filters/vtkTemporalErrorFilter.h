@@ -13,7 +13,9 @@
  *               the paper), "RMSE", "MaxError" (largest coordinate error),
  *               "MaxErrorRelative" (to the reference's bounding-box diagonal),
  *               all computed by the codec's twc::compareSequences, and per
- *               step "FrameRMSE" and "FrameMaxErrorMagnitude".
+ *               step "FrameRMSE" and "FrameMaxErrorMagnitude"; for each data
+ *               array both have, "NAME MaxError" and "NAME RMSError" (one
+ *               value per component: a lossy field's bound is on the first).
  *
  * Both inputs are point sets (vtkPolyData, vtkUnstructuredGrid, or another
  * vtkPointSet such as a structured grid). Anything else is refused in

@@ -10,7 +10,9 @@
    component's range), the file far below the exact one, and U carrying the
    points (points_from);
 2. OpenDataFile of it: the arrays with their names, types and components, every
-   value of every step within its bound of the original .vtu's;
+   value of every step within its bound of the original .vtu's; Temporal Error
+   against the original gives each array's largest error per component (the
+   file's, as `twc info` reports it) and RMS error;
 3. a bound that is not one gives an error in words and no file.
 Exit code 77 (skipped) when the shared data is absent.
 """
@@ -112,6 +114,20 @@ def main():
             err = np.max([np.abs(d - r).max(axis=0) for d, r in zip(values[name], reference[name])], axis=0)
             bound = np.array(coding[name]["bound"])
             check(np.all(err <= bound), "%s: %s max error %s within %s" % (streaming, name, err, bound))
+        # Temporal Error: each array's largest error per component, the file's.
+        error = TemporalError(Input=decoded, Reference=original)
+        error.UpdatePipeline(times[0])
+        fd = servermanager.Fetch(error).GetFieldData()
+        for name in ("U", "S"):
+            a, r = fd.GetArray(name + " MaxError"), fd.GetArray(name + " RMSError")
+            got = [a.GetComponent(0, c) for c in range(a.GetNumberOfComponents())] if a else None
+            check(got is not None and np.allclose(got, coding[name]["max_error"], rtol=1e-6),
+                  "%s: Temporal Error's %s MaxError %s = twc info's %s"
+                  % (streaming, name, got, coding[name]["max_error"]))
+            rms = [r.GetComponent(0, c) for c in range(r.GetNumberOfComponents())] if r else []
+            check(len(rms) == len(got or []) and all(0 < x < y for x, y in zip(rms, got)),
+                  "%s: %s RMSError %s below the largest" % (streaming, name, rms))
+        Delete(error)
         Delete(decoded)
 
     bad = os.path.join(args.work, "bad.twc")
