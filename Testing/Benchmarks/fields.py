@@ -602,6 +602,22 @@ def twc_run(twc, ds, rel, work, E_of):
             warnings.append(f"decoded {len(files)} steps, expected {T}")
         errs = {f.name: np.zeros(f.C) for f in ds.fields}
         missing = set()
+        first = read_xml_dataset(files[0]) if files else None
+        if first is not None and first.GetNumberOfPoints() != ds.points0.shape[0]:
+            # The CLI reads Exodus files as ParaView does (the IOSS reader: each element
+            # block with its own nodes, so that nodes shared by two blocks come twice) and
+            # the .npz holds each node once: `twc compare` decodes the file and measures
+            # every array against the original read the CLI's way.
+            warnings.append(f"decoded {first.GetNumberOfPoints()} points (the IOSS reader's), "
+                            f"the .npz {ds.points0.shape[0]} nodes: errors from twc compare")
+            compared = json.loads(run_cmd([twc, "compare", ds.twc_input, out, "--json"]))
+            by_name = {a["name"]: a for a in compared.get("arrays", [])}
+            for f in ds.fields:
+                if f.name in res and f.name in by_name:
+                    res[f.name]["err"] = [float(e) for e in by_name[f.name]["max_error"]]
+                elif f.name in res:
+                    res[f.name]["warnings"].append("twc compare does not report it")
+            files = []
         for t, path in enumerate(files[:T]):
             obj = read_xml_dataset(path)
             if t == 0:
@@ -622,7 +638,7 @@ def twc_run(twc, ds, rel, work, E_of):
                 e = max_errors(f.values[t][None], a.reshape(1, f.V, f.C))
                 errs[f.name] = np.maximum(errs[f.name], e)
         for f in ds.fields:
-            if f.name in res:
+            if f.name in res and files:
                 if f.name in missing:
                     res[f.name]["warnings"].append("array missing in the decoded files")
                 else:
