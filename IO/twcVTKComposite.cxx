@@ -109,29 +109,6 @@ void collectLeaves(vtkDataObject* node, std::vector<std::string>& path, std::uin
   }
 }
 
-/// 0 verts, 1 lines, 2 polys, 3 strips: the order in which vtkPolyData
-/// numbers its cells; -1 for a type polydata cannot hold.
-int polyCategory(int type)
-{
-  switch (type)
-  {
-    case VTK_VERTEX:
-    case VTK_POLY_VERTEX:
-      return 0;
-    case VTK_LINE:
-    case VTK_POLY_LINE:
-      return 1;
-    case VTK_TRIANGLE:
-    case VTK_QUAD:
-    case VTK_POLYGON:
-      return 2;
-    case VTK_TRIANGLE_STRIP:
-      return 3;
-    default:
-      return -1;
-  }
-}
-
 /// The cells of a point set: types and, per cell, its point ids.
 void cellsOf(vtkPointSet* data, std::vector<std::uint8_t>& types, std::vector<vtkIdType>& offsets,
   std::vector<vtkIdType>& ids)
@@ -179,7 +156,7 @@ vtkSmartPointer<vtkPointSet> datasetWithCells(DatasetKind kind, const std::vecto
   int last = 0;
   for (std::size_t k = 0; k < types.size(); ++k)
   {
-    const int cat = polyCategory(types[k]);
+    const int cat = polyDataBucket(types[k]);
     if (cat < last)
       throw Error(where + ": cell " + std::to_string(k) + " (VTK type " + std::to_string(types[k]) +
         ") cannot be held by polydata in this order.");
@@ -276,7 +253,7 @@ vtkSmartPointer<vtkPointSet> flattenDataObject(
       if (types[c] == VTK_POLYHEDRON)
         throw Error(where + ": cell " + std::to_string(c - leaf.Info.firstCell) + " of the block " +
           leaf.Info.label() + " is a polyhedron; polyhedral cells are not supported yet.");
-      const int cat = polyCategory(types[c]);
+      const int cat = polyDataBucket(types[c]);
       allPoly = allPoly && cat >= category;
       category = std::max(category, cat);
     }

@@ -160,6 +160,10 @@ private:
   std::unique_ptr<Internal> I;
 };
 
+/// Where vtkPolyData keeps a cell type: 0 verts, 1 lines, 2 polys, 3 strips
+/// (the order in which it numbers its cells), -1 for a type it cannot hold.
+int polyDataBucket(int type);
+
 } // namespace twc
 
 #endif

@@ -62,28 +62,6 @@ vtkSmartPointer<vtkCellArray> cellArrayOf(
   return cellArray;
 }
 
-/// Where vtkPolyData keeps a cell type: 0 verts, 1 lines, 2 polys, 3 strips, -1 nowhere.
-int polyDataBucket(int type)
-{
-  switch (type)
-  {
-    case VTK_VERTEX:
-    case VTK_POLY_VERTEX:
-      return 0;
-    case VTK_LINE:
-    case VTK_POLY_LINE:
-      return 1;
-    case VTK_TRIANGLE:
-    case VTK_POLYGON:
-    case VTK_QUAD:
-      return 2;
-    case VTK_TRIANGLE_STRIP:
-      return 3;
-    default:
-      return -1;
-  }
-}
-
 /// Builds one VTK dataset per frame around cell objects built once and shared.
 class DatasetFactory
 {
@@ -339,6 +317,28 @@ std::string xmlEscape(const std::string& text)
 }
 
 } // namespace
+
+int polyDataBucket(int type)
+{
+  switch (type)
+  {
+    case VTK_VERTEX:
+    case VTK_POLY_VERTEX:
+      return 0;
+    case VTK_LINE:
+    case VTK_POLY_LINE:
+      return 1;
+    case VTK_TRIANGLE:
+    case VTK_POLYGON:
+    case VTK_QUAD:
+      return 2;
+    case VTK_TRIANGLE_STRIP:
+      return 3;
+    default:
+      return -1;
+  }
+}
+
 
 std::vector<vtkSmartPointer<vtkPointSet>> toVTKDatasets(const Sequence& seq)
 {
