@@ -39,8 +39,11 @@ find_package(VTK REQUIRED COMPONENTS
 find_package(zstd REQUIRED)
 find_package(ZLIB REQUIRED)
 
-# The path of the project's shared data (read-only, never copied in).
-set(TWC_SHARED_DATA_DIR "${CMAKE_SOURCE_DIR}/../shared/data" CACHE PATH
+# The path of the project's shared data (read-only, never copied in), without
+# "..": ParaView 5.11's glTF reader loses a file's animations when its path
+# holds one (it reports no time steps).
+get_filename_component(_twc_shared "${CMAKE_SOURCE_DIR}/../shared/data" ABSOLUTE)
+set(TWC_SHARED_DATA_DIR "${_twc_shared}" CACHE PATH
   "Folder of the shared real sequences used by tests and benchmarks")
 
 add_subdirectory(Filters/Core)
