@@ -91,6 +91,7 @@ sanitize_tests() {
   logs=$(cd "$logs" && pwd)
   local status=0
   ASAN_OPTIONS="halt_on_error=1:detect_leaks=1:log_path=$logs/asan" \
+  LSAN_OPTIONS="suppressions=$PWD/Testing/lsan.supp:print_suppressions=0" \
   UBSAN_OPTIONS="halt_on_error=1:print_stacktrace=1:log_path=$logs/ubsan" \
     ctest --test-dir "$dir" --output-on-failure -j "$(nproc)" || status=$?
   if compgen -G "$logs/*" > /dev/null; then
