@@ -3,20 +3,26 @@
 // sequence, in MB/s of raw float32 input (V T 12 bytes), beside a memcpy of a
 // buffer of the same size in the same process; and the coder's bits against
 // the zeroth-order entropy of the same quantization indices, per subband class.
+// The stages (transform, quantization, entropy coding of the bands) are also
+// timed alone, on one thread, and the transform on two.
 #include "twcBandCoder.h"
 #include "twcCodec.h"
 #include "twcConnectivityCoder.h"
 #include "twcFormat.h"
 #include "twcLifting.h"
 #include "twcMetrics.h"
+#include "twcParallel.h"
+#include "twcQuantizer.h"
 #include "twcVTKSequence.h"
 
 #include <algorithm>
+#include <array>
 #include <chrono>
 #include <cstdio>
 #include <cstdlib>
 #include <cstring>
 #include <string>
+#include <type_traits>
 #include <vector>
 
 namespace
@@ -35,6 +41,106 @@ double best(int repeat, F&& f)
     t = std::min(t, std::chrono::duration<double>(Clock::now() - t0).count());
   }
   return t;
+}
+
+/// Best of `repeat` runs of f() only, each after an untimed prepare().
+template <class P, class F>
+double bestPrepared(int repeat, P&& prepare, F&& f)
+{
+  double t = 1e300;
+  for (int i = 0; i < repeat; ++i)
+  {
+    prepare();
+    const auto t0 = Clock::now();
+    f();
+    t = std::min(t, std::chrono::duration<double>(Clock::now() - t0).count());
+  }
+  return t;
+}
+
+/// Seconds of each stage alone, best of the repeats.
+struct StageTimes
+{
+  double forward = 0, inverse = 0, forward2 = 0, inverse2 = 0, quantize = 0, dequantize = 0;
+  double encodeBands = 0, decodeBands = 0;
+  bool encoderSteps = false; ///< the encoder's steps, else a uniform one
+};
+} // namespace
+
+/// The stages of the codec alone, in the input's precision, on the
+/// transform of `enc`'s scheme and levels; quantized with the encoder's
+/// steps when it has one quantizer per band (one segment), else with one
+/// uniform step. The codec copies the input into its coefficient buffer
+/// before it transforms (twcRateControl's Bands), but that copy is no part
+/// of the transform: it is made untimed here, before each run.
+namespace
+{
+StageTimes stageTimes(const twc::Sequence& seq, const twc::EncodeResult& enc, int repeat)
+{
+  StageTimes st;
+  const std::size_t T = seq.numFrames, fs = seq.valuesPerFrame();
+  const twc::WaveletScheme scheme = enc.header.scheme;
+  const int levels = enc.header.levels;
+  const twc::SubbandLayout layout(T, levels);
+  twc::visitPoints(seq, [&](const auto& points) {
+    using Real = typename std::decay_t<decltype(points)>::value_type;
+    std::vector<Real> coeffs(points.size());
+    const auto fresh = [&] { std::copy(points.begin(), points.end(), coeffs.begin()); };
+    const auto forward = [&] { twc::forwardTransform(coeffs.data(), T, fs, scheme, levels); };
+    st.forward = bestPrepared(repeat, fresh, forward);
+    fresh();
+    forward();
+    const std::vector<Real> transformed = coeffs;
+    const auto again = [&] { std::copy(transformed.begin(), transformed.end(), coeffs.begin()); };
+    const auto inverse = [&] { twc::inverseTransform(coeffs.data(), T, fs, scheme, levels); };
+    st.inverse = bestPrepared(repeat, again, inverse);
+
+    std::vector<std::array<twc::QuantizerParams, 3>> params(layout.numBands());
+    st.encoderSteps = enc.header.quantizers.size() == params.size();
+    for (int b = 0; b < layout.numBands(); ++b)
+      for (int c = 0; c < 3; ++c)
+        params[b][c] = st.encoderSteps ? enc.header.quantizers[b][c] : twc::QuantizerParams{ 1e-3, 0.5, 0 };
+    std::vector<std::int32_t> q(transformed.size());
+    std::vector<Real> r(transformed.size());
+    const auto eachBand = [&](auto&& f) {
+      for (int b = 0; b < layout.numBands(); ++b)
+        f(b, layout.begin[b] * fs, layout.count[b] * fs);
+    };
+    st.quantize = best(repeat, [&] {
+      eachBand([&](int b, std::size_t first, std::size_t n) {
+        if (!twc::quantize(transformed.data() + first, n, params[b].data(), q.data() + first))
+          throw twc::Error("twc_bench: the step is too fine to quantize");
+      });
+    });
+    st.dequantize = best(repeat, [&] {
+      eachBand([&](int b, std::size_t first, std::size_t n) {
+        twc::dequantize(q.data() + first, n, params[b].data(), r.data() + first);
+      });
+    });
+    // Entropy coding in breadth-first order (no mesh prediction), cold models.
+    std::vector<std::vector<std::uint8_t>> payloads(layout.numBands());
+    st.encodeBands = best(repeat, [&] {
+      eachBand([&](int b, std::size_t first, std::size_t) {
+        payloads[b].clear();
+        twc::encodeBand(q.data() + first, twc::BandView{ layout.count[b], seq.numPoints }, b == 0, payloads[b]);
+      });
+    });
+    std::vector<std::int32_t> back(q.size());
+    st.decodeBands = best(repeat, [&] {
+      eachBand([&](int b, std::size_t first, std::size_t) {
+        twc::decodeBand(payloads[b].data(), payloads[b].size(), twc::BandView{ layout.count[b], seq.numPoints },
+          b == 0, back.data() + first);
+      });
+    });
+    if (back != q)
+      throw twc::Error("twc_bench: the bands decode to other indices than were coded");
+
+    twc::setThreads(2);
+    st.forward2 = bestPrepared(repeat, fresh, forward);
+    st.inverse2 = bestPrepared(repeat, again, inverse);
+    twc::setThreads(1);
+  });
+  return st;
 }
 } // namespace
 
@@ -61,14 +167,8 @@ int main(int argc, char** argv)
 
     std::vector<float> a(seq.numValues(), 1.0f), b(seq.numValues());
     const double tCopy = best(repeat, [&] { std::memcpy(b.data(), a.data(), a.size() * 4); });
-    // The transform alone, in the input's precision as the codec runs it.
-    const double tLift = best(repeat, [&] {
-      twc::visitPoints(seq, [&](const auto& points) {
-        auto coeffs = points;
-        twc::forwardTransform(coeffs.data(), seq.numFrames, seq.valuesPerFrame(),
-          twc::WaveletScheme::W42, twc::defaultLevels(seq.numFrames));
-      });
-    });
+    // Everything on one thread (the stage figures below say which run on two).
+    twc::setThreads(1);
     twc::EncoderOptions opt;
     opt.rate = rate;
     twc::EncodeResult enc;
@@ -83,7 +183,19 @@ int main(int argc, char** argv)
     std::printf("rate             %.4f bpvf (target %.2f), KG %.4f %%, %d coding passes\n",
       enc.bitsPerVertexPerFrame(), rate, e.kgError, enc.iterations);
     std::printf("memcpy           %9.1f MB/s\n", rawMB / tCopy);
+    const StageTimes st = stageTimes(seq, enc, repeat);
+    const double tLift = st.forward;
     std::printf("forward [4,2]    %9.1f MB/s  (%.3f of memcpy)\n", rawMB / tLift, tCopy / tLift);
+    const auto stage = [&](const char* name, double t) {
+      std::printf("%-16s %9.1f MB/s  (%.3f of memcpy)\n", name, rawMB / t, tCopy / t);
+    };
+    stage("inverse [4,2]", st.inverse);
+    stage("forward 2 thr", st.forward2);
+    stage("inverse 2 thr", st.inverse2);
+    stage(st.encoderSteps ? "quantize (enc.)" : "quantize (unif.)", st.quantize);
+    stage("dequantize", st.dequantize);
+    stage("encode bands", st.encodeBands);
+    stage("decode bands", st.decodeBands);
     std::printf("encode           %9.1f MB/s  (%.4f of memcpy; %.1f MB/s per coding pass)\n",
       rawMB / tEnc, tCopy / tEnc, rawMB * enc.iterations / tEnc);
     std::printf("decode           %9.1f MB/s  (%.4f of memcpy)\n", rawMB / tDec, tCopy / tDec);
