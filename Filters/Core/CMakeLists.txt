@@ -13,6 +13,11 @@ target_include_directories(twc_core PUBLIC "${CMAKE_CURRENT_SOURCE_DIR}")
 # vtkSMPTools is the thread pool behind twc::parallelFor (twcParallel.cxx only).
 target_link_libraries(twc_core PRIVATE VTK::CommonCore)
 target_compile_options(twc_core PRIVATE $<$<CXX_COMPILER_ID:GNU,Clang>:-Wall -Wextra -O3>)
+# The lifting and quantizer kernels compute a + b*c with one rounding per
+# operation on every machine: no fused multiply-add where the target has one
+# (GCC contracts by default), so that transforms are the same everywhere.
+set_source_files_properties(twcLifting.cxx twcQuantizer.cxx PROPERTIES
+  COMPILE_OPTIONS "$<$<CXX_COMPILER_ID:GNU,Clang>:-ffp-contract=off>")
 # Boost.Math (headers only) for the incomplete gamma function of the GGD model.
 find_package(Boost 1.74 REQUIRED)
 target_link_libraries(twc_core PRIVATE Boost::headers)

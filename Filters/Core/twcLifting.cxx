@@ -40,142 +40,139 @@ std::ptrdiff_t reflect(std::ptrdiff_t i, std::ptrdiff_t n)
   return i > n - 1 ? period - i : i;
 }
 
-/// out = a + sum_j c[j] * b[j], elementwise over n values: one lifting step on
-/// one frame. The tap count is a template parameter so that the loop is a
-/// single vectorised pass over memory.
-template <int Taps, class Real>
-void liftFrame(Real* __restrict out, const Real* __restrict a, const Real* const* b,
-  const Real* c, std::size_t n)
+// The transform runs on blocks of columns: the values [c, c+W) of every frame
+// (a few hundred trajectories) are gathered into a scratch of T rows of W,
+// lifted through all the levels there while they stay in L2, and the bands
+// written out to their final frames. Each value is read from memory once and
+// written once, however many levels; lifting frame by frame instead passes
+// over the whole buffer twice per level (lift, copy back) and out of cache
+// once it exceeds it. Blocks are independent: the natural parallel split.
+// Every coefficient is computed as before (same taps, same order of the
+// additions), so the output does not depend on the block width.
+
+/// The scratch of one block, in bytes: two buffers that fit L2 (1 MiB on the
+/// machines measured; 512 KiB is common) with room for the output rows.
+constexpr std::size_t BlockBytes = 256 * 1024;
+/// Block widths are multiples of this many values (whole cache lines), and
+/// never narrower, even when T is so long that the block outgrows L2.
+constexpr std::size_t BlockQuantum = 16;
+
+/// The row tables of one lifting level on n frames, the same for every
+/// block: reflect() runs once per level and tap, not per frame and block.
+struct LevelRows
 {
-  const Real* bp[Taps > 0 ? Taps : 1];
-  Real cc[Taps > 0 ? Taps : 1];
-  for (int j = 0; j < Taps; ++j)
+  std::size_t n = 0, ne = 0, no = 0;
+  /// no x predictTaps: the frame of x (an even one) under each tap of detail k.
+  std::vector<std::size_t> predict;
+  /// ne x updateTaps: the detail under each tap of approximation m.
+  std::vector<std::size_t> update;
+};
+
+LevelRows levelRows(std::size_t n, const SchemeInfo& s)
+{
+  LevelRows r;
+  r.n = n;
+  r.ne = (n + 1) / 2;
+  r.no = n / 2;
+  const std::ptrdiff_t nn = static_cast<std::ptrdiff_t>(n);
+  const std::ptrdiff_t first = -(s.predictTaps / 2 - 1);
+  // Predict: h[k] = x[2k+1] + sum_j P_j x[2(k+first+j)].
+  for (std::size_t k = 0; k < r.no; ++k)
   {
-    bp[j] = b[j];
-    cc[j] = c[j];
-  }
-  for (std::size_t i = 0; i < n; ++i)
-  {
-    Real s = a[i];
-    for (int j = 0; j < Taps; ++j)
+    for (int j = 0; j < s.predictTaps; ++j)
     {
-      s += cc[j] * bp[j][i];
+      r.predict.push_back(static_cast<std::size_t>(
+        reflect(2 * (static_cast<std::ptrdiff_t>(k) + first + j), nn)));
     }
-    out[i] = s;
   }
+  // Update: l[m] = x[2m] + U_0 h[m-1] + U_1 h[m] (h extended symmetrically).
+  for (std::size_t m = 0; m < r.ne; ++m)
+  {
+    for (int j = 0; j < s.updateTaps; ++j)
+    {
+      r.update.push_back(static_cast<std::size_t>(
+        reflect(2 * (static_cast<std::ptrdiff_t>(m) - 1 + j) + 1, nn) / 2));
+    }
+  }
+  return r;
+}
+
+// out = a + c0 b0 + c1 b1 + ..., added left to right as the frame-wise loop
+// `s = a; s += c[j] * b[j]` did (no FMA: see -ffp-contract=off in CMake).
+// One kernel per tap count, on restrict pointers, so that the compiler
+// vectorises each without alias checks (taps may share a row: reads only).
+template <class Real>
+void lift2(Real* __restrict o, const Real* __restrict a, const Real* __restrict b0,
+  const Real* __restrict b1, Real c0, Real c1, std::size_t w)
+{
+  for (std::size_t i = 0; i < w; ++i)
+    o[i] = a[i] + c0 * b0[i] + c1 * b1[i];
 }
 
 template <class Real>
-void liftFrameAnyTaps(int taps, Real* out, const Real* a, const Real* const* b, const Real* c,
-  std::size_t n)
+void lift4(Real* __restrict o, const Real* __restrict a, const Real* __restrict b0,
+  const Real* __restrict b1, const Real* __restrict b2, const Real* __restrict b3, const Real* c,
+  std::size_t w)
+{
+  const Real c0 = c[0], c1 = c[1], c2 = c[2], c3 = c[3];
+  for (std::size_t i = 0; i < w; ++i)
+    o[i] = a[i] + c0 * b0[i] + c1 * b1[i] + c2 * b2[i] + c3 * b3[i];
+}
+
+template <class Real>
+void lift6(Real* __restrict o, const Real* __restrict a, const Real* __restrict b0,
+  const Real* __restrict b1, const Real* __restrict b2, const Real* __restrict b3,
+  const Real* __restrict b4, const Real* __restrict b5, const Real* c, std::size_t w)
+{
+  const Real c0 = c[0], c1 = c[1], c2 = c[2], c3 = c[3], c4 = c[4], c5 = c[5];
+  for (std::size_t i = 0; i < w; ++i)
+    o[i] = a[i] + c0 * b0[i] + c1 * b1[i] + c2 * b2[i] + c3 * b3[i] + c4 * b4[i] + c5 * b5[i];
+}
+
+/// One lifting step on one row of a block: out = a + sum_j c[j] b[j].
+template <class Real>
+void liftRow(int taps, Real* out, const Real* a, const Real* const* b, const Real* c, std::size_t w)
 {
   switch (taps)
   {
     case 2:
-      liftFrame<2>(out, a, b, c, n);
+      lift2(out, a, b[0], b[1], c[0], c[1], w);
       break;
     case 4:
-      liftFrame<4>(out, a, b, c, n);
+      lift4(out, a, b[0], b[1], b[2], b[3], c, w);
       break;
     case 6:
-      liftFrame<6>(out, a, b, c, n);
+      lift6(out, a, b[0], b[1], b[2], b[3], b[4], b[5], c, w);
       break;
     default:
-      std::memcpy(out, a, n * sizeof(Real));
+      std::memcpy(out, a, w * sizeof(Real));
   }
 }
 
-/// Runs step(frame, begin, end) over `frames` frames of frameSize values,
-/// split into chunks so that both few long frames and many short ones keep
-/// every thread busy.
-template <class Step>
-void forEachFrameChunk(std::size_t frames, std::size_t frameSize, Step&& step)
+/// Splits the frameSize columns into blocks of about BlockBytes of scratch
+/// (`rows` rows of Real) and runs block(begin, width, scratch) on each, in
+/// parallel; each task allocates its scratch once for all its blocks.
+template <class Real, class Block>
+void forEachColumnBlock(std::size_t frameSize, std::size_t rows, Block&& block)
 {
-  constexpr std::size_t Chunk = 1 << 14;
-  const std::size_t chunks = (frameSize + Chunk - 1) / Chunk;
-  parallelFor(frames * chunks, 1, [&](std::size_t b, std::size_t e) {
-    for (std::size_t w = b; w < e; ++w)
-    {
-      const std::size_t f = w / chunks;
-      const std::size_t begin = (w % chunks) * Chunk;
-      step(f, begin, std::min(frameSize, begin + Chunk) - begin);
-    }
-  });
-}
-
-/// One analysis level on the first n frames of `x`, written to `y` as
-/// [l (ceil(n/2) frames) | h (floor(n/2) frames)].
-template <class Real>
-void analyse(const Real* x, Real* y, std::size_t n, std::size_t fs, const SchemeInfo& s)
-{
-  const std::ptrdiff_t nn = static_cast<std::ptrdiff_t>(n);
-  const std::size_t ne = (n + 1) / 2, no = n / 2;
-  Real p[6], u[2] = { Real(s.update[0]), Real(s.update[1]) };
-  for (int j = 0; j < s.predictTaps; ++j)
-  {
-    p[j] = Real(s.predict[j]);
-  }
-  const std::ptrdiff_t first = -(s.predictTaps / 2 - 1);
-  // Predict: h[k] = x[2k+1] + sum_j P_j x[2(k+first+j)].
-  forEachFrameChunk(no, fs, [&](std::size_t k, std::size_t b, std::size_t len) {
-    const Real* taps[6];
-    for (int j = 0; j < s.predictTaps; ++j)
-    {
-      const std::ptrdiff_t xi = reflect(2 * (static_cast<std::ptrdiff_t>(k) + first + j), nn);
-      taps[j] = x + xi * fs + b;
-    }
-    liftFrameAnyTaps(s.predictTaps, y + (ne + k) * fs + b, x + (2 * k + 1) * fs + b, taps, p, len);
-  });
-  // Update: l[m] = x[2m] + U_0 h[m-1] + U_1 h[m] (h extended symmetrically).
-  forEachFrameChunk(ne, fs, [&](std::size_t m, std::size_t b, std::size_t len) {
-    const Real* taps[2];
-    if (s.updateTaps == 2)
-    {
-      for (int j = 0; j < 2; ++j)
+  const std::size_t fit = BlockBytes / (rows * sizeof(Real)) / BlockQuantum * BlockQuantum;
+  const std::size_t widest = std::max(BlockQuantum, fit);
+  const std::size_t workers = static_cast<std::size_t>(std::max(1, threads()));
+  // At least a block per thread while blocks stay a few cache lines wide.
+  const std::size_t blocks = std::max((frameSize + widest - 1) / widest,
+    std::min(workers, frameSize / (8 * BlockQuantum)));
+  const std::size_t width =
+    ((frameSize + blocks - 1) / blocks + BlockQuantum - 1) / BlockQuantum * BlockQuantum;
+  const std::size_t count = (frameSize + width - 1) / width;
+  parallelFor(count, std::max<std::size_t>(1, count / (4 * workers)),
+    [&](std::size_t b0, std::size_t b1) {
+      std::vector<Real> scratch(rows * std::min(width, frameSize));
+      for (std::size_t b = b0; b < b1; ++b)
       {
-        const std::ptrdiff_t xi = reflect(2 * (static_cast<std::ptrdiff_t>(m) - 1 + j) + 1, nn);
-        taps[j] = y + (ne + static_cast<std::size_t>(xi / 2)) * fs + b;
+        const std::size_t begin = b * width;
+        block(begin, std::min(frameSize, begin + width) - begin, scratch.data());
       }
-    }
-    liftFrameAnyTaps(s.updateTaps, y + m * fs + b, x + 2 * m * fs + b, taps, u, len);
-  });
-}
-
-/// The inverse of analyse: from [l | h] in y to the n frames of x.
-template <class Real>
-void synthesise(const Real* y, Real* x, std::size_t n, std::size_t fs, const SchemeInfo& s)
-{
-  const std::ptrdiff_t nn = static_cast<std::ptrdiff_t>(n);
-  const std::size_t ne = (n + 1) / 2, no = n / 2;
-  Real p[6], u[2] = { Real(-s.update[0]), Real(-s.update[1]) };
-  for (int j = 0; j < s.predictTaps; ++j)
-  {
-    p[j] = Real(-s.predict[j]);
-  }
-  const std::ptrdiff_t first = -(s.predictTaps / 2 - 1);
-  // Undo the update: x[2m] = l[m] - U_0 h[m-1] - U_1 h[m].
-  forEachFrameChunk(ne, fs, [&](std::size_t m, std::size_t b, std::size_t len) {
-    const Real* taps[2];
-    if (s.updateTaps == 2)
-    {
-      for (int j = 0; j < 2; ++j)
-      {
-        const std::ptrdiff_t xi = reflect(2 * (static_cast<std::ptrdiff_t>(m) - 1 + j) + 1, nn);
-        taps[j] = y + (ne + static_cast<std::size_t>(xi / 2)) * fs + b;
-      }
-    }
-    liftFrameAnyTaps(s.updateTaps, x + 2 * m * fs + b, y + m * fs + b, taps, u, len);
-  });
-  // Undo the prediction: x[2k+1] = h[k] - sum_j P_j x[2(k+first+j)].
-  forEachFrameChunk(no, fs, [&](std::size_t k, std::size_t b, std::size_t len) {
-    const Real* taps[6];
-    for (int j = 0; j < s.predictTaps; ++j)
-    {
-      const std::ptrdiff_t xi = reflect(2 * (static_cast<std::ptrdiff_t>(k) + first + j), nn);
-      taps[j] = x + xi * fs + b;
-    }
-    liftFrameAnyTaps(s.predictTaps, x + (2 * k + 1) * fs + b, y + (ne + k) * fs + b, taps, p, len);
-  });
+    });
 }
 
 void checkLevels(std::size_t numFrames, int levels)
@@ -282,18 +279,59 @@ void forwardTransform(Real* frames, std::size_t numFrames, std::size_t frameSize
 {
   checkLevels(numFrames, levels);
   const SchemeInfo& s = schemeInfo(scheme);
-  if (levels == 0)
+  if (levels == 0 || frameSize == 0)
   {
     return;
   }
-  std::vector<Real> scratch(numFrames * frameSize);
-  std::size_t n = numFrames;
-  for (int j = 1; j <= levels; ++j)
+  std::vector<LevelRows> plan;
+  for (std::size_t n = numFrames; plan.size() < static_cast<std::size_t>(levels); n = (n + 1) / 2)
   {
-    analyse(frames, scratch.data(), n, frameSize, s);
-    std::memcpy(frames, scratch.data(), n * frameSize * sizeof(Real));
-    n = (n + 1) / 2;
+    plan.push_back(levelRows(n, s));
   }
+  Real p[6], u[2] = { Real(s.update[0]), Real(s.update[1]) };
+  for (int j = 0; j < s.predictTaps; ++j)
+  {
+    p[j] = Real(s.predict[j]);
+  }
+  const std::size_t T = numFrames, half = (T + 1) / 2, fs = frameSize;
+  // Scratch: x (the block's frames, then each level's approximation) and the
+  // next approximation, ping-pong; the details go straight to their frames.
+  forEachColumnBlock<Real>(fs, T + half, [&](std::size_t c, std::size_t w, Real* scratch) {
+    Real* x = scratch;
+    Real* next = scratch + T * w;
+    for (std::size_t t = 0; t < T; ++t)
+    {
+      std::memcpy(x + t * w, frames + t * fs + c, w * sizeof(Real));
+    }
+    for (int j = 0; j < levels; ++j)
+    {
+      const LevelRows& r = plan[j];
+      // h[k] is band frame ne + k, final: written to the output at once.
+      const auto h = [&](std::size_t k) { return frames + (r.ne + k) * fs + c; };
+      for (std::size_t k = 0; k < r.no; ++k)
+      {
+        const Real* taps[6];
+        for (int i = 0; i < s.predictTaps; ++i)
+        {
+          taps[i] = x + r.predict[k * s.predictTaps + i] * w;
+        }
+        liftRow(s.predictTaps, h(k), x + (2 * k + 1) * w, taps, p, w);
+      }
+      // The last level's approximation is band 0, also final.
+      const bool last = j + 1 == levels;
+      for (std::size_t m = 0; m < r.ne; ++m)
+      {
+        const Real* taps[2];
+        for (int i = 0; i < s.updateTaps; ++i)
+        {
+          taps[i] = h(r.update[m * s.updateTaps + i]);
+        }
+        Real* l = last ? frames + m * fs + c : next + m * w;
+        liftRow(s.updateTaps, l, x + 2 * m * w, taps, u, w);
+      }
+      std::swap(x, next);
+    }
+  });
 }
 
 template <class Real>
@@ -311,17 +349,63 @@ void inverseTransform(Real* frames, std::size_t numFrames, std::size_t frameSize
     throw Error("Cannot keep " + std::to_string(keptBands) + " of " +
       std::to_string(layout.numBands()) + " subbands.");
   }
-  if (keptBands == 1)
+  if (keptBands == 1 || frameSize == 0)
   {
     return;
   }
-  std::vector<Real> scratch(layout.framesUpToBand(keptBands - 1) * frameSize);
+  // Band b = 1 .. keptBands-1 undoes the level that made l^(level(b)) and
+  // h^(level(b)) out of the framesUpToBand(b) frames of l^(level(b)-1).
+  std::vector<LevelRows> plan;
   for (int b = 1; b < keptBands; ++b)
   {
-    const std::size_t n = layout.framesUpToBand(b); // frames of l^(level(b)-1)
-    std::memcpy(scratch.data(), frames, n * frameSize * sizeof(Real));
-    synthesise(scratch.data(), frames, n, frameSize, s);
+    plan.push_back(levelRows(layout.framesUpToBand(b), s));
   }
+  Real p[6], u[2] = { Real(-s.update[0]), Real(-s.update[1]) };
+  for (int j = 0; j < s.predictTaps; ++j)
+  {
+    p[j] = Real(-s.predict[j]);
+  }
+  const std::size_t rows = plan.back().n, fs = frameSize;
+  // Scratch: each level's output and the previous one (its l), ping-pong;
+  // the details are read from their frames, the first l too.
+  forEachColumnBlock<Real>(fs, 2 * rows, [&](std::size_t c, std::size_t w, Real* scratch) {
+    Real* x = scratch;
+    Real* prev = scratch + rows * w;
+    bool first = true;
+    for (const LevelRows& r : plan)
+    {
+      const auto h = [&](std::size_t k) { return frames + (r.ne + k) * fs + c; };
+      // Undo the update: x[2m] = l[m] - U_0 h[m-1] - U_1 h[m].
+      for (std::size_t m = 0; m < r.ne; ++m)
+      {
+        const Real* taps[2];
+        for (int i = 0; i < s.updateTaps; ++i)
+        {
+          taps[i] = h(r.update[m * s.updateTaps + i]);
+        }
+        const Real* l = first ? frames + m * fs + c : prev + m * w;
+        liftRow(s.updateTaps, x + 2 * m * w, l, taps, u, w);
+      }
+      // Undo the prediction: x[2k+1] = h[k] - sum_j P_j x[2(k+first+j)].
+      for (std::size_t k = 0; k < r.no; ++k)
+      {
+        const Real* taps[6];
+        for (int i = 0; i < s.predictTaps; ++i)
+        {
+          taps[i] = x + r.predict[k * s.predictTaps + i] * w;
+        }
+        liftRow(s.predictTaps, x + (2 * k + 1) * w, h(k), taps, p, w);
+      }
+      first = false;
+      std::swap(x, prev);
+    }
+    // The last level read its details from the frames it rebuilds: it wrote
+    // to scratch, copied out now.
+    for (std::size_t t = 0; t < rows; ++t)
+    {
+      std::memcpy(frames + t * fs + c, prev + t * w, w * sizeof(Real));
+    }
+  });
 }
 
 std::vector<double> synthesisGains(std::size_t numFrames, WaveletScheme scheme, int levels)

@@ -2,8 +2,8 @@
 // The temporal lifting wavelet transform of Payan & Antonini (2007, §6): each
 // vertex trajectory is split into even and odd samples, the odd ones predicted
 // from the evens (P) and the evens updated from the details (U), N times over
-// the approximation (Mallat decomposition). All vertices are lifted at once:
-// a lifting step is an axpy over whole frames of 3V values.
+// the approximation (Mallat decomposition). Many vertices are lifted at once:
+// a block of columns of every frame goes through all the levels in cache.
 #ifndef twcLifting_h
 #define twcLifting_h
 

@@ -5,6 +5,7 @@ add_executable(twc_core_tests
   TestAllocation.cxx
   TestLifting.cxx
   TestQuantizer.cxx
+  TestBlockedExactness.cxx
   TestMetrics.cxx
   TestSequence.cxx
   TestInputCheck.cxx)
