@@ -7,6 +7,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstring>
+#include <memory>
 
 namespace twc
 {
@@ -50,12 +51,16 @@ std::ptrdiff_t reflect(std::ptrdiff_t i, std::ptrdiff_t n)
 // Every coefficient is computed as before (same taps, same order of the
 // additions), so the output does not depend on the block width.
 
-/// The scratch of one block, in bytes: two buffers that fit L2 (1 MiB on the
-/// machines measured; 512 KiB is common) with room for the output rows.
-constexpr std::size_t BlockBytes = 256 * 1024;
-/// Block widths are multiples of this many values (whole cache lines), and
-/// never narrower, even when T is so long that the block outgrows L2.
+/// The scratch of one block, in bytes: half of a 1 MiB L2 (the machines
+/// measured), the rest for the output rows and the other buffers.
+constexpr std::size_t BlockBytes = 512 * 1024;
+/// Block widths are multiples of this many values (whole cache lines).
 constexpr std::size_t BlockQuantum = 16;
+/// And never narrower than this, even when T is so long that the block then
+/// outgrows L2: rows of a cache line or two make short gathers and kernel
+/// loops that cost more than the misses of a block that lives in L3 (at
+/// T = 1400, 128 values ran 20-30 % faster than 64).
+constexpr std::size_t BlockMinWidth = 128;
 
 /// The row tables of one lifting level on n frames, the same for every
 /// block: reflect() runs once per level and tap, not per frame and block.
@@ -66,6 +71,10 @@ struct LevelRows
   std::vector<std::size_t> predict;
   /// ne x updateTaps: the detail under each tap of approximation m.
   std::vector<std::size_t> update;
+  /// The details that must exist before approximation m (its last tap + 1),
+  /// and the evens before detail k: what lets one sweep over the frames
+  /// interleave the two steps, while their rows are still in L1.
+  std::vector<std::size_t> detailsBefore, evensBefore;
 };
 
 LevelRows levelRows(std::size_t n, const SchemeInfo& s)
@@ -88,11 +97,23 @@ LevelRows levelRows(std::size_t n, const SchemeInfo& s)
   // Update: l[m] = x[2m] + U_0 h[m-1] + U_1 h[m] (h extended symmetrically).
   for (std::size_t m = 0; m < r.ne; ++m)
   {
+    std::size_t before = 0;
     for (int j = 0; j < s.updateTaps; ++j)
     {
       r.update.push_back(static_cast<std::size_t>(
         reflect(2 * (static_cast<std::ptrdiff_t>(m) - 1 + j) + 1, nn) / 2));
+      before = std::max(before, r.update.back() + 1);
     }
+    r.detailsBefore.push_back(before);
+  }
+  for (std::size_t k = 0; k < r.no; ++k)
+  {
+    std::size_t before = 0;
+    for (int j = 0; j < s.predictTaps; ++j)
+    {
+      before = std::max(before, r.predict[k * s.predictTaps + j] / 2 + 1);
+    }
+    r.evensBefore.push_back(before);
   }
   return r;
 }
@@ -156,7 +177,7 @@ template <class Real, class Block>
 void forEachColumnBlock(std::size_t frameSize, std::size_t rows, Block&& block)
 {
   const std::size_t fit = BlockBytes / (rows * sizeof(Real)) / BlockQuantum * BlockQuantum;
-  const std::size_t widest = std::max(BlockQuantum, fit);
+  const std::size_t widest = std::max(BlockMinWidth, fit);
   const std::size_t workers = static_cast<std::size_t>(std::max(1, threads()));
   // At least a block per thread while blocks stay a few cache lines wide.
   const std::size_t blocks = std::max((frameSize + widest - 1) / widest,
@@ -166,11 +187,12 @@ void forEachColumnBlock(std::size_t frameSize, std::size_t rows, Block&& block)
   const std::size_t count = (frameSize + width - 1) / width;
   parallelFor(count, std::max<std::size_t>(1, count / (4 * workers)),
     [&](std::size_t b0, std::size_t b1) {
-      std::vector<Real> scratch(rows * std::min(width, frameSize));
+      // (uninitialised: every row is written before it is read)
+      const std::unique_ptr<Real[]> scratch(new Real[rows * std::min(width, frameSize)]);
       for (std::size_t b = b0; b < b1; ++b)
       {
         const std::size_t begin = b * width;
-        block(begin, std::min(frameSize, begin + width) - begin, scratch.data());
+        block(begin, std::min(frameSize, begin + width) - begin, scratch.get());
       }
     });
 }
@@ -308,6 +330,23 @@ void forwardTransform(Real* frames, std::size_t numFrames, std::size_t frameSize
       const LevelRows& r = plan[j];
       // h[k] is band frame ne + k, final: written to the output at once.
       const auto h = [&](std::size_t k) { return frames + (r.ne + k) * fs + c; };
+      // The last level's approximation is band 0, also final.
+      const bool last = j + 1 == levels;
+      // One sweep: each l[m] as soon as its details exist, so that the rows
+      // it reads were just read or written by the predictions.
+      std::size_t m = 0;
+      const auto updateWhile = [&](std::size_t details) {
+        for (; m < r.ne && r.detailsBefore[m] <= details; ++m)
+        {
+          const Real* taps[2];
+          for (int i = 0; i < s.updateTaps; ++i)
+          {
+            taps[i] = h(r.update[m * s.updateTaps + i]);
+          }
+          Real* l = last ? frames + m * fs + c : next + m * w;
+          liftRow(s.updateTaps, l, x + 2 * m * w, taps, u, w);
+        }
+      };
       for (std::size_t k = 0; k < r.no; ++k)
       {
         const Real* taps[6];
@@ -316,19 +355,9 @@ void forwardTransform(Real* frames, std::size_t numFrames, std::size_t frameSize
           taps[i] = x + r.predict[k * s.predictTaps + i] * w;
         }
         liftRow(s.predictTaps, h(k), x + (2 * k + 1) * w, taps, p, w);
+        updateWhile(k + 1);
       }
-      // The last level's approximation is band 0, also final.
-      const bool last = j + 1 == levels;
-      for (std::size_t m = 0; m < r.ne; ++m)
-      {
-        const Real* taps[2];
-        for (int i = 0; i < s.updateTaps; ++i)
-        {
-          taps[i] = h(r.update[m * s.updateTaps + i]);
-        }
-        Real* l = last ? frames + m * fs + c : next + m * w;
-        liftRow(s.updateTaps, l, x + 2 * m * w, taps, u, w);
-      }
+      updateWhile(r.no);
       std::swap(x, next);
     }
   });
@@ -375,20 +404,25 @@ void inverseTransform(Real* frames, std::size_t numFrames, std::size_t frameSize
     for (const LevelRows& r : plan)
     {
       const auto h = [&](std::size_t k) { return frames + (r.ne + k) * fs + c; };
-      // Undo the update: x[2m] = l[m] - U_0 h[m-1] - U_1 h[m].
-      for (std::size_t m = 0; m < r.ne; ++m)
-      {
-        const Real* taps[2];
-        for (int i = 0; i < s.updateTaps; ++i)
+      // Undo the update: x[2m] = l[m] - U_0 h[m-1] - U_1 h[m]; in one sweep
+      // with the predictions, each even just before the first odd to need it.
+      std::size_t m = 0;
+      const auto evensWhile = [&](std::size_t evens) {
+        for (; m < r.ne && m < evens; ++m)
         {
-          taps[i] = h(r.update[m * s.updateTaps + i]);
+          const Real* taps[2];
+          for (int i = 0; i < s.updateTaps; ++i)
+          {
+            taps[i] = h(r.update[m * s.updateTaps + i]);
+          }
+          const Real* l = first ? frames + m * fs + c : prev + m * w;
+          liftRow(s.updateTaps, x + 2 * m * w, l, taps, u, w);
         }
-        const Real* l = first ? frames + m * fs + c : prev + m * w;
-        liftRow(s.updateTaps, x + 2 * m * w, l, taps, u, w);
-      }
+      };
       // Undo the prediction: x[2k+1] = h[k] - sum_j P_j x[2(k+first+j)].
       for (std::size_t k = 0; k < r.no; ++k)
       {
+        evensWhile(r.evensBefore[k]);
         const Real* taps[6];
         for (int i = 0; i < s.predictTaps; ++i)
         {
@@ -396,6 +430,7 @@ void inverseTransform(Real* frames, std::size_t numFrames, std::size_t frameSize
         }
         liftRow(s.predictTaps, x + (2 * k + 1) * w, h(k), taps, p, w);
       }
+      evensWhile(r.ne);
       first = false;
       std::swap(x, prev);
     }

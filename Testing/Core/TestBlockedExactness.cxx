@@ -259,7 +259,7 @@ TEST(BlockedLifting, BitIdenticalAcrossBlocks)
   checkTransforms<double>(100, 3 * 2904, 2, false);
   checkTransforms<float>(204, 3 * 1001, 3, false);
   checkTransforms<float>(1025, 3 * 200, 4, false);
-  checkTransforms<double>(2049, 3 * 37, 5, false);
+  checkTransforms<double>(2049, 3 * 100, 5, false);
 }
 
 TEST(BlockedLifting, BitIdenticalOnTwoThreads)
