@@ -48,6 +48,16 @@ void parallelFor(std::size_t n, std::size_t grain,
   }
 }
 
+std::vector<std::size_t> largestFirst(const std::vector<std::size_t>& sizes)
+{
+  std::vector<std::size_t> order(sizes.size());
+  for (std::size_t i = 0; i < order.size(); ++i)
+    order[i] = i;
+  std::stable_sort(order.begin(), order.end(),
+    [&](std::size_t a, std::size_t b) { return sizes[a] > sizes[b]; });
+  return order;
+}
+
 void setThreads(int n)
 {
   const int cores = static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));

@@ -7,6 +7,7 @@
 
 #include <cstddef>
 #include <functional>
+#include <vector>
 
 namespace twc
 {
@@ -15,6 +16,12 @@ namespace twc
 /// parallel. grain is the smallest range worth a task.
 void parallelFor(std::size_t n, std::size_t grain,
   const std::function<void(std::size_t, std::size_t)>& body);
+
+/// The order in which to hand out tasks of these sizes, largest first: the
+/// pool takes them in order, so that the large ones start at once and the
+/// small ones fill the gaps (the finest subband alone holds half of the
+/// coefficients; taken last, it would run alone while the others wait).
+std::vector<std::size_t> largestFirst(const std::vector<std::size_t>& sizes);
 
 /// Runs the codec on `n` threads (0: one per core), by selecting
 /// vtkSMPTools' STDThread backend: Debian's VTK starts on its Sequential one,

@@ -45,9 +45,12 @@ void decodeBands(const Header& file, const SegmentSpan& span,
   const std::size_t fs = 3 * file.numPoints;
   std::vector<std::int32_t> q(layout.framesUpToBand(keptBands - 1) * fs);
   out.assign(q.size(), Real(0));
-  parallelFor(keptBands, 1, [&](std::size_t b0, std::size_t b1) {
-    for (std::size_t b = b0; b < b1; ++b)
+  const std::vector<std::size_t> order = largestFirst(
+    std::vector<std::size_t>(layout.count.begin(), layout.count.begin() + keptBands));
+  parallelFor(keptBands, 1, [&](std::size_t k0, std::size_t k1) {
+    for (std::size_t k = k0; k < k1; ++k)
     {
+      const std::size_t b = order[k];
       const Piece& s = bands[b];
       const bool meshCoded = (s.data[1] & format::BandCodingMeshBit) != 0;
       const bool counted = (s.data[1] & format::BandCodingCountedBit) != 0;

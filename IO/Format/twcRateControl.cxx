@@ -184,27 +184,54 @@ public:
   {
     CodedSteps.clear(); // the payloads no longer match the indices
     const int nb = numBands();
-    std::vector<char> ok(nb, 1);
-    parallelFor(nb, 1, [&](std::size_t b0, std::size_t b1) {
-      for (std::size_t b = b0; b < b1; ++b)
+    for (int b = 0; b < nb; ++b)
+      for (int c = 0; c < 3; ++c)
+        Quantizers[b][c] = QuantizerParams{ steps[3 * b + c], Opt.rounding, 0.0 };
+    // In chunks, not a band a task: the finest band holds half the
+    // coefficients and would keep one thread busy while the others wait.
+    const std::vector<Chunk> chunks = bandChunks();
+    std::vector<char> ok(chunks.size(), 1);
+    parallelFor(chunks.size(), 1, [&](std::size_t k0, std::size_t k1) {
+      for (std::size_t k = k0; k < k1; ++k)
       {
-        for (int c = 0; c < 3; ++c)
-        {
-          Quantizers[b][c] = QuantizerParams{ steps[3 * b + c], Opt.rounding, 0.0 };
-        }
-        const std::size_t first = Refs[b].begin * FrameSize, n = Refs[b].count * FrameSize;
-        ok[b] = quantize(Coefficients.data() + first, n, Quantizers[b].data(), Indices.data() + first);
+        const Chunk& h = chunks[k];
+        ok[k] = quantize(Coefficients.data() + h.first, h.size, Quantizers[h.band].data(),
+          Indices.data() + h.first);
       }
     });
     return std::all_of(ok.begin(), ok.end(), [](char x) { return x != 0; });
   }
 
+  /// A part of one band's coefficients (whole points), for the element-wise passes.
+  struct Chunk
+  {
+    int band = 0;
+    std::size_t first = 0, size = 0;
+  };
+  std::vector<Chunk> bandChunks() const
+  {
+    constexpr std::size_t Values = 3 * 21846; // about 256 KiB of floats
+    std::vector<Chunk> chunks;
+    for (int b = 0; b < numBands(); ++b)
+    {
+      const std::size_t first = Refs[b].begin * FrameSize, n = Refs[b].count * FrameSize;
+      for (std::size_t i = 0; i < n; i += Values)
+        chunks.push_back(Chunk{ b, first + i, std::min(Values, n - i) });
+    }
+    return chunks;
+  }
+
   /// Codes the quantized bands; returns the bytes of all payloads.
   std::size_t codeAll()
   {
-    parallelFor(numBands(), 1, [&](std::size_t b0, std::size_t b1) {
-      for (std::size_t b = b0; b < b1; ++b)
+    std::vector<std::size_t> sizes;
+    for (const BandRef& r : Refs)
+      sizes.push_back(r.count);
+    const std::vector<std::size_t> order = largestFirst(sizes);
+    parallelFor(numBands(), 1, [&](std::size_t k0, std::size_t k1) {
+      for (std::size_t k = k0; k < k1; ++k)
       {
+        const std::size_t b = order[k];
         std::vector<std::uint8_t>& out = Payloads[b];
         out.clear();
         out.push_back(static_cast<std::uint8_t>(Refs[b].local));
@@ -239,12 +266,15 @@ public:
   /// computes it, compared with the original: squared error and maximum error.
   void measureError(double& squaredError, double& maxError)
   {
-    std::vector<Real> r(Coefficients.size());
-    parallelFor(numBands(), 1, [&](std::size_t b0, std::size_t b1) {
-      for (std::size_t b = b0; b < b1; ++b)
+    // One buffer for every pass of a search (a new one would be paged in each time).
+    std::vector<Real>& r = Reconstruction;
+    r.resize(Coefficients.size());
+    const std::vector<Chunk> chunks = bandChunks();
+    parallelFor(chunks.size(), 1, [&](std::size_t k0, std::size_t k1) {
+      for (std::size_t k = k0; k < k1; ++k)
       {
-        const std::size_t first = Refs[b].begin * FrameSize, n = Refs[b].count * FrameSize;
-        dequantize(Indices.data() + first, n, Quantizers[b].data(), r.data() + first);
+        const Chunk& h = chunks[k];
+        dequantize(Indices.data() + h.first, h.size, Quantizers[h.band].data(), r.data() + h.first);
       }
     });
     parallelFor(Segments.size(), 1, [&](std::size_t s0, std::size_t s1) {
@@ -273,13 +303,20 @@ public:
     parallelFor(numBands(), 1, [&](std::size_t b0, std::size_t b1) {
       for (std::size_t b = b0; b < b1; ++b)
       {
+        // Chunk by chunk in a small buffer that stays in cache, in the
+        // order of the coefficients (the same sum as over one buffer).
         const std::size_t first = Refs[b].begin * FrameSize, n = Refs[b].count * FrameSize;
-        std::vector<Real> r(n);
-        dequantize(Indices.data() + first, n, Quantizers[b].data(), r.data());
-        for (std::size_t i = 0; i < n; ++i)
+        constexpr std::size_t Values = 3 * 1366;
+        Real r[Values];
+        for (std::size_t i0 = 0; i0 < n; i0 += Values)
         {
-          const double e = double(Coefficients[first + i]) - double(r[i]);
-          sse[b] += e * e;
+          const std::size_t m = std::min(Values, n - i0);
+          dequantize(Indices.data() + first + i0, m, Quantizers[b].data(), r);
+          for (std::size_t i = 0; i < m; ++i)
+          {
+            const double e = double(Coefficients[first + i0 + i]) - double(r[i]);
+            sse[b] += e * e;
+          }
         }
       }
     });
@@ -328,6 +365,7 @@ public:
   std::size_t FrameSize;
   std::vector<Real> Coefficients;
   std::vector<std::int32_t> Indices;
+  std::vector<Real> Reconstruction; ///< measureError's, kept between passes
   std::vector<std::vector<std::uint8_t>> Payloads;
   std::vector<std::array<QuantizerParams, 3>> Quantizers;
   const CodingOrder* Mesh; ///< null: the paper's coding
