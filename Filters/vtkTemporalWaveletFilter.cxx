@@ -5,6 +5,7 @@
 #include "vtkTWCTemporalGather.h"
 
 #include "twcLifting.h"
+#include "twcParallel.h"
 #include "twcSequence.h"
 #include "twcVTKSequence.h"
 
@@ -39,6 +40,19 @@ public:
 };
 
 vtkStandardNewMacro(vtkTemporalWaveletFilter);
+
+vtkTypeBool vtkTemporalWaveletFilter::ProcessRequest(
+  vtkInformation* request, vtkInformationVector** inputVector, vtkInformationVector* outputVector)
+{
+  if (!request->Has(vtkDemandDrivenPipeline::REQUEST_DATA()))
+  {
+    return this->Superclass::ProcessRequest(request, inputVector, outputVector);
+  }
+  vtkTypeBool result = 0;
+  twc::runWithThreads(this->NumberOfThreads,
+    [&] { result = this->Superclass::ProcessRequest(request, inputVector, outputVector); });
+  return result;
+}
 
 vtkTemporalWaveletFilter::vtkTemporalWaveletFilter()
   : Internals(new vtkInternals(this))

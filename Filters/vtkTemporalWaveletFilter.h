@@ -90,6 +90,20 @@ public:
   vtkGetMacro(Levels, int);
   ///@}
 
+  ///@{
+  /**
+   * Threads the codec runs on: 0 (the default) every core, on the
+   * application's SMP backend, or on STDThread where that is the Sequential
+   * one (Debian's ParaView starts on it); 1 the calling thread only; N at
+   * most N. The result does not depend on it, byte for byte.
+   */
+  vtkSetClampMacro(NumberOfThreads, int, 0, 1024);
+  vtkGetMacro(NumberOfThreads, int);
+  ///@}
+
+  /// Runs the data request with NumberOfThreads.
+  vtkTypeBool ProcessRequest(vtkInformation*, vtkInformationVector**, vtkInformationVector*) override;
+
 protected:
   vtkTemporalWaveletFilter();
   ~vtkTemporalWaveletFilter() override;
@@ -102,6 +116,7 @@ protected:
   int Direction = FORWARD;
   int Wavelet = WAVELET_4_2;
   int Levels = -1;
+  int NumberOfThreads = 0;
 
 private:
   vtkTemporalWaveletFilter(const vtkTemporalWaveletFilter&) = delete;

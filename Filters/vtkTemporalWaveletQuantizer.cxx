@@ -9,6 +9,7 @@
 #include "twcFormat.h"
 #include "twcLifting.h"
 #include "twcMetrics.h"
+#include "twcParallel.h"
 #include "twcQuantizer.h"
 #include "twcSequence.h"
 
@@ -45,6 +46,19 @@ public:
 };
 
 vtkStandardNewMacro(vtkTemporalWaveletQuantizer);
+
+vtkTypeBool vtkTemporalWaveletQuantizer::ProcessRequest(
+  vtkInformation* request, vtkInformationVector** inputVector, vtkInformationVector* outputVector)
+{
+  if (!request->Has(vtkDemandDrivenPipeline::REQUEST_DATA()))
+  {
+    return this->Superclass::ProcessRequest(request, inputVector, outputVector);
+  }
+  vtkTypeBool result = 0;
+  twc::runWithThreads(this->NumberOfThreads,
+    [&] { result = this->Superclass::ProcessRequest(request, inputVector, outputVector); });
+  return result;
+}
 
 vtkTemporalWaveletQuantizer::vtkTemporalWaveletQuantizer()
   : Internals(new vtkInternals(this))

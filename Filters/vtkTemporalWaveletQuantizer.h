@@ -104,6 +104,20 @@ public:
   vtkGetMacro(AchievedKGError, double);
   ///@}
 
+  ///@{
+  /**
+   * Threads the codec runs on: 0 (the default) every core, on the
+   * application's SMP backend, or on STDThread where that is the Sequential
+   * one (Debian's ParaView starts on it); 1 the calling thread only; N at
+   * most N. The result does not depend on it, byte for byte.
+   */
+  vtkSetClampMacro(NumberOfThreads, int, 0, 1024);
+  vtkGetMacro(NumberOfThreads, int);
+  ///@}
+
+  /// Runs the data request with NumberOfThreads.
+  vtkTypeBool ProcessRequest(vtkInformation*, vtkInformationVector**, vtkInformationVector*) override;
+
 protected:
   vtkTemporalWaveletQuantizer();
   ~vtkTemporalWaveletQuantizer() override;
@@ -122,6 +136,7 @@ protected:
   double AchievedRate = 0.0;
   double PredictedKGError = 0.0;
   double AchievedKGError = 0.0;
+  int NumberOfThreads = 0;
 
 private:
   vtkTemporalWaveletQuantizer(const vtkTemporalWaveletQuantizer&) = delete;

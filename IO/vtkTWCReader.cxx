@@ -5,6 +5,7 @@
 #include "twcDecoder.h"
 #include "twcFormat.h"
 #include "twcMetrics.h"
+#include "twcParallel.h"
 #include "twcVTKSequence.h"
 
 #include "vtkCellData.h"
@@ -123,6 +124,19 @@ public:
 };
 
 vtkStandardNewMacro(vtkTWCReader);
+
+vtkTypeBool vtkTWCReader::ProcessRequest(
+  vtkInformation* request, vtkInformationVector** inputVector, vtkInformationVector* outputVector)
+{
+  if (!request->Has(vtkDemandDrivenPipeline::REQUEST_DATA()))
+  {
+    return this->Superclass::ProcessRequest(request, inputVector, outputVector);
+  }
+  vtkTypeBool result = 0;
+  twc::runWithThreads(this->NumberOfThreads,
+    [&] { result = this->Superclass::ProcessRequest(request, inputVector, outputVector); });
+  return result;
+}
 
 vtkTWCReader::vtkTWCReader()
   : Internals(new vtkInternals)

@@ -89,6 +89,20 @@ public:
   /** How many decoded segments are held now. */
   int GetNumberOfCachedSegments() const;
 
+  ///@{
+  /**
+   * Threads the codec runs on: 0 (the default) every core, on the
+   * application's SMP backend, or on STDThread where that is the Sequential
+   * one (Debian's ParaView starts on it); 1 the calling thread only; N at
+   * most N. The result does not depend on it, byte for byte.
+   */
+  vtkSetClampMacro(NumberOfThreads, int, 0, 1024);
+  vtkGetMacro(NumberOfThreads, int);
+  ///@}
+
+  /// Runs the data request with NumberOfThreads.
+  vtkTypeBool ProcessRequest(vtkInformation*, vtkInformationVector**, vtkInformationVector*) override;
+
 protected:
   vtkTWCReader();
   ~vtkTWCReader() override;
@@ -107,6 +121,7 @@ protected:
   int NumberOfSegments = 0;
   vtkIdType SegmentLength = 0;
   int NumberOfDecodes = 0;
+  int NumberOfThreads = 0;
 
 private:
   vtkTWCReader(const vtkTWCReader&) = delete;

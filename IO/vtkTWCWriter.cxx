@@ -7,10 +7,10 @@
 #include "twcCodec.h"
 #include "twcDecoder.h"
 #include "twcInputCheck.h"
-#include "twcMetrics.h"
-#include "twcSegment.h"
-#include "twcDecoder.h"
 #include "twcMemory.h"
+#include "twcMetrics.h"
+#include "twcParallel.h"
+#include "twcSegment.h"
 #include "twcStreamEncoder.h"
 #include "twcVTKSequence.h"
 
@@ -300,7 +300,10 @@ vtkTypeBool vtkTWCWriter::ProcessRequest(
   }
   if (request->Has(vtkDemandDrivenPipeline::REQUEST_DATA()))
   {
-    return this->RequestData(request, inputVector, outputVector);
+    int result = 0;
+    twc::runWithThreads(
+      this->NumberOfThreads, [&] { result = this->RequestData(request, inputVector, outputVector); });
+    return result;
   }
   return this->Superclass::ProcessRequest(request, inputVector, outputVector);
 }

@@ -233,6 +233,17 @@ public:
 
   vtkTypeBool ProcessRequest(vtkInformation*, vtkInformationVector**, vtkInformationVector*) override;
 
+  ///@{
+  /**
+   * Threads the codec runs on: 0 (the default) every core, on the
+   * application's SMP backend, or on STDThread where that is the Sequential
+   * one (Debian's ParaView starts on it); 1 the calling thread only; N at
+   * most N. The result does not depend on it, byte for byte.
+   */
+  vtkSetClampMacro(NumberOfThreads, int, 0, 1024);
+  vtkGetMacro(NumberOfThreads, int);
+  ///@}
+
 protected:
   vtkTWCWriter();
   ~vtkTWCWriter() override;
@@ -256,6 +267,7 @@ protected:
   vtkTypeBool MeasureErrors = 1;
   int SegmentLength = 64; // the codec's default, set by the constructor
   int Streaming = STREAMING_AUTOMATIC;
+  int NumberOfThreads = 0;
   int WrittenSegments = 0;
   int InputPasses = 0;
   double WrittenRate = 0.0;

@@ -131,6 +131,21 @@
         <SimpleIntInformationHelper />
         <Documentation>How many time segments the reader decoded so far (a file of one segment: once per Detail Levels value).</Documentation>
       </IntVectorProperty>
+      <IntVectorProperty name="NumberOfThreads"
+                         label="Number of Threads"
+                         command="SetNumberOfThreads"
+                         number_of_elements="1"
+                         default_values="0"
+                         panel_visibility="advanced">
+        <IntRangeDomain name="range" min="0" max="1024" />
+        <Documentation>
+          Threads the codec runs on. 0, the default, takes every core: on
+          ParaView's SMP backend, or on STDThread where that is the
+          Sequential one (Debian's ParaView starts on it, which would leave
+          the codec on one core). 1 runs on ParaView's own thread only; N on
+          at most N. The result is the same, byte for byte, for any number.
+        </Documentation>
+      </IntVectorProperty>
       <Hints>
         <ReaderFactory extensions="twc"
                        file_description="TWC Compressed Animated Mesh" />
@@ -443,6 +458,21 @@
         <SimpleIntInformationHelper />
         <Documentation>How many times the last write read every time step of its input (1 when gathered in memory).</Documentation>
       </IntVectorProperty>
+      <IntVectorProperty name="NumberOfThreads"
+                         label="Number of Threads"
+                         command="SetNumberOfThreads"
+                         number_of_elements="1"
+                         default_values="0"
+                         panel_visibility="advanced">
+        <IntRangeDomain name="range" min="0" max="1024" />
+        <Documentation>
+          Threads the codec runs on. 0, the default, takes every core: on
+          ParaView's SMP backend, or on STDThread where that is the
+          Sequential one (Debian's ParaView starts on it, which would leave
+          the codec on one core). 1 runs on ParaView's own thread only; N on
+          at most N. The result is the same, byte for byte, for any number.
+        </Documentation>
+      </IntVectorProperty>
       <Hints>
         <Property name="Input" show="0" />
         <Property name="FileName" show="0" />
@@ -552,6 +582,21 @@
           <PropertyWidgetDecorator type="GenericDecorator" mode="visibility"
                                    property="Direction" value="0" />
         </Hints>
+      </IntVectorProperty>
+      <IntVectorProperty name="NumberOfThreads"
+                         label="Number of Threads"
+                         command="SetNumberOfThreads"
+                         number_of_elements="1"
+                         default_values="0"
+                         panel_visibility="advanced">
+        <IntRangeDomain name="range" min="0" max="1024" />
+        <Documentation>
+          Threads the codec runs on. 0, the default, takes every core: on
+          ParaView's SMP backend, or on STDThread where that is the
+          Sequential one (Debian's ParaView starts on it, which would leave
+          the codec on one core). 1 runs on ParaView's own thread only; N on
+          at most N. The result is the same, byte for byte, for any number.
+        </Documentation>
       </IntVectorProperty>
       <Hints>
         <ShowInMenu category="Temporal Wavelet" />
@@ -675,6 +720,21 @@
           The point and cell data arrays stored with the geometry, exactly: all
           of them, only those that do not change over time, or none. Their
           bytes count in the rate the steps are chosen for.
+        </Documentation>
+      </IntVectorProperty>
+      <IntVectorProperty name="NumberOfThreads"
+                         label="Number of Threads"
+                         command="SetNumberOfThreads"
+                         number_of_elements="1"
+                         default_values="0"
+                         panel_visibility="advanced">
+        <IntRangeDomain name="range" min="0" max="1024" />
+        <Documentation>
+          Threads the codec runs on. 0, the default, takes every core: on
+          ParaView's SMP backend, or on STDThread where that is the
+          Sequential one (Debian's ParaView starts on it, which would leave
+          the codec on one core). 1 runs on ParaView's own thread only; N on
+          at most N. The result is the same, byte for byte, for any number.
         </Documentation>
       </IntVectorProperty>
       <Hints>

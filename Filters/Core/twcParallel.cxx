@@ -7,6 +7,7 @@
 #include <exception>
 #include <thread>
 #include <mutex>
+#include <string>
 
 namespace twc
 {
@@ -70,6 +71,27 @@ void setThreads(int n)
     vtkSMPTools::SetNestedParallelism(true);
   }
   vtkSMPTools::Initialize(wanted);
+}
+
+void runWithThreads(int n, const std::function<void()>& body)
+{
+  const std::string current = vtkSMPTools::GetBackend() ? vtkSMPTools::GetBackend() : "Sequential";
+  const std::string backend = n == 1 ? "Sequential" : (current == "Sequential" ? "STDThread" : current);
+  // LocalScope restores the configuration when the body returns; an
+  // exception is carried past it so that the restore always runs.
+  std::exception_ptr failure;
+  vtkSMPTools::LocalScope(vtkSMPTools::Config{ std::max(n, 0), backend, true }, [&] {
+    try
+    {
+      body();
+    }
+    catch (...)
+    {
+      failure = std::current_exception();
+    }
+  });
+  if (failure)
+    std::rethrow_exception(failure);
 }
 
 int threads()

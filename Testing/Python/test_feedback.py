@@ -188,6 +188,34 @@ def main():
           {"Rate", "KG error", "Maximum error", "Quantization step"},
           "the writer's Target values: %s" % proxies["TWCWriter"].GetProperty("Target").Available)
 
+    # 6. Number of Threads: the same file, byte for byte, and the same frames
+    # on 1 and 2 threads and by default (every core, STDThread where
+    # ParaView's backend is Sequential); ParaView's own SMP setting is left
+    # as it was.
+    from vtkmodules.vtkCommonCore import vtkSMPTools
+    backend = vtkSMPTools.GetBackend()
+    files = {}
+    for threads in (1, 2, 0):
+        out = os.path.join(args.work, "wave_threads_%d.twc" % threads)
+        if os.path.exists(out):
+            os.remove(out)
+        SaveData(out, proxy=original, Target="KG error", KGError=1.0, NumberofThreads=threads)
+        with open(out, "rb") as f:
+            files[threads] = f.read()
+    check(files[1] == files[2] == files[0] and len(files[1]) > 0,
+          "Number of Threads 1, 2 and 0 write the same %d bytes" % len(files[1]))
+    check(vtkSMPTools.GetBackend() == backend,
+          "ParaView's SMP backend is still %s after the writes (%s)" % (backend, vtkSMPTools.GetBackend()))
+    frames = []
+    for threads in (1, 2):
+        r = OpenDataFile(os.path.join(args.work, "wave_threads_1.twc"))
+        r.NumberofThreads = threads
+        r.UpdatePipeline(original.TimestepValues[T // 2])
+        pts = r.GetClientSideObject().GetOutputDataObject(0).GetPoints().GetData()
+        frames.append([pts.GetTuple3(i) for i in range(pts.GetNumberOfTuples())])
+    check(frames[0] == frames[1] and len(frames[0]) > 0,
+          "the reader on 1 and 2 threads: the same %d coordinates" % len(frames[0]))
+
     if failures:
         print("%d check(s) failed" % len(failures))
         return 1
