@@ -10,7 +10,8 @@ vtk_module_add_module(TWC::Filters
   # Shared by the filters and the writer of TWC::IO; not wrapped.
   PRIVATE_CLASSES
     vtkTWCCoefficients
-    vtkTWCTemporalGather)
+    vtkTWCTemporalGather
+    vtkTWCThreads)
 # The core libraries are static: $<BUILD_INTERFACE:...> keeps them out of the
 # installed module's interface, where they would be meaningless.
 vtk_module_link(TWC::Filters

@@ -3,9 +3,9 @@
 
 #include "vtkTWCCoefficients.h"
 #include "vtkTWCTemporalGather.h"
+#include "vtkTWCThreads.h"
 
 #include "twcLifting.h"
-#include "twcParallel.h"
 #include "twcSequence.h"
 #include "twcVTKSequence.h"
 
@@ -44,14 +44,8 @@ vtkStandardNewMacro(vtkTemporalWaveletFilter);
 vtkTypeBool vtkTemporalWaveletFilter::ProcessRequest(
   vtkInformation* request, vtkInformationVector** inputVector, vtkInformationVector* outputVector)
 {
-  if (!request->Has(vtkDemandDrivenPipeline::REQUEST_DATA()))
-  {
-    return this->Superclass::ProcessRequest(request, inputVector, outputVector);
-  }
-  vtkTypeBool result = 0;
-  twc::runWithThreads(this->NumberOfThreads,
-    [&] { result = this->Superclass::ProcessRequest(request, inputVector, outputVector); });
-  return result;
+  return vtkTWCProcessRequest(request, this->NumberOfThreads,
+    [&] { return this->Superclass::ProcessRequest(request, inputVector, outputVector); });
 }
 
 vtkTemporalWaveletFilter::vtkTemporalWaveletFilter()

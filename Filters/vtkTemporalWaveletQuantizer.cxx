@@ -3,13 +3,13 @@
 
 #include "vtkTWCCoefficients.h"
 #include "vtkTWCTemporalGather.h"
+#include "vtkTWCThreads.h"
 
 #include "twcCodec.h"
 #include "twcContainer.h"
 #include "twcFormat.h"
 #include "twcLifting.h"
 #include "twcMetrics.h"
-#include "twcParallel.h"
 #include "twcQuantizer.h"
 #include "twcSequence.h"
 
@@ -50,14 +50,8 @@ vtkStandardNewMacro(vtkTemporalWaveletQuantizer);
 vtkTypeBool vtkTemporalWaveletQuantizer::ProcessRequest(
   vtkInformation* request, vtkInformationVector** inputVector, vtkInformationVector* outputVector)
 {
-  if (!request->Has(vtkDemandDrivenPipeline::REQUEST_DATA()))
-  {
-    return this->Superclass::ProcessRequest(request, inputVector, outputVector);
-  }
-  vtkTypeBool result = 0;
-  twc::runWithThreads(this->NumberOfThreads,
-    [&] { result = this->Superclass::ProcessRequest(request, inputVector, outputVector); });
-  return result;
+  return vtkTWCProcessRequest(request, this->NumberOfThreads,
+    [&] { return this->Superclass::ProcessRequest(request, inputVector, outputVector); });
 }
 
 vtkTemporalWaveletQuantizer::vtkTemporalWaveletQuantizer()

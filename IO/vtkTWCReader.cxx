@@ -1,11 +1,12 @@
 // SPDX-License-Identifier: BSD-3-Clause
 #include "vtkTWCReader.h"
 
+#include "vtkTWCThreads.h"
+
 #include "twcCodec.h"
 #include "twcDecoder.h"
 #include "twcFormat.h"
 #include "twcMetrics.h"
-#include "twcParallel.h"
 #include "twcVTKSequence.h"
 
 #include "vtkCellData.h"
@@ -128,14 +129,8 @@ vtkStandardNewMacro(vtkTWCReader);
 vtkTypeBool vtkTWCReader::ProcessRequest(
   vtkInformation* request, vtkInformationVector** inputVector, vtkInformationVector* outputVector)
 {
-  if (!request->Has(vtkDemandDrivenPipeline::REQUEST_DATA()))
-  {
-    return this->Superclass::ProcessRequest(request, inputVector, outputVector);
-  }
-  vtkTypeBool result = 0;
-  twc::runWithThreads(this->NumberOfThreads,
-    [&] { result = this->Superclass::ProcessRequest(request, inputVector, outputVector); });
-  return result;
+  return vtkTWCProcessRequest(request, this->NumberOfThreads,
+    [&] { return this->Superclass::ProcessRequest(request, inputVector, outputVector); });
 }
 
 vtkTWCReader::vtkTWCReader()
