@@ -202,7 +202,9 @@ std::vector<Real> randomValues(std::size_t n, unsigned seed)
 template <class Real>
 bool sameBits(const std::vector<Real>& a, const std::vector<Real>& b)
 {
-  return a.size() == b.size() && std::memcmp(a.data(), b.data(), a.size() * sizeof(Real)) == 0;
+  // (memcmp must not see the null data() of empty vectors, even for 0 bytes.)
+  return a.size() == b.size() &&
+    (a.empty() || std::memcmp(a.data(), b.data(), a.size() * sizeof(Real)) == 0);
 }
 
 /// All levels, or (long sequences, for time) 1, the default and the most.
