@@ -53,8 +53,10 @@ bool quantizeScalar(const Real* values, std::size_t n, const double inv[3], cons
     {
       const double v = static_cast<double>(values[i + c]);
       const double m = std::floor(std::abs(v) * inv[c] + rnd[c]);
-      // NaN fails the comparison too: it is clamped, never cast.
-      const bool fits = m <= limit;
+      // NaN fails the comparisons too, and so does a negative magnitude
+      // (a negative step or rounding, which no encoder sets): either is
+      // clamped, never cast (casting -inf is undefined).
+      const bool fits = m >= 0 && m <= limit;
       ok &= fits;
       const std::int32_t qm = static_cast<std::int32_t>(fits ? m : limit);
       q[i + c] = v < 0 ? -qm : qm;

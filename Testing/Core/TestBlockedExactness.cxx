@@ -143,7 +143,8 @@ void oldInverse(Real* frames, std::size_t T, std::size_t fs, WaveletScheme schem
   }
 }
 
-// The previous quantizer.
+// The previous quantizer (with its one change since: a negative magnitude,
+// from a negative step or rounding, fails instead of being cast).
 template <class Real>
 bool oldQuantize(const Real* values, std::size_t n, const twc::QuantizerParams params[3], std::int32_t* q)
 {
@@ -157,7 +158,7 @@ bool oldQuantize(const Real* values, std::size_t n, const twc::QuantizerParams p
     {
       const double v = static_cast<double>(values[i + c]);
       const double m = std::floor(std::abs(v) * inv[c] + rnd[c]);
-      const bool fits = m <= limit;
+      const bool fits = m >= 0 && m <= limit; // (negative: undefined to cast before)
       ok &= fits;
       const std::int32_t qm = static_cast<std::int32_t>(fits ? m : limit);
       q[i + c] = v < 0 ? -qm : qm;
