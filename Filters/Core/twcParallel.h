@@ -29,9 +29,10 @@ std::vector<std::size_t> largestFirst(const std::vector<std::size_t>& sizes);
 /// on the number of threads. For programs (the command-line tool); inside
 /// ParaView the application's own setting is left alone.
 void setThreads(int n);
+
 /// Runs body() with the codec on `n` threads, as a VTK class's
 /// NumberOfThreads asks, and restores the application's setting after:
-/// 0 takes every core (VTK_SMP_MAX_THREADS if set), on the application's
+/// 0 takes the backend's default number (every core), on the application's
 /// backend unless that is the Sequential one (Debian's ParaView starts on
 /// it, which would leave the codec on one core), then on STDThread; 1 runs
 /// on the caller's thread. The output does not depend on it.
