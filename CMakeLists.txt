@@ -35,7 +35,8 @@ find_package(ParaView 5.11 REQUIRED
   COMPONENTS RemotingCore RemotingServerManager VTKExtensionsIOCore VTKExtensionsMisc)
 find_package(VTK REQUIRED COMPONENTS
   CommonCore CommonDataModel CommonExecutionModel CommonSystem
-  IOCore IOLegacy IOXML IOGeometry IOPLY IOExodus FiltersCore)
+  IOCore IOLegacy IOXML IOGeometry IOPLY IOExodus FiltersCore
+  FiltersParallelDIY2) # vtkRedistributeDataSetFilter: twc encode --pieces
 find_package(zstd REQUIRED)
 find_package(ZLIB REQUIRED)
 

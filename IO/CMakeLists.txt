@@ -10,7 +10,8 @@ add_library(twc_vtkio STATIC
   twcVTKSequence.cxx     # every input form -> twc::Sequence
   twcVTKSeriesWriter.cxx # twc::Sequence -> VTK datasets, PVD collections
   twcVTKComposite.cxx    # composite datasets <-> one point set and a block table
-  twcGLTFInput.cxx)      # glTF animations through vtkGLTFReader
+  twcGLTFInput.cxx       # glTF animations through vtkGLTFReader
+  twcVTKPartition.cxx)   # spatial pieces through vtkRedistributeDataSetFilter
 target_include_directories(twc_vtkio PUBLIC "${CMAKE_CURRENT_SOURCE_DIR}")
 target_link_libraries(twc_vtkio
   PUBLIC
@@ -31,7 +32,8 @@ target_link_libraries(twc_vtkio
     VTK::IOExodus
     VTK::IOIOSS # vtkIOSSReader: Exodus files as ParaView 5.11 opens them
   PRIVATE
-    twc_format) # twcOutput: outputs that are complete or absent
+    twc_format # twcOutput: outputs that are complete or absent
+    VTK::FiltersParallelDIY2) # vtkRedistributeDataSetFilter (twcVTKPartition)
 target_compile_options(twc_vtkio PRIVATE $<$<CXX_COMPILER_ID:GNU,Clang>:-Wall -Wextra>)
 
 # The VTK module TWC::IO: vtkTWCReader and vtkTWCWriter.
