@@ -92,13 +92,46 @@ std::vector<std::uint32_t> partitionCells(const Sequence& seq, std::size_t piece
   {
     return std::vector<std::uint32_t>(numCells, 0);
   }
-  // The filter takes the number as an int: 2^30 is the largest power of two
-  // it can hold.
-  if ((pieces & (pieces - 1)) != 0 || pieces > (std::size_t(1) << 30))
+  // The filter takes the number as an int; 2^30 leaves are more than any
+  // mesh this codec holds needs.
+  if (pieces > (std::size_t(1) << 27))
   {
-    throw Error("Cannot split a dataset into " + asked +
-      ": vtkRedistributeDataSetFilter (VTK 9.2) only splits into a power of two "
-      "(2, 4, 8, ... up to 2^30) and would make the next one up.");
+    throw Error("Cannot split a dataset into " + asked + ": at most 2^27 pieces.");
+  }
+  if ((pieces & (pieces - 1)) != 0)
+  {
+    // VTK 9.2's kd-tree splits into a power of two only. Any other number:
+    // eight times as many leaves as pieces (a power of two), grouped in the
+    // tree's order (neighbouring leaves are neighbours in space) into runs
+    // of about equal cell counts, so that the largest piece is at most about
+    // 1/8 of a piece above the mean.
+    std::size_t leaves = 1;
+    while (leaves < 8 * pieces && 2 * leaves <= numCells)
+      leaves *= 2;
+    if (leaves < pieces)
+    {
+      throw Error("Cannot split " + std::to_string(numCells) + " cells into " + asked +
+        ": too few cells for a number of pieces that is not a power of two.");
+    }
+    const std::vector<std::uint32_t> leaf = partitionCells(seq, leaves);
+    std::vector<std::size_t> count(leaves, 0);
+    for (std::uint32_t l : leaf)
+      ++count[l];
+    std::vector<std::uint32_t> group(leaves);
+    std::size_t done = 0, g = 0;
+    for (std::size_t l = 0; l < leaves; ++l)
+    {
+      group[l] = static_cast<std::uint32_t>(g);
+      done += count[l];
+      // Group g is closed once it holds its share, or when each group still
+      // to come needs one of the leaves left.
+      if (g + 1 < pieces && (done >= (g + 1) * numCells / pieces || leaves - l - 1 == pieces - g - 1))
+        ++g;
+    }
+    std::vector<std::uint32_t> piece(numCells);
+    for (std::size_t c = 0; c < numCells; ++c)
+      piece[c] = group[leaf[c]];
+    return piece;
   }
   const std::size_t stored =
     seq.scalar == ScalarKind::Float32 ? seq.points32.size() : seq.points64.size();

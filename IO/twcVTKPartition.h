@@ -27,14 +27,17 @@ namespace twc
 /// hexahedra beam example (Data/) are on the cuts of 8 pieces, against 17 %
 /// for a cube of 16^3 hexahedra.
 ///
-/// `pieces` must be a power of two: vtkRedistributeDataSetFilter of VTK 9.2
-/// makes the next power of two for any other number. pieces == 1 gives all
+/// vtkRedistributeDataSetFilter of VTK 9.2 splits into a power of two only:
+/// for any other number of pieces it is asked for eight times as many
+/// leaves (a power of two), grouped in its order into runs of about equal
+/// cell counts (largest piece 1.03-1.05 times the mean on the tests' meshes,
+/// about twice the points on cuts of the next power of two). pieces == 1 gives all
 /// zeros without running VTK. The split is serial, on this process alone,
 /// but VTK's DIY utilities initialize MPI on the first call in a process
 /// that has not (about 0.3 s once on a 2-core machine).
 ///
-/// Throws twc::Error with a sentence for: pieces == 0, not a power of two, or
-/// more than the cells; a sequence without frames, with too few coordinates,
+/// Throws twc::Error with a sentence for: pieces == 0, more than the cells (or
+/// too few cells for the leaves of a number that is not a power of two); a sequence without frames, with too few coordinates,
 /// invalid cells, polyhedra or cell types VTK does not know; and a split the
 /// filter cannot make, e.g. fewer non-empty pieces than asked for when the
 /// cell centres of frame 0 are too few distinct places.

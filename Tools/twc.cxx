@@ -3,6 +3,7 @@
 #include "twcCodec.h"
 #include "twcDecoder.h"
 #include "twcParallel.h"
+#include "twcPieces.h"
 #include "twcStreamEncoder.h"
 #include "twcConnectivityCoder.h"
 #include "twcFormat.h"
@@ -14,6 +15,7 @@
 #include "twcArrayMetrics.h"
 #include "twcMetrics.h"
 #include "twcOutput.h"
+#include "twcVTKPartition.h"
 #include "twcVTKSequence.h"
 
 #include <algorithm>
@@ -47,7 +49,7 @@ usage:
              [--arrays all|static|none] [--field NAME=BOUND]... [--fields BOUND]
              [--no-displacement] [--renumber] [--paper-weights] [--paper]
              [--animation NAME|INDEX] [--fps F] [--segment L] [--stream]
-             [--threads N] [--max-memory SIZE]
+             [--pieces P] [--threads N] [--max-memory SIZE]
   twc decode IN.twc -o OUT.pvd [--level K] [--frames A:B] [--threads N] [--max-memory SIZE]
   twc info IN.twc [--json] [--max-memory SIZE]
   twc compare ORIGINAL OTHER [--json] [--animation A] [--fps F]
@@ -78,7 +80,7 @@ const CommandHelp Commands[] = {
     "           [--arrays all|static|none] [--field NAME=BOUND]... [--fields BOUND]\n"
     "           [--no-displacement] [--renumber] [--paper-weights] [--paper]\n"
     "           [--animation NAME|INDEX] [--fps F] [--segment L] [--stream]\n"
-    "           [--threads N] [--max-memory SIZE]",
+    "           [--pieces P] [--threads N] [--max-memory SIZE]",
     R"(compress INPUT into OUT.twc; prints the rate, the KG error and the maximum error reached
   --rate BPVF     target bits per vertex per frame, every byte counted (default 2)
   --kg-error PCT  target KG error in percent (met within 1%)
@@ -121,6 +123,11 @@ const CommandHelp Commands[] = {
                   would take more than --max-memory): the target then holds for
                   the whole file through a first pass over the input that fits
                   the models of every segment (rate within about 1 %)
+  --pieces P      split the dataset into P spatial pieces (ParaView's kd-tree
+                  partitioner on the first time step), each coded on its own, so
+                  that the ranks of a parallel ParaView read one piece each; the
+                  target holds for the whole file, and decoding merges the pieces
+                  back into the input's points and cells (a format 4.0 file)
   --threads N     threads (default: one per core); the output is the same for any N
   --max-memory SZ the memory the input may take whole (default: TWC_MAX_MEMORY,
                   else half of the memory available now)
@@ -697,7 +704,7 @@ int encodeCommand(int argc, char** argv)
   const Args a = parseArgs(argc, argv,
     { "-o", "--rate", "--step", "--kg-error", "--max-error", "--wavelet", "--levels",
       "--allocation", "--arrays", "--animation", "--fps", "--segment", "--threads", "--max-memory",
-      "--field", "--fields" });
+      "--field", "--fields", "--pieces" });
   if (a.positional.size() != 1 || !a.options.count("-o"))
   {
     throw UsageError(std::string("usage: ") + findCommand("encode")->usage);
@@ -787,6 +794,16 @@ int encodeCommand(int argc, char** argv)
       throw UsageError("The segment length must be 0 (one segment) or more time steps.");
     opt.segmentFrames = static_cast<std::size_t>(L);
   }
+  std::size_t pieces = 1;
+  if (a.options.count("--pieces"))
+  {
+    const int P = toInteger(a.options.at("--pieces"), "number of pieces");
+    if (P < 1)
+      throw UsageError("The number of pieces must be 1 or more.");
+    if (a.flags.count("--stream"))
+      throw UsageError("--pieces holds the input whole: leave out --stream.");
+    pieces = static_cast<std::size_t>(P);
+  }
   applyThreads(a);
   ProgressBar bar(opt, "encoding");
   if (!endsWith(lowered(a.options.at("-o")), ".twc"))
@@ -797,7 +814,7 @@ int encodeCommand(int argc, char** argv)
   }
   twc::outputFolderOf(a.options.at("-o")); // before the work, not after
   const std::uint64_t budget = maxMemory(a) ? maxMemory(a) : twc::defaultMemoryLimit();
-  if (opt.segmentFrames > 0 && isStreamable(a.positional[0]))
+  if (opt.segmentFrames > 0 && pieces == 1 && isStreamable(a.positional[0]))
   {
     // Held whole, the encoder takes about five times the raw coordinates
     // (the input, the coefficients, their indices, a reconstruction); a
@@ -829,7 +846,14 @@ int encodeCommand(int argc, char** argv)
     std::fprintf(stderr, "twc encode: warning: %s\n", outliers.describe().c_str());
   }
   const auto t1 = std::chrono::steady_clock::now();
-  const twc::EncodeResult r = twc::encode(seq, opt);
+  twc::EncodeResult r;
+  if (pieces > 1)
+  {
+    bar.phase("splitting into " + std::to_string(pieces) + " pieces");
+    r = twc::encodePieces(seq, twc::partitionCells(seq, pieces), pieces, opt);
+  }
+  else
+    r = twc::encode(seq, opt);
   const double encodeTime = seconds(t1);
   bar.phase("writing " + a.options.at("-o"));
   twc::writeFileAtomically(a.options.at("-o"), r.bytes);
@@ -859,6 +883,20 @@ int encodeCommand(int argc, char** argv)
     arrayBytes += static_cast<double>(array.values.size());
   printReport(a, seq, seq.numFrames, seq.arrays, r.header, opt, r.iterations, written.numSegments(),
     r.bytes.size(), e, !r.pointOrder.empty(), arrayBytes, r.arrays);
+  if (written.numPieces() > 1)
+  {
+    std::size_t stored = 0, largest = 0;
+    for (std::size_t k = 0; k < written.numPieces(); ++k)
+    {
+      stored += written.piece(k).header().numPoints;
+      largest = std::max(largest, written.piece(k).cells().numCells());
+    }
+    std::printf("pieces    %zu, each coded on its own: %zu points stored (%zu more than the input's, on "
+                "the cuts), the largest piece %.2f times the mean number of cells\n",
+      written.numPieces(), stored, stored - seq.numPoints,
+      static_cast<double>(largest) * static_cast<double>(written.numPieces()) /
+        static_cast<double>(std::max<std::size_t>(seq.cells.numCells(), 1)));
+  }
   if (!r.pointsFrom.empty())
     std::printf("points    rebuilt from the array '%s' (reference coordinates + %s, within the target): "
                 "the motion is stored once\n", r.pointsFrom.c_str(), r.pointsFrom.c_str());

@@ -15,6 +15,7 @@ add_library(twc_format STATIC
   twcInfo.cxx
   twcMemory.cxx
   twcOutput.cxx
+  twcPieces.cxx
   twcRateControl.cxx
   twcSegment.cxx
   twcStreamEncoder.cxx

@@ -13,6 +13,7 @@
 #include "twcFormat.h"
 #include "twcMemory.h"
 #include "twcParallel.h"
+#include "twcPieces.h"
 #include "twcQuantizer.h"
 
 #include <algorithm>
@@ -112,8 +113,10 @@ struct FileDecoder::Internal
   std::vector<std::uint8_t> Owned; ///< a 1.x file read whole
   int Fd = -1;
   std::string Path;
+  std::uint64_t Base = 0; ///< of a piece of a 4.x file: where its bytes start in Fd
   std::uint64_t Size = 0;
   std::uint64_t Limit = 0;
+  bool CheckEverySection = false; ///< opened from memory: every CRC first, as a whole decode did
 
   int Major = 1;
   Header Head;
@@ -134,6 +137,15 @@ struct FileDecoder::Internal
   FileIndex Index;
   // 1.x: the bands and the time-varying arrays as pieces of Memory.
   std::vector<Piece> Bands1, Arrays1;
+
+  // 4.x: the pieces opened (Parts), the one that describes the file when
+  // none is (Meta: the first opened, else piece 0), and their merge.
+  std::size_t FilePieces = 1;
+  PieceRange Opened{ 0, 1 };
+  std::vector<std::unique_ptr<FileDecoder>> Parts;
+  std::unique_ptr<FileDecoder> MetaOnly;
+  std::unique_ptr<PieceMerger> Merger;
+  const FileDecoder& meta() const { return Parts.empty() ? *MetaOnly : *Parts.front(); }
 
   mutable std::once_flag MeshOnce, PointFieldsOnce, CellFieldsOnce;
   mutable CodingOrder Mesh;
@@ -160,12 +172,13 @@ struct FileDecoder::Internal
     std::size_t done = 0;
     while (done < n)
     {
-      const ssize_t got = ::pread(Fd, buffer.data() + done, n - done, static_cast<off_t>(offset + done));
+      const ssize_t got =
+        ::pread(Fd, buffer.data() + done, n - done, static_cast<off_t>(Base + offset + done));
       if (got < 0 && errno == EINTR)
         continue;
       if (got <= 0)
       {
-        throw Error("Cannot read '" + Path + "' at byte " + std::to_string(offset + done) + ": " +
+        throw Error("Cannot read '" + Path + "' at byte " + std::to_string(Base + offset + done) + ": " +
           (got < 0 ? std::strerror(errno) : "the file became shorter while it was read") + ".");
       }
       done += static_cast<std::size_t>(got);
@@ -194,8 +207,11 @@ struct FileDecoder::Internal
     return p;
   }
 
+  void open(PieceRange pieces);
   void openSegmented();
   void openWhole();
+  void openPieces(PieceRange pieces);
+  DecodeResult decodePieces(std::size_t first, std::size_t last, const DecoderOptions& opt) const;
   void decodeGlobals(const Piece& conn);
   const CodingOrder& mesh() const
   {
@@ -502,7 +518,178 @@ void FileDecoder::Internal::decodeSegment(
   }
 }
 
-FileDecoder::FileDecoder(const std::string& path, std::uint64_t maxMemory)
+/// Reads the preamble and opens what the version says: a 1.x file whole, a
+/// 2.x or 3.x one by its sections, a 4.x one by its pieces.
+void FileDecoder::Internal::open(PieceRange pieces)
+{
+  std::vector<std::uint8_t> pre;
+  const std::size_t n = static_cast<std::size_t>(std::min<std::uint64_t>(Size, format::PreambleSize));
+  Major = readPreamble(read(0, n, pre), n);
+  if (Major == format::PiecesMajor)
+  {
+    if (CheckEverySection)
+      parseContainer(Memory, static_cast<std::size_t>(Size));
+    openPieces(pieces);
+    return;
+  }
+  if (pieces.first > 0 && pieces.count > 0)
+  {
+    throw Error("The file holds one piece; piece " + std::to_string(pieces.first) + " cannot be opened.");
+  }
+  Opened = PieceRange{ 0, pieces.count > 0 ? std::size_t(1) : std::size_t(0) };
+  if (Major == 1)
+  {
+    if (!Memory)
+    {
+      // One segment: the file is read whole, as it always was.
+      read(0, Size, Owned);
+      ::close(Fd);
+      Fd = -1;
+      Memory = Owned.data();
+    }
+    openWhole();
+    return;
+  }
+  if (CheckEverySection)
+    parseContainer(Memory, static_cast<std::size_t>(Size)); // every section checked once
+  openSegmented();
+}
+
+/// 4.x: the piece table and map; each piece opened is a file of its own,
+/// and the file is what their merge gives.
+void FileDecoder::Internal::openPieces(PieceRange range)
+{
+  const PieceTable table = readPieceTable(
+    Size, [this](std::uint64_t o, std::uint64_t n, std::vector<std::uint8_t>& b) { return read(o, n, b); },
+    Limit);
+  FilePieces = table.pieces.size();
+  if (range.first > FilePieces)
+  {
+    throw Error("The file holds " + std::to_string(FilePieces) + " pieces; piece " +
+      std::to_string(range.first) + " cannot be opened.");
+  }
+  Opened.first = range.first;
+  Opened.count = std::min(range.count, FilePieces - range.first);
+  std::vector<std::size_t> indices, points;
+  std::vector<const CellArray*> cells;
+  const auto openOne = [&](std::size_t k) {
+    const PieceEntry& e = table.pieces[k];
+    auto part = std::unique_ptr<FileDecoder>(new FileDecoder(*this, e.offset, e.size));
+    const FileDecoder& f = *part;
+    if (f.numPieces() != 1 || f.versionMajor() == format::PiecesMajor)
+      throw Error("Piece " + std::to_string(k) + " of the file is itself a file of pieces: the file is corrupt.");
+    if (!f.blocks().empty() || f.renumbered())
+    {
+      throw Error("Piece " + std::to_string(k) + " of the file holds " +
+        (f.renumbered() ? std::string("renumbered points") : std::string("a block table")) +
+        ", which this reader cannot merge with other pieces.");
+    }
+    if (!table.map.empty() &&
+      (f.header().numPoints != table.map.points[k].size() || f.cells().numCells() != table.map.cells[k].size()))
+    {
+      throw Error("Piece " + std::to_string(k) + " does not hold the points and cells the piece map gives it: "
+        "the file is corrupt.");
+    }
+    return part;
+  };
+  for (std::size_t k = Opened.first; k < Opened.first + Opened.count; ++k)
+  {
+    Parts.push_back(openOne(k));
+    indices.push_back(k);
+    points.push_back(Parts.back()->header().numPoints);
+    cells.push_back(&Parts.back()->cells());
+  }
+  if (Parts.empty())
+    MetaOnly = openOne(0);
+  // The pieces must be pieces of one time-varying dataset.
+  const FileDecoder& m = meta();
+  const Header& h = m.header();
+  for (const auto& part : Parts)
+  {
+    const Header& o = part->header();
+    bool same = o.kind == h.kind && o.scalar == h.scalar && o.scheme == h.scheme && o.levels == h.levels &&
+      o.numFrames == h.numFrames && o.segmentFrames == h.segmentFrames && part->times() == m.times() &&
+      part->numSegments() == m.numSegments();
+    for (std::size_t s = 0; same && s < m.numSegments(); ++s)
+      same = part->segment(s).first == m.segment(s).first && part->segment(s).frames == m.segment(s).frames &&
+        part->segment(s).levels == m.segment(s).levels;
+    if (!same)
+    {
+      throw Error("The file's pieces differ in their kind, precision, wavelet, time steps or time segments: "
+                  "the file is corrupt.");
+    }
+  }
+  Merger = std::make_unique<PieceMerger>(table.map, indices, points, cells);
+  Head = h;
+  Head.quantizers.clear();
+  Head.numPoints = Merger->numPoints();
+  Times = m.times();
+  Cells = Merger->cells();
+  std::vector<std::vector<DataArray>> statics;
+  for (const auto& part : Parts)
+    statics.push_back(part->staticArrays());
+  if (statics.empty())
+  {
+    // No piece opened: the arrays, without tuples.
+    for (DataArray a : m.staticArrays())
+    {
+      a.values.clear();
+      Static.push_back(std::move(a));
+    }
+  }
+  else
+    Static = Merger->mergeArrays(statics);
+  VaryingDescriptions = m.timeVaryingArrays();
+  Spans.clear();
+  for (std::size_t s = 0; s < m.numSegments(); ++s)
+    Spans.push_back(m.segment(s));
+}
+
+/// 4.x: each piece opened decodes the frames, and they are merged.
+DecodeResult FileDecoder::Internal::decodePieces(
+  std::size_t first, std::size_t last, const DecoderOptions& opt) const
+{
+  DecodeResult result;
+  std::vector<Sequence> parts;
+  for (const auto& part : Parts)
+  {
+    DecodeResult d = part->decodeFrames(first, last, opt);
+    if (parts.empty())
+      result.originalFrames = d.originalFrames;
+    parts.push_back(std::move(d.sequence));
+  }
+  if (!parts.empty())
+  {
+    result.sequence = Merger->merge(parts);
+    return result;
+  }
+  // No piece: the time steps the decode would give, and the arrays without
+  // tuples, so that a rank past the pieces has what the others have.
+  const int dropped = opt.detailLevels < 0 ? 0 : Head.levels - opt.detailLevels;
+  for (const SegmentSpan& span : Spans)
+  {
+    const int skipped = span.levels - std::max(0, span.levels - dropped);
+    const std::size_t n = (span.frames + (std::size_t(1) << skipped) - 1) >> skipped;
+    for (std::size_t m = 0; m < n; ++m)
+    {
+      const std::size_t f = span.first + (m << skipped);
+      if (f >= first && f < last)
+        result.originalFrames.push_back(f);
+    }
+  }
+  Sequence& seq = result.sequence;
+  seq.kind = Head.kind;
+  seq.scalar = Head.scalar;
+  seq.numFrames = result.originalFrames.size();
+  for (std::size_t f : result.originalFrames)
+    seq.times.push_back(Times[f]);
+  seq.arrays = Static;
+  for (const DataArray& a : VaryingDescriptions)
+    seq.arrays.push_back(a);
+  return result;
+}
+
+FileDecoder::FileDecoder(const std::string& path, std::uint64_t maxMemory, PieceRange pieces)
   : I(new Internal)
 {
   I->Path = path;
@@ -516,26 +703,10 @@ FileDecoder::FileDecoder(const std::string& path, std::uint64_t maxMemory)
     throw Error("Cannot open '" + path + "': " + std::strerror(errno) + ".");
   }
   I->Size = size;
-  std::vector<std::uint8_t> pre;
-  const std::uint8_t* p = I->read(0, std::min<std::uint64_t>(I->Size, format::PreambleSize), pre);
-  I->Major = readPreamble(p, static_cast<std::size_t>(std::min<std::uint64_t>(I->Size, format::PreambleSize)));
-  if (I->Major == 1)
-  {
-    // One segment: the file is read whole, as it always was.
-    ::close(I->Fd);
-    I->Fd = -1;
-    I->Owned = readFileBytes(path, I->Limit);
-    I->Memory = I->Owned.data();
-    I->Size = I->Owned.size();
-    I->openWhole();
-  }
-  else
-  {
-    I->openSegmented();
-  }
+  I->open(pieces);
 }
 
-FileDecoder::FileDecoder(const std::uint8_t* data, std::size_t size, std::uint64_t maxMemory)
+FileDecoder::FileDecoder(const std::uint8_t* data, std::size_t size, std::uint64_t maxMemory, PieceRange pieces)
   : I(new Internal)
 {
   I->Path = "the .twc data";
@@ -544,20 +715,51 @@ FileDecoder::FileDecoder(const std::uint8_t* data, std::size_t size, std::uint64
   I->Limit = maxMemory ? maxMemory : defaultMemoryLimit();
   if (I->Limit == 0)
     I->Limit = NoMemoryLimit;
-  I->Major = readPreamble(data, size);
-  if (I->Major == 1)
-    I->openWhole();
+  I->CheckEverySection = true;
+  I->open(pieces);
+}
+
+FileDecoder::FileDecoder(const Internal& parent, std::uint64_t offset, std::uint64_t size)
+  : I(new Internal)
+{
+  I->Path = parent.Path;
+  I->Limit = parent.Limit;
+  I->Size = size;
+  if (parent.Memory)
+  {
+    // The whole file's sections were checked when it opened.
+    I->Memory = parent.Memory + offset;
+  }
   else
   {
-    // Every section checked once, as a whole-file decode always did.
-    parseContainer(data, size);
-    I->openSegmented();
+    I->Base = parent.Base + offset;
+    I->Fd = ::fcntl(parent.Fd, F_DUPFD_CLOEXEC, 0);
+    if (I->Fd < 0)
+      throw Error("Cannot open '" + parent.Path + "' again: " + std::strerror(errno) + ".");
   }
+  I->open(PieceRange{});
 }
 
 FileDecoder::~FileDecoder() = default;
 
 int FileDecoder::versionMajor() const { return I->Major; }
+std::size_t FileDecoder::numPieces() const { return I->FilePieces; }
+PieceRange FileDecoder::openedPieces() const { return I->Opened; }
+const std::vector<std::uint64_t>& FileDecoder::globalPointIds() const
+{
+  static const std::vector<std::uint64_t> none;
+  return I->Merger ? I->Merger->globalPointIds() : none;
+}
+const FileDecoder& FileDecoder::piece(std::size_t k) const
+{
+  if (I->Parts.empty())
+  {
+    if (k == 0 && I->Opened.count == 1)
+      return *this;
+    throw Error("Piece " + std::to_string(k) + " is not open.");
+  }
+  return *I->Parts.at(k);
+}
 const Header& FileDecoder::header() const { return I->Head; }
 const std::vector<double>& FileDecoder::times() const { return I->Times; }
 const CellArray& FileDecoder::cells() const { return I->Cells; }
@@ -566,6 +768,8 @@ std::vector<DataArray> FileDecoder::timeVaryingArrays() const { return I->Varyin
 
 std::string FileDecoder::displacementArray() const
 {
+  if (I->Major == format::PiecesMajor)
+    return I->meta().displacementArray();
   if (!I->Displacement || *I->Displacement >= I->ArrayOrder.size())
     return {};
   const auto& [varying, index] = I->ArrayOrder[*I->Displacement];
@@ -577,6 +781,21 @@ std::vector<DataArray> FileDecoder::describeTimeVaryingArrays() const
   std::vector<DataArray> all = I->VaryingDescriptions;
   if (I->Major == 1)
     return all;
+  if (I->Major == format::PiecesMajor)
+  {
+    // What every piece opened holds of each.
+    for (std::size_t k = 0; k < I->Parts.size(); ++k)
+    {
+      const std::vector<DataArray> one = I->Parts[k]->describeTimeVaryingArrays();
+      for (std::size_t i = 0; i < one.size() && i < all.size(); ++i)
+      {
+        all[i].coding.bytes = (k == 0 ? 0 : all[i].coding.bytes) + one[i].coding.bytes;
+        for (std::size_t c = 0; c < one[i].coding.maxError.size() && c < all[i].coding.maxError.size(); ++c)
+          all[i].coding.maxError[c] = std::max(k == 0 ? 0.0 : all[i].coding.maxError[c], one[i].coding.maxError[c]);
+      }
+    }
+    return all;
+  }
   for (DataArray& a : all)
   {
     a.coding.bytes = 0;
@@ -630,6 +849,8 @@ DecodeResult FileDecoder::decodeFrames(std::size_t first, std::size_t last, cons
       " do not lie within the file's " + std::to_string(h.numFrames) + " time steps (0 to " +
       std::to_string(h.numFrames) + ", the last excluded).");
   }
+  if (I->Major == format::PiecesMajor)
+    return I->decodePieces(first, last, opt);
   const std::size_t s0 = segmentOf(first), s1 = segmentOf(last - 1) + 1;
   // Coefficients, indices and the transform's copy of the segments decoded,
   // checked against the budget before anything is allocated.

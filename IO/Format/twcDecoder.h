@@ -16,20 +16,44 @@
 namespace twc
 {
 
+/// The spatial pieces of a 4.x file to open (twcPieces.h): `count` of them
+/// from `first` (fewer where the file has fewer). All of them by default; a
+/// rank of a parallel run opens its share. A file of one piece (1.x-3.x) is
+/// its piece 0.
+struct PieceRange
+{
+  std::size_t first = 0;
+  std::size_t count = static_cast<std::size_t>(-1);
+};
+
 class FileDecoder
 {
 public:
   /// Opens a file on disk. A 2.x file is read a section at a time (the
-  /// segments when they are decoded); a 1.x file is read whole. `maxMemory`
-  /// as in DecoderOptions bounds what opening it may allocate.
-  explicit FileDecoder(const std::string& path, std::uint64_t maxMemory = 0);
+  /// segments when they are decoded); a 1.x file is read whole; of a 4.x
+  /// file only the pieces in `pieces`. `maxMemory` as in DecoderOptions
+  /// bounds what opening it may allocate.
+  explicit FileDecoder(const std::string& path, std::uint64_t maxMemory = 0, PieceRange pieces = {});
   /// A file already in memory; the bytes must outlive the decoder.
-  FileDecoder(const std::uint8_t* data, std::size_t size, std::uint64_t maxMemory = 0);
+  FileDecoder(const std::uint8_t* data, std::size_t size, std::uint64_t maxMemory = 0,
+    PieceRange pieces = {});
   ~FileDecoder();
   FileDecoder(const FileDecoder&) = delete;
   FileDecoder& operator=(const FileDecoder&) = delete;
 
   int versionMajor() const;
+  /// The spatial pieces the file holds (1 for 1.x-3.x), and those opened.
+  /// The opened ones are seen as one dataset: merged into the dataset they
+  /// were split from when the file has a piece map (its numbering, shared
+  /// points once), else one after the other. With none opened (a rank past
+  /// the file's pieces) the dataset is empty but has the time steps.
+  std::size_t numPieces() const;
+  PieceRange openedPieces() const;
+  /// Of a file with a piece map: the points' ids in the whole dataset (the
+  /// same as their indices when every piece is opened); else empty.
+  const std::vector<std::uint64_t>& globalPointIds() const;
+  /// Piece k's own file, its bytes and its points (k among those opened).
+  const FileDecoder& piece(std::size_t k) const;
   /// For a 2.x file `quantizers` is empty (each segment has its own).
   const Header& header() const;
   const std::vector<double>& times() const;
@@ -60,8 +84,11 @@ public:
   /// against opt.maxMemory before any is allocated.
   DecodeResult decodeFrames(std::size_t first, std::size_t last, const DecoderOptions& opt = {}) const;
 
-private:
   struct Internal;
+
+private:
+  /// A piece of a 4.x file: `size` bytes at `offset` of `parent`'s.
+  FileDecoder(const Internal& parent, std::uint64_t offset, std::uint64_t size);
   std::unique_ptr<Internal> I;
 };
 

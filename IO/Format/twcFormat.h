@@ -18,7 +18,7 @@ constexpr std::uint8_t Magic[8] = { 0x89, 'T', 'W', 'C', 0x0D, 0x0A, 0x1A, 0x0A 
 /// The newest version this code writes and reads. Files of one time segment
 /// are written as 1.0, byte for byte as before segments existed, so that
 /// older readers keep reading them; files of several segments are 2.0.
-constexpr std::uint16_t VersionMajor = 3; ///< a reader refuses majors it does not know; 3: lossy arrays
+constexpr std::uint16_t VersionMajor = 4; ///< a reader refuses majors it does not know; 3: lossy arrays, 4: pieces
 constexpr std::uint16_t VersionMinor = 0; ///< additions a 2.x reader may skip
 constexpr std::uint16_t OldestMajor = 1;  ///< still read: one segment, quantizers in HEAD
 
@@ -43,6 +43,12 @@ constexpr std::uint32_t TagSegment = makeTag('S', 'E', 'G', 'M'); ///< 2.x: one 
 constexpr std::uint32_t TagIndex = makeTag('I', 'N', 'D', 'X');   ///< 2.x: where the segments are
 constexpr std::uint32_t TagDisplacement = makeTag('D', 'I', 'S', 'P'); ///< 3.x: points = reference + an array
 constexpr std::uint32_t TagBlocks = makeTag('B', 'L', 'K', 'S');  ///< 3.x: the block table of a composite input, after CONN
+/// 4.x, a file of several spatial pieces (twcPieces.h): one PIEC section per
+/// piece (its payload a complete 1.x-3.x file), the piece map, the table.
+constexpr std::uint16_t PiecesMajor = 4;
+constexpr std::uint32_t TagPiece = makeTag('P', 'I', 'E', 'C');
+constexpr std::uint32_t TagPieceMap = makeTag('P', 'M', 'A', 'P');
+constexpr std::uint32_t TagPieceTable = makeTag('P', 'T', 'A', 'B');
 
 /// HEAD payload size: kind u8, scalar u8, scheme u8, levels u8, points u64,
 /// frames u64, then per band and coordinate a step (f64) and an offset (f64).

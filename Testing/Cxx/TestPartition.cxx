@@ -72,12 +72,13 @@ std::string errorOf(const std::function<void()>& f)
   return "";
 }
 
-/// The requirements of `--pieces` on `seq` for 2, 4 and 8 pieces, with the
-/// figures printed for the record.
+/// The requirements of `--pieces` on `seq` for 2, 3, 4, 5, 6 and 8 pieces
+/// (VTK's kd-tree makes powers of two; the others group its leaves), with
+/// the figures printed for the record.
 void checkPieces(const Sequence& seq, const std::string& name)
 {
   const std::size_t cells = seq.cells.numCells();
-  for (const std::size_t pieces : { 2u, 4u, 8u })
+  for (const std::size_t pieces : { 2u, 3u, 4u, 5u, 6u, 8u })
   {
     SCOPED_TRACE(name + ", " + std::to_string(pieces) + " pieces");
     const auto start = std::chrono::steady_clock::now();
@@ -155,8 +156,13 @@ TEST(Partition, ErrorsInWords)
   EXPECT_NE(errorOf([&] { partitionCells(grid, 0); }).find("0 pieces"), std::string::npos);
   const std::string tooMany = errorOf([&] { partitionCells(grid, 16); });
   EXPECT_NE(tooMany.find("Cannot split 8 cells into 16 pieces"), std::string::npos) << tooMany;
-  const std::string three = errorOf([&] { partitionCells(grid, 3); });
-  EXPECT_NE(three.find("power of two"), std::string::npos) << three;
+  // 3 pieces of 8 cells: 8 leaves grouped 3, 3, 2.
+  std::vector<std::size_t> three(3, 0);
+  for (const std::uint32_t p : partitionCells(grid, 3))
+    ++three.at(p);
+  EXPECT_EQ(*std::max_element(three.begin(), three.end()), 3u);
+  const std::string few = errorOf([&] { partitionCells(hexGrid(3, 1, 1), 3); });
+  EXPECT_NE(few.find("too few cells"), std::string::npos) << few;
 
   Sequence noFrames = grid;
   noFrames.numFrames = 0;

@@ -787,7 +787,7 @@ TEST(Container, RejectsOtherFilesAndVersions)
   EXPECT_THROW(twc::parseContainer(text, sizeof text), twc::Error);
   std::vector<std::uint8_t> b;
   twc::writePreamble(b);
-  b[8] = 4; // major version 4 (3.0 is read since lossy fields), with a valid checksum
+  b[8] = 5; // major version 5 (4.0 is read since pieces), with a valid checksum
   const std::uint32_t crc = static_cast<std::uint32_t>(crc32(0, b.data(), 12));
   for (int i = 0; i < 4; ++i)
     b[12 + i] = static_cast<std::uint8_t>(crc >> (8 * i));
@@ -795,10 +795,10 @@ TEST(Container, RejectsOtherFilesAndVersions)
   try
   {
     twc::parseContainer(b.data(), b.size());
-    FAIL() << "version 4 accepted";
+    FAIL() << "version 5 accepted";
   }
   catch (const twc::Error& e)
   {
-    EXPECT_NE(std::string(e.what()).find("version 4"), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find("version 5"), std::string::npos) << e.what();
   }
 }

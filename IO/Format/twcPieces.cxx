@@ -1,0 +1,652 @@
+// SPDX-License-Identifier: BSD-3-Clause
+#include "twcPieces.h"
+
+#include "twcByteIO.h"
+#include "twcContainer.h"
+#include "twcFormat.h"
+#include "twcMemory.h"
+
+#include <zstd.h>
+
+#include <algorithm>
+#include <cmath>
+#include <numeric>
+
+namespace twc
+{
+
+namespace
+{
+
+/// Bytes of one tuple of `a` and the number of tuples it has per frame.
+std::size_t tuplesOf(const DataArray& a, std::size_t numPoints, std::size_t numCells)
+{
+  return a.association == DataArray::Association::Point ? numPoints : numCells;
+}
+
+/// `a` restricted to the tuples `ids` (in that order), frame by frame.
+DataArray gatherTuples(const DataArray& a, std::size_t tuples, std::size_t frames,
+  const std::vector<std::uint64_t>& ids)
+{
+  DataArray out = a;
+  const std::size_t tb = a.frameBytes(1);
+  out.values.resize(frames * ids.size() * tb);
+  std::uint8_t* dst = out.values.data();
+  for (std::size_t f = 0; f < frames; ++f)
+  {
+    const std::uint8_t* src = a.values.data() + f * tuples * tb;
+    for (std::uint64_t id : ids)
+    {
+      std::copy_n(src + id * tb, tb, dst);
+      dst += tb;
+    }
+  }
+  return out;
+}
+
+/// The KG error's denominator: the squared distance of every coordinate to
+/// its frame's mean (twcMetrics.h).
+double deviationSquared(const Sequence& seq)
+{
+  double sum = 0;
+  for (std::size_t t = 0; t < seq.numFrames; ++t)
+  {
+    double mean[3] = { 0, 0, 0 };
+    for (std::size_t v = 0; v < seq.numPoints; ++v)
+      for (int c = 0; c < 3; ++c)
+        mean[c] += seq.coordinate(t, v, c);
+    for (double& m : mean)
+      m /= static_cast<double>(seq.numPoints);
+    for (std::size_t v = 0; v < seq.numPoints; ++v)
+      for (int c = 0; c < 3; ++c)
+      {
+        const double d = seq.coordinate(t, v, c) - mean[c];
+        sum += d * d;
+      }
+  }
+  return sum;
+}
+
+/// Writes ids as the first, then the gaps minus one: a piece's ids increase,
+/// and a spatial piece of a mesh numbered along its surface has long runs
+/// of consecutive ids (gaps of 0), which zstd then packs.
+void putIncreasing(ByteWriter& w, const std::vector<std::uint64_t>& ids)
+{
+  for (std::size_t i = 0; i < ids.size(); ++i)
+    w.varint(i == 0 ? ids[0] : ids[i] - ids[i - 1] - 1);
+}
+
+std::vector<std::uint64_t> getIncreasing(ByteReader& r, std::size_t n, std::uint64_t bound, const char* what)
+{
+  std::vector<std::uint64_t> ids(n);
+  std::uint64_t next = 0;
+  for (std::size_t i = 0; i < n; ++i)
+  {
+    const std::uint64_t gap = r.varint();
+    if (gap >= bound - next)
+      throw Error(std::string("The piece map names a ") + what + " past the dataset's: the file is corrupt.");
+    ids[i] = next + gap;
+    next = ids[i] + 1;
+  }
+  return ids;
+}
+
+} // namespace
+
+// ------------------------------------------------------------------ split
+PieceSplit splitPieces(const Sequence& seq, const std::vector<std::uint32_t>& cellPiece, std::size_t numPieces)
+{
+  const std::size_t V = seq.numPoints, C = seq.cells.numCells();
+  if (numPieces == 0)
+    throw Error("The number of pieces must be 1 or more.");
+  if (!seq.blocks.empty())
+  {
+    throw Error("The input has " + std::to_string(seq.blocks.size()) +
+      " blocks: splitting a composite dataset into pieces is not supported yet (apply Merge "
+      "Blocks first, or leave out --pieces).");
+  }
+  if (cellPiece.size() != C)
+  {
+    throw Error("The partition gives a piece to " + std::to_string(cellPiece.size()) + " cells of " +
+      std::to_string(C) + ".");
+  }
+  PieceSplit split;
+  PieceMap& map = split.map;
+  map.numPoints = V;
+  map.numCells = C;
+  map.points.resize(numPieces);
+  map.cells.resize(numPieces);
+  for (std::size_t c = 0; c < C; ++c)
+  {
+    if (cellPiece[c] >= numPieces)
+    {
+      throw Error("The partition puts cell " + std::to_string(c) + " in piece " +
+        std::to_string(cellPiece[c]) + " of " + std::to_string(numPieces) + ".");
+    }
+    map.cells[cellPiece[c]].push_back(c);
+  }
+  // A point belongs to every piece that has a cell using it; a point that no
+  // cell uses goes to piece 0, so that none is lost.
+  std::vector<std::uint32_t> mark(V, std::uint32_t(-1));
+  for (std::size_t p = 0; p < numPieces; ++p)
+  {
+    if (map.cells[p].empty())
+    {
+      throw Error("Piece " + std::to_string(p) + " of " + std::to_string(numPieces) +
+        " would hold no cell: ask for fewer pieces.");
+    }
+    for (std::uint64_t c : map.cells[p])
+      for (std::int64_t k = seq.cells.offsets[c]; k < seq.cells.offsets[c + 1]; ++k)
+      {
+        const std::size_t v = static_cast<std::size_t>(seq.cells.connectivity[k]);
+        if (mark[v] != p)
+        {
+          mark[v] = static_cast<std::uint32_t>(p);
+          map.points[p].push_back(v);
+        }
+      }
+  }
+  for (std::size_t v = 0; v < V; ++v)
+    if (mark[v] == std::uint32_t(-1))
+      map.points[0].push_back(v);
+  for (std::vector<std::uint64_t>& pts : map.points)
+    std::sort(pts.begin(), pts.end());
+
+  // Each piece as a sequence of its own, its points and cells in the order
+  // of the whole one.
+  std::vector<std::int64_t> local(V, -1);
+  for (std::size_t p = 0; p < numPieces; ++p)
+  {
+    const std::vector<std::uint64_t>& pts = map.points[p];
+    const std::vector<std::uint64_t>& cls = map.cells[p];
+    for (std::size_t i = 0; i < pts.size(); ++i)
+      local[pts[i]] = static_cast<std::int64_t>(i);
+    Sequence piece;
+    piece.kind = seq.kind;
+    piece.scalar = seq.scalar;
+    piece.numPoints = pts.size();
+    piece.numFrames = seq.numFrames;
+    piece.times = seq.times;
+    visitPoints(piece, [&](auto& dst) {
+      using Real = typename std::decay_t<decltype(dst)>::value_type;
+      const std::vector<Real>& src = pointsOf<Real>(seq);
+      dst.resize(3 * pts.size() * seq.numFrames);
+      Real* out = dst.data();
+      for (std::size_t t = 0; t < seq.numFrames; ++t)
+        for (std::uint64_t v : pts)
+        {
+          const Real* in = src.data() + (t * V + v) * 3;
+          *out++ = in[0];
+          *out++ = in[1];
+          *out++ = in[2];
+        }
+    });
+    CellArray& cells = piece.cells;
+    cells.types.reserve(cls.size());
+    cells.offsets.reserve(cls.size() + 1);
+    for (std::uint64_t c : cls)
+    {
+      cells.types.push_back(seq.cells.types[c]);
+      for (std::int64_t k = seq.cells.offsets[c]; k < seq.cells.offsets[c + 1]; ++k)
+        cells.connectivity.push_back(local[static_cast<std::size_t>(seq.cells.connectivity[k])]);
+      cells.offsets.push_back(static_cast<std::int64_t>(cells.connectivity.size()));
+    }
+    for (const DataArray& a : seq.arrays)
+    {
+      const bool point = a.association == DataArray::Association::Point;
+      piece.arrays.push_back(gatherTuples(a, tuplesOf(a, V, C), a.timeVarying ? seq.numFrames : 1,
+        point ? pts : cls));
+    }
+    split.pieces.push_back(std::move(piece));
+  }
+  return split;
+}
+
+// ------------------------------------------------------------------ merge
+PieceMerger::PieceMerger(const PieceMap& map, const std::vector<std::size_t>& pieces,
+  const std::vector<std::size_t>& numPoints, const std::vector<const CellArray*>& cells)
+{
+  const std::size_t n = pieces.size();
+  std::vector<std::vector<std::uint64_t>> pointTo(n);
+  if (map.empty())
+  {
+    // The pieces came as pieces: they follow each other.
+    for (std::size_t k = 0; k < n; ++k)
+    {
+      for (std::size_t i = 0; i < numPoints[k]; ++i)
+      {
+        pointTo[k].push_back(PointSource.size());
+        PointSource.push_back(Source{ static_cast<std::uint32_t>(k), i });
+      }
+      for (std::size_t j = 0; j < cells[k]->numCells(); ++j)
+        CellSource.push_back(Source{ static_cast<std::uint32_t>(k), j });
+    }
+  }
+  else
+  {
+    // Numbered as in the dataset they were split from: the union of their
+    // ids in increasing order, a shared point taken from the first piece.
+    std::vector<std::pair<std::uint64_t, Source>> all;
+    for (std::size_t k = 0; k < n; ++k)
+    {
+      const std::vector<std::uint64_t>& ids = map.points[pieces[k]];
+      for (std::size_t i = 0; i < ids.size(); ++i)
+        all.push_back({ ids[i], Source{ static_cast<std::uint32_t>(k), i } });
+    }
+    std::stable_sort(all.begin(), all.end(),
+      [](const auto& a, const auto& b) { return a.first < b.first; });
+    for (std::size_t i = 0; i < all.size(); ++i)
+      if (i == 0 || all[i].first != all[i - 1].first)
+      {
+        GlobalPoints.push_back(all[i].first);
+        PointSource.push_back(all[i].second);
+      }
+    for (std::size_t k = 0; k < n; ++k)
+      for (std::uint64_t id : map.points[pieces[k]])
+        pointTo[k].push_back(static_cast<std::uint64_t>(
+          std::lower_bound(GlobalPoints.begin(), GlobalPoints.end(), id) - GlobalPoints.begin()));
+    std::vector<std::pair<std::uint64_t, Source>> cellIds;
+    for (std::size_t k = 0; k < n; ++k)
+    {
+      const std::vector<std::uint64_t>& ids = map.cells[pieces[k]];
+      for (std::size_t j = 0; j < ids.size(); ++j)
+        cellIds.push_back({ ids[j], Source{ static_cast<std::uint32_t>(k), j } });
+    }
+    std::sort(cellIds.begin(), cellIds.end(), [](const auto& a, const auto& b) { return a.first < b.first; });
+    for (const auto& c : cellIds)
+      CellSource.push_back(c.second);
+  }
+  Cells.types.reserve(CellSource.size());
+  for (const Source& s : CellSource)
+  {
+    const CellArray& from = *cells[s.piece];
+    Cells.types.push_back(from.types[s.index]);
+    for (std::int64_t k = from.offsets[s.index]; k < from.offsets[s.index + 1]; ++k)
+      Cells.connectivity.push_back(static_cast<std::int64_t>(
+        pointTo[s.piece][static_cast<std::size_t>(from.connectivity[k])]));
+    Cells.offsets.push_back(static_cast<std::int64_t>(Cells.connectivity.size()));
+  }
+  PieceTuples.resize(n);
+  for (std::size_t k = 0; k < n; ++k)
+    PieceTuples[k] = { numPoints[k], cells[k]->numCells() };
+}
+
+DataArray PieceMerger::mergeArray(const std::vector<const DataArray*>& parts, std::size_t frames) const
+{
+  const DataArray& first = *parts[0];
+  for (const DataArray* a : parts)
+  {
+    if (a->name != first.name || a->association != first.association || a->vtkType != first.vtkType ||
+      a->components != first.components || a->timeVarying != first.timeVarying)
+    {
+      throw Error("The file's pieces hold different data arrays ('" + first.name + "' and '" + a->name +
+        "'): the file is corrupt.");
+    }
+  }
+  const bool point = first.association == DataArray::Association::Point;
+  const std::vector<Source>& sources = point ? PointSource : CellSource;
+  DataArray out = first;
+  const std::size_t tb = first.frameBytes(1);
+  out.values.resize(frames * sources.size() * tb);
+  std::uint8_t* dst = out.values.data();
+  for (std::size_t f = 0; f < frames; ++f)
+    for (const Source& s : sources)
+    {
+      const std::size_t tuples = point ? PieceTuples[s.piece].first : PieceTuples[s.piece].second;
+      const std::vector<std::uint8_t>& src = parts[s.piece]->values;
+      const std::size_t at = (f * tuples + s.index) * tb;
+      if (at + tb > src.size())
+        throw Error("The data array '" + first.name + "' of a piece is shorter than its piece: the file is corrupt.");
+      std::copy_n(src.data() + at, tb, dst);
+      dst += tb;
+    }
+  out.coding.bytes = 0;
+  for (const DataArray* a : parts)
+  {
+    out.coding.bytes += a->coding.bytes;
+    for (std::size_t c = 0; c < a->coding.maxError.size() && c < out.coding.maxError.size(); ++c)
+      out.coding.maxError[c] = std::max(out.coding.maxError[c], a->coding.maxError[c]);
+  }
+  return out;
+}
+
+std::vector<DataArray> PieceMerger::mergeArrays(const std::vector<std::vector<DataArray>>& parts) const
+{
+  std::vector<DataArray> out;
+  for (std::size_t i = 0; i < parts[0].size(); ++i)
+  {
+    std::vector<const DataArray*> one;
+    for (const std::vector<DataArray>& p : parts)
+    {
+      if (p.size() != parts[0].size())
+        throw Error("The file's pieces hold different numbers of data arrays: the file is corrupt.");
+      one.push_back(&p[i]);
+    }
+    out.push_back(mergeArray(one, 1));
+  }
+  return out;
+}
+
+Sequence PieceMerger::merge(const std::vector<Sequence>& parts) const
+{
+  const Sequence& first = parts[0];
+  Sequence out;
+  out.kind = first.kind;
+  out.scalar = first.scalar;
+  out.numPoints = PointSource.size();
+  out.numFrames = first.numFrames;
+  out.times = first.times;
+  out.cells = Cells;
+  for (const Sequence& p : parts)
+  {
+    if (p.numFrames != first.numFrames || p.scalar != first.scalar || p.arrays.size() != first.arrays.size())
+      throw Error("The file's pieces decode to different time steps or arrays: the file is corrupt.");
+  }
+  visitPoints(out, [&](auto& dst) {
+    using Real = typename std::decay_t<decltype(dst)>::value_type;
+    dst.resize(3 * out.numPoints * out.numFrames);
+    Real* o = dst.data();
+    for (std::size_t t = 0; t < out.numFrames; ++t)
+      for (const Source& s : PointSource)
+      {
+        const Real* in = pointsOf<Real>(parts[s.piece]).data() + (t * parts[s.piece].numPoints + s.index) * 3;
+        *o++ = in[0];
+        *o++ = in[1];
+        *o++ = in[2];
+      }
+  });
+  for (std::size_t i = 0; i < first.arrays.size(); ++i)
+  {
+    std::vector<const DataArray*> one;
+    for (const Sequence& p : parts)
+      one.push_back(&p.arrays[i]);
+    out.arrays.push_back(mergeArray(one, first.arrays[i].timeVarying ? out.numFrames : 1));
+  }
+  return out;
+}
+
+// -------------------------------------------------------------- the map
+void writePieceMap(const PieceMap& map, std::vector<std::uint8_t>& out)
+{
+  ByteWriter w(out);
+  w.varint(map.numPoints);
+  w.varint(map.numCells);
+  w.varint(map.points.size());
+  for (std::size_t p = 0; p < map.points.size(); ++p)
+  {
+    w.varint(map.points[p].size());
+    w.varint(map.cells[p].size());
+  }
+  std::vector<std::uint8_t> raw;
+  ByteWriter r(raw);
+  for (std::size_t p = 0; p < map.points.size(); ++p)
+  {
+    putIncreasing(r, map.points[p]);
+    putIncreasing(r, map.cells[p]);
+  }
+  std::vector<std::uint8_t> packed(ZSTD_compressBound(raw.size()));
+  const std::size_t n = ZSTD_compress(packed.data(), packed.size(), raw.data(), raw.size(), 19);
+  if (ZSTD_isError(n))
+    throw Error(std::string("Compressing the piece map failed: ") + ZSTD_getErrorName(n) + ".");
+  w.bytes(packed.data(), n);
+}
+
+PieceMap readPieceMap(const std::uint8_t* data, std::size_t size, std::uint64_t memoryLimit)
+{
+  ByteReader r(data, size, "piece map");
+  PieceMap map;
+  map.numPoints = r.varint();
+  map.numCells = r.varint();
+  const std::uint64_t P = r.varint();
+  if (map.numPoints == 0 || map.numPoints > format::MaxPoints || map.numCells > format::MaxValues ||
+    P == 0 || P > r.remaining() / 2)
+  {
+    throw Error("The piece map's counts are out of range: the file is corrupt.");
+  }
+  std::vector<std::pair<std::uint64_t, std::uint64_t>> counts(static_cast<std::size_t>(P));
+  double ids = 0;
+  for (auto& [np, nc] : counts)
+  {
+    np = r.varint();
+    nc = r.varint();
+    if (np > map.numPoints || nc > map.numCells)
+      throw Error("A piece of the piece map is larger than the dataset: the file is corrupt.");
+    ids += static_cast<double>(np) + static_cast<double>(nc);
+  }
+  // Every id takes at least one byte of the stream zstd unpacks, at most ten.
+  const unsigned long long declared = ZSTD_getFrameContentSize(data + r.position(), r.remaining());
+  if (declared == ZSTD_CONTENTSIZE_ERROR || declared == ZSTD_CONTENTSIZE_UNKNOWN ||
+    static_cast<double>(declared) < ids || static_cast<double>(declared) > 10 * ids)
+  {
+    throw Error("The piece map is damaged: the file is corrupt.");
+  }
+  checkAllocation(static_cast<double>(declared) + 8 * ids, "Reading the piece map", memoryLimit);
+  std::vector<std::uint8_t> raw(static_cast<std::size_t>(declared));
+  const std::size_t n = ZSTD_decompress(raw.data(), raw.size(), data + r.position(), r.remaining());
+  if (ZSTD_isError(n) || n != raw.size())
+    throw Error("The piece map is damaged: the file is corrupt.");
+  ByteReader ir(raw.data(), raw.size(), "piece map");
+  std::vector<std::uint8_t> pointSeen(static_cast<std::size_t>(map.numPoints), 0);
+  std::vector<std::uint8_t> cellSeen(static_cast<std::size_t>(map.numCells), 0);
+  for (const auto& [np, nc] : counts)
+  {
+    map.points.push_back(getIncreasing(ir, static_cast<std::size_t>(np), map.numPoints, "point"));
+    map.cells.push_back(getIncreasing(ir, static_cast<std::size_t>(nc), map.numCells, "cell"));
+    for (std::uint64_t v : map.points.back())
+      pointSeen[v] = 1;
+    for (std::uint64_t c : map.cells.back())
+    {
+      if (cellSeen[c])
+        throw Error("The piece map puts cell " + std::to_string(c) + " in two pieces: the file is corrupt.");
+      cellSeen[c] = 1;
+    }
+  }
+  if (ir.remaining() != 0 || std::find(pointSeen.begin(), pointSeen.end(), 0) != pointSeen.end() ||
+    std::find(cellSeen.begin(), cellSeen.end(), 0) != cellSeen.end())
+  {
+    throw Error("The piece map leaves points or cells of the dataset out: the file is corrupt.");
+  }
+  return map;
+}
+
+// ------------------------------------------------------- the container
+std::vector<std::uint8_t> assemblePieces(
+  const std::vector<std::vector<std::uint8_t>>& pieces, const PieceMap& map)
+{
+  std::vector<std::uint8_t> out;
+  writePreamble(out, format::PiecesMajor, 0);
+  std::vector<std::uint8_t> table;
+  ByteWriter t(table);
+  t.varint(pieces.size());
+  for (const std::vector<std::uint8_t>& p : pieces)
+  {
+    t.u64(out.size());
+    t.u64(p.size());
+    appendSection(out, format::TagPiece, p.data(), p.size());
+  }
+  std::uint64_t mapOffset = 0;
+  if (!map.empty())
+  {
+    std::vector<std::uint8_t> m;
+    writePieceMap(map, m);
+    mapOffset = out.size();
+    appendSection(out, format::TagPieceMap, m.data(), m.size());
+  }
+  t.u64(mapOffset);
+  const std::uint64_t tableOffset = out.size();
+  appendSection(out, format::TagPieceTable, table.data(), table.size());
+  appendEnd(out, tableOffset);
+  return out;
+}
+
+PieceTable readPieceTable(std::uint64_t fileSize, const ReadAt& read, std::uint64_t memoryLimit)
+{
+  // The section at `offset`, its tag and CRC checked, within [.., end).
+  const auto section = [&](std::uint64_t offset, std::uint64_t end, std::uint32_t tag,
+                         std::vector<std::uint8_t>& buffer) -> std::pair<const std::uint8_t*, std::size_t> {
+    std::vector<std::uint8_t> hb;
+    if (offset > end || end - offset < format::SectionHeaderSize)
+      throw Error("The file's piece table points outside the file: it is truncated or corrupt.");
+    std::uint8_t header[format::SectionHeaderSize];
+    std::copy_n(read(offset, format::SectionHeaderSize, hb), format::SectionHeaderSize, header);
+    const SectionHeader sh = readSectionHeader(header);
+    if (sh.tag != tag || sh.size > end - offset - format::SectionHeaderSize)
+    {
+      throw Error("The file has a " + tagName(sh.tag) + " section at byte " + std::to_string(offset) +
+        " where its " + tagName(tag) + " section should be: it is truncated or corrupt.");
+    }
+    checkAllocation(static_cast<double>(sh.size), "Reading the piece table", memoryLimit);
+    const std::uint8_t* p = read(offset + format::SectionHeaderSize, sh.size, buffer);
+    checkSection(header, p, static_cast<std::size_t>(sh.size), offset);
+    return { p, static_cast<std::size_t>(sh.size) };
+  };
+  const std::uint64_t endSize = format::SectionHeaderSize + format::EndPayloadSize;
+  if (fileSize < format::PreambleSize + endSize)
+    throw Error("The file is too short to hold its end marker: it is truncated.");
+  std::vector<std::uint8_t> eb, tb, mb;
+  const auto [end, endBytes] = section(fileSize - endSize, fileSize, format::TagEnd, eb);
+  ByteReader er(end, endBytes, "end marker");
+  const std::uint64_t tableOffset = er.u64();
+  if (endBytes != format::EndPayloadSize || tableOffset < format::PreambleSize || tableOffset > fileSize - endSize)
+    throw Error("The end marker points outside the file: it is truncated or corrupt.");
+  const auto [table, tableBytes] = section(tableOffset, fileSize - endSize, format::TagPieceTable, tb);
+  ByteReader r(table, tableBytes, "piece table");
+  const std::uint64_t P = r.varint();
+  if (P == 0 || P > r.remaining() / 16)
+    throw Error("The piece table's count of pieces is out of range: the file is corrupt.");
+  PieceTable out;
+  std::uint64_t next = format::PreambleSize;
+  for (std::uint64_t k = 0; k < P; ++k)
+  {
+    PieceEntry e;
+    const std::uint64_t header = r.u64();
+    e.size = r.u64();
+    // The pieces follow each other from the preamble on.
+    if (header != next || e.size > tableOffset - header - format::SectionHeaderSize ||
+      tableOffset - header < format::SectionHeaderSize)
+      throw Error("Piece " + std::to_string(k) + " does not lie where the piece table says: the file is corrupt.");
+    e.offset = header + format::SectionHeaderSize;
+    next = e.offset + e.size;
+    out.pieces.push_back(e);
+  }
+  const std::uint64_t mapOffset = r.u64();
+  if (r.remaining() != 0)
+    throw Error("The piece table has bytes after its entries: the file is corrupt.");
+  if (mapOffset == 0)
+  {
+    if (next != tableOffset)
+      throw Error("The file has bytes between its pieces and its piece table: it is corrupt.");
+    return out;
+  }
+  if (mapOffset != next)
+    throw Error("The piece map does not follow the pieces: the file is corrupt.");
+  const auto [map, mapBytes] = section(mapOffset, tableOffset, format::TagPieceMap, mb);
+  if (mapOffset + format::SectionHeaderSize + mapBytes != tableOffset)
+    throw Error("The file has bytes between its piece map and its piece table: it is corrupt.");
+  out.map = readPieceMap(map, mapBytes, memoryLimit);
+  if (out.map.points.size() != P)
+    throw Error("The piece map and the piece table count different pieces: the file is corrupt.");
+  return out;
+}
+
+// --------------------------------------------------------------- encode
+EncodeResult encodePieces(const Sequence& seq, const std::vector<std::uint32_t>& cellPiece,
+  std::size_t numPieces, const EncoderOptions& opt)
+{
+  seq.validate();
+  if (opt.renumberPoints)
+    throw Error("Pieces keep their point ids (the piece map relies on them): leave out --renumber.");
+  if (opt.autoLevels)
+    throw Error("Pieces share one number of wavelet levels: give --levels N, not auto.");
+  PieceSplit split = splitPieces(seq, cellPiece, numPieces);
+  EncoderOptions po = opt;
+  po.progress = nullptr; // reported piece by piece below
+
+  // A relative bound is relative to the whole array's range, not a piece's.
+  po.fieldBounds.clear();
+  for (const DataArray& a : seq.arrays)
+  {
+    FieldBound b = opt.boundOf(a);
+    if (b.kind == FieldBound::Kind::Relative && lossyCodable(a))
+    {
+      b.components = absoluteBounds(a, tuplesOf(a, seq.numPoints, seq.cells.numCells()), b);
+      b.kind = FieldBound::Kind::Absolute;
+    }
+    po.fieldBounds.emplace_back(a.name, b);
+  }
+  po.otherFields = opt.otherFields;
+
+  std::vector<std::uint8_t> mapBytes;
+  writePieceMap(split.map, mapBytes);
+  // What the file spends outside the pieces: preamble, PIEC headers, PMAP,
+  // PTAB, the end marker.
+  const double outside = static_cast<double>(format::PreambleSize + numPieces * format::SectionHeaderSize +
+    format::SectionHeaderSize + mapBytes.size() + format::SectionHeaderSize + 10 + 16 * numPieces + 8 +
+    format::SectionHeaderSize + format::EndPayloadSize);
+  double piecePoints = 0;
+  for (const Sequence& p : split.pieces)
+    piecePoints += static_cast<double>(p.numPoints);
+  const double T = static_cast<double>(seq.numFrames);
+  if (opt.control == RateControl::Rate)
+  {
+    // One rate over every piece's points: the pieces' bytes add up to the
+    // file's budget less what lies outside them.
+    const double budget = opt.rate * static_cast<double>(seq.numPoints) * T / 8;
+    if (budget <= outside)
+    {
+      throw Error("A rate of " + std::to_string(opt.rate) + " bits per vertex per frame does not even hold the " +
+        std::to_string(numPieces) + " pieces' table (" + std::to_string(static_cast<long long>(outside)) +
+        " bytes): ask for fewer pieces or a higher rate.");
+    }
+    po.rate = (budget - outside) * 8 / (piecePoints * T);
+  }
+  else if (opt.control == RateControl::KGError)
+  {
+    // Each piece's KG error is relative to its own deviation; their squared
+    // errors add up to the whole's when each is scaled by sqrt(D / sum D_p).
+    double pieces = 0;
+    for (const Sequence& p : split.pieces)
+      pieces += deviationSquared(p);
+    const double whole = deviationSquared(seq);
+    if (pieces > 0 && whole > 0)
+      po.kgError = opt.kgError * std::sqrt(whole / pieces);
+  }
+
+  EncodeResult out;
+  std::vector<std::vector<std::uint8_t>> files;
+  for (std::size_t p = 0; p < numPieces; ++p)
+  {
+    opt.reportPhase("piece " + std::to_string(p + 1) + " of " + std::to_string(numPieces));
+    EncodeResult r = encode(split.pieces[p], po);
+    split.pieces[p] = Sequence(); // its memory back
+    out.iterations += r.iterations;
+    out.transformSeconds += r.transformSeconds;
+    out.allocationSeconds += r.allocationSeconds;
+    if (p == 0)
+    {
+      out.header = r.header;
+      out.arrays = r.arrays;
+      out.step = r.step;
+      out.pointsFrom = r.pointsFrom;
+    }
+    else
+    {
+      for (std::size_t i = 0; i < out.arrays.size() && i < r.arrays.size(); ++i)
+      {
+        out.arrays[i].bytes += r.arrays[i].bytes;
+        out.arrays[i].values += r.arrays[i].values;
+        for (std::size_t c = 0; c < out.arrays[i].maxError.size() && c < r.arrays[i].maxError.size(); ++c)
+          out.arrays[i].maxError[c] = std::max(out.arrays[i].maxError[c], r.arrays[i].maxError[c]);
+      }
+      if (r.pointsFrom != out.pointsFrom)
+        out.pointsFrom.clear();
+    }
+    files.push_back(std::move(r.bytes));
+    opt.reportProgress(0.95 * static_cast<double>(p + 1) / static_cast<double>(numPieces));
+  }
+  out.header.numPoints = seq.numPoints;
+  out.bytes = assemblePieces(files, split.map);
+  return out;
+}
+
+} // namespace twc

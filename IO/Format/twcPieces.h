@@ -1,0 +1,122 @@
+// SPDX-License-Identifier: BSD-3-Clause
+// Spatial pieces (format 4.0): a file may hold several pieces of one dataset,
+// each a complete one-piece .twc file of its own (its own points, cells,
+// bands and arrays; points on a boundary stored in every piece that uses
+// them, as ParaView's partitioned data has them), so that each rank of a
+// parallel run codes and decodes only its own, and the format, the decoder
+// and its checks of a piece are those of every other file.
+//
+// A file split by TWC from one dataset (`twc encode --pieces P`) also keeps
+// where each piece's points and cells came from (the piece map), so that the
+// pieces merge back into the dataset that was given, with its point and cell
+// numbering; the decoder does that merge (twcDecoder.h).
+#ifndef twcPieces_h
+#define twcPieces_h
+
+#include "twcCodec.h"
+
+#include <cstdint>
+#include <functional>
+#include <vector>
+
+namespace twc
+{
+
+/// Where the pieces' points and cells lie in the dataset they were split
+/// from: piece p's point i is point points[p][i] there (increasing with i),
+/// its cell j cell cells[p][j]. A point may lie in several pieces, a cell in
+/// exactly one. Empty (no pieces) for a file whose pieces came as pieces.
+struct PieceMap
+{
+  std::uint64_t numPoints = 0, numCells = 0; ///< of the whole dataset
+  std::vector<std::vector<std::uint64_t>> points, cells;
+  bool empty() const { return points.empty(); }
+};
+
+/// One dataset split into pieces: piece p holds the cells with
+/// cellPiece[c] == p (in their order), the points they use (in their order;
+/// points no cell uses go to piece 0, so that none is lost), and the data
+/// arrays restricted to them.
+struct PieceSplit
+{
+  std::vector<Sequence> pieces;
+  PieceMap map;
+};
+PieceSplit splitPieces(const Sequence& seq, const std::vector<std::uint32_t>& cellPiece, std::size_t numPieces);
+
+/// The inverse: decoded pieces merged into one dataset. With a map, the
+/// points and cells of the pieces given (all of a file's, or a rank's share)
+/// are numbered as in the dataset they came from, without the points the
+/// pieces share repeated (the first piece's value of such a point is taken);
+/// without one, the pieces follow each other. Built from the pieces' cells
+/// once, then applied to each decode.
+class PieceMerger
+{
+public:
+  /// `map` is the file's (or empty); `pieces` the indices in it of the pieces
+  /// merged, with their point counts and cells.
+  PieceMerger(const PieceMap& map, const std::vector<std::size_t>& pieces,
+    const std::vector<std::size_t>& numPoints, const std::vector<const CellArray*>& cells);
+  std::size_t numPoints() const { return PointSource.size(); }
+  const CellArray& cells() const { return Cells; }
+  /// The merged points' indices in the whole dataset (a map's), or empty.
+  const std::vector<std::uint64_t>& globalPointIds() const { return GlobalPoints; }
+  /// The pieces' frames (the same frames of each) merged into one sequence;
+  /// every piece must hold the same data arrays.
+  Sequence merge(const std::vector<Sequence>& parts) const;
+  /// Static data arrays of the pieces, merged the same way.
+  std::vector<DataArray> mergeArrays(const std::vector<std::vector<DataArray>>& parts) const;
+
+private:
+  struct Source
+  {
+    std::uint32_t piece;
+    std::uint64_t index;
+  };
+  DataArray mergeArray(const std::vector<const DataArray*>& parts, std::size_t frames) const;
+  std::vector<Source> PointSource, CellSource;
+  std::vector<std::uint64_t> GlobalPoints;
+  std::vector<std::pair<std::size_t, std::size_t>> PieceTuples; ///< each piece's points and cells
+  CellArray Cells;
+};
+
+/// The PMAP payload (docs/FORMAT.md, "Pieces").
+void writePieceMap(const PieceMap& map, std::vector<std::uint8_t>& out);
+/// The inverse; every count is checked against the bytes and `memoryLimit`
+/// before allocating, every id against the dataset's counts, and every cell
+/// must lie in exactly one piece and every point in one at least.
+PieceMap readPieceMap(const std::uint8_t* data, std::size_t size, std::uint64_t memoryLimit);
+
+/// Where each piece's file lies in a 4.x file: the PIEC section's payload.
+struct PieceEntry
+{
+  std::uint64_t offset = 0, size = 0;
+};
+struct PieceTable
+{
+  std::vector<PieceEntry> pieces;
+  PieceMap map;
+};
+/// A 4.0 file from complete one-piece files (each as twc::encode wrote it).
+std::vector<std::uint8_t> assemblePieces(
+  const std::vector<std::vector<std::uint8_t>>& pieces, const PieceMap& map);
+/// Reads the table of a 4.x file of `fileSize` bytes through `read` (n bytes
+/// at an offset, into the buffer or pointing into memory): the end marker,
+/// PTAB and PMAP, each checked; no piece is read.
+using ReadAt = std::function<const std::uint8_t*(
+  std::uint64_t offset, std::uint64_t n, std::vector<std::uint8_t>& buffer)>;
+PieceTable readPieceTable(std::uint64_t fileSize, const ReadAt& read, std::uint64_t memoryLimit);
+
+/// Encodes `seq` as `numPieces` pieces (cellPiece as for splitPieces), each
+/// coded on its own, under one target for the whole file: a step or a
+/// maximum error holds in every piece, so for the file; a rate target is
+/// shared out as one rate over the pieces' points (every byte of the file,
+/// the shared points and the piece map counted); a KG error target is given
+/// to each piece scaled by its share of the dataset's deviation, so that the
+/// squared errors add up to the target's.
+EncodeResult encodePieces(const Sequence& seq, const std::vector<std::uint32_t>& cellPiece,
+  std::size_t numPieces, const EncoderOptions& opt);
+
+} // namespace twc
+
+#endif
