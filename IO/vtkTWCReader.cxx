@@ -47,6 +47,7 @@ public:
   std::unique_ptr<twc::FileDecoder> Decoder;
   bool Loaded = false;
   bool Warned = false; // the renumbered-points warning, once per file
+  std::size_t ShareCount = 1; // the pieces of the file this rank decodes
 
   // The steps published for the current detail levels: their time, the
   // stored frame each stands for, the segment that holds it and its index
@@ -198,7 +199,9 @@ bool vtkTWCReader::LoadFile()
   internals.DropFile();
   try
   {
-    internals.Decoder = std::make_unique<twc::FileDecoder>(this->FileName);
+    // Of a file of pieces, the first only: enough for the time steps and the
+    // levels; RequestData opens the share of the piece asked for.
+    internals.Decoder = std::make_unique<twc::FileDecoder>(this->FileName, 0, twc::PieceRange{ 0, 1 });
   }
   catch (const std::exception& e) // twc::Error in words; also std::bad_alloc on huge inputs
   {
@@ -216,7 +219,41 @@ bool vtkTWCReader::LoadFile()
   this->NumberOfStoredFrames = static_cast<vtkIdType>(h.numFrames);
   this->NumberOfSegments = static_cast<int>(file.numSegments());
   this->SegmentLength = file.numSegments() > 1 ? static_cast<vtkIdType>(h.segmentFrames) : 0;
-  this->FileRate = twc::bitsPerVertexPerFrame(file.fileBytes(), h.numPoints, h.numFrames);
+  this->FileRate = twc::bitsPerVertexPerFrame(file.fileBytes(), file.datasetPoints(), h.numFrames);
+  this->NumberOfFilePieces = static_cast<int>(file.numPieces());
+  return true;
+}
+
+bool vtkTWCReader::OpenShare(int piece, int numPieces)
+{
+  // File piece p goes to rank floor(p K / P): rank r takes the pieces
+  // [ceil(r P / K), ceil((r + 1) P / K)), all of them in a serial session;
+  // with fewer pieces than ranks, the first ranks one each (a file of one
+  // piece on rank 0, as ParaView gives a serial reader's data).
+  vtkInternals& internals = *this->Internals;
+  const std::size_t P = internals.Decoder->numPieces();
+  const std::size_t K = static_cast<std::size_t>(std::max(1, numPieces));
+  const std::size_t r = static_cast<std::size_t>(std::max(0, std::min(piece, numPieces - 1)));
+  const auto start = [&](std::size_t rank) { return (rank * P + K - 1) / K; };
+  const twc::PieceRange share{ start(r), start(r + 1) - start(r) };
+  internals.ShareCount = share.count;
+  const twc::PieceRange opened = internals.Decoder->openedPieces();
+  if (share.count == 0 || (opened.first == share.first && opened.count == share.count))
+  {
+    return true;
+  }
+  try
+  {
+    internals.Decoder = std::make_unique<twc::FileDecoder>(this->FileName, 0, share);
+  }
+  catch (const std::exception& e)
+  {
+    vtkErrorMacro(<< "Cannot read " << this->FileName << ": " << e.what());
+    internals.DropFile();
+    return false;
+  }
+  internals.DropDecoded();
+  internals.CellSource = nullptr;
   return true;
 }
 
@@ -294,6 +331,9 @@ int vtkTWCReader::RequestInformation(
     static_cast<int>(times.size()));
   const double range[2] = { times.front(), times.back() };
   outInfo->Set(vtkStreamingDemandDrivenPipeline::TIME_RANGE(), range, 2);
+  // Each rank decodes its share of a file's pieces (a file of one piece:
+  // rank 0 all of it, the others nothing).
+  outInfo->Set(vtkAlgorithm::CAN_HANDLE_PIECE_REQUEST(), 1);
   return 1;
 }
 
@@ -302,6 +342,17 @@ int vtkTWCReader::RequestData(
 {
   vtkInternals& internals = *this->Internals;
   if (!internals.Loaded && !this->LoadFile())
+  {
+    return 0;
+  }
+  vtkInformation* outInfo = outputVector->GetInformationObject(0);
+  const int piece = outInfo->Has(vtkStreamingDemandDrivenPipeline::UPDATE_PIECE_NUMBER())
+    ? outInfo->Get(vtkStreamingDemandDrivenPipeline::UPDATE_PIECE_NUMBER())
+    : 0;
+  const int numPieces = outInfo->Has(vtkStreamingDemandDrivenPipeline::UPDATE_NUMBER_OF_PIECES())
+    ? outInfo->Get(vtkStreamingDemandDrivenPipeline::UPDATE_NUMBER_OF_PIECES())
+    : 1;
+  if (!this->OpenShare(piece, numPieces))
   {
     return 0;
   }
@@ -322,7 +373,6 @@ int vtkTWCReader::RequestData(
 
   // The step nearest the time asked; the first when no time is asked (a
   // plain Update()), the first or the last for times out of range or NaN.
-  vtkInformation* outInfo = outputVector->GetInformationObject(0);
   std::size_t k = 0;
   if (outInfo->Has(vtkStreamingDemandDrivenPipeline::UPDATE_TIME_STEP()))
   {
@@ -343,6 +393,18 @@ int vtkTWCReader::RequestData(
     }
   }
   const vtkInternals::Step step = steps[k];
+  if (internals.ShareCount == 0)
+  {
+    // A rank without a piece: an empty dataset of the file's kind, at the
+    // time asked, as ParaView's readers give.
+    vtkDataObject* output = vtkDataObject::GetData(outInfo);
+    if (output)
+    {
+      output->Initialize();
+      output->GetInformation()->Set(vtkDataObject::DATA_TIME_STEP(), step.Time);
+    }
+    return 1;
+  }
 
   // The segment that holds it: from the cache (moved to the front), or decoded.
   auto cached = std::find_if(internals.Cache.begin(), internals.Cache.end(),

@@ -79,6 +79,11 @@ public:
   /** Its time segments (1 for a format 1.x file) and their length in frames (0 for one segment). */
   vtkGetMacro(NumberOfSegments, int);
   vtkGetMacro(SegmentLength, vtkIdType);
+  /**
+   * Its spatial pieces (1 but for a format 4.x file, twc encode --pieces):
+   * each rank of a parallel run decodes its share of them.
+   */
+  vtkGetMacro(NumberOfFilePieces, int);
   ///@}
 
   /**
@@ -122,10 +127,14 @@ protected:
   vtkIdType SegmentLength = 0;
   int NumberOfDecodes = 0;
   int NumberOfThreads = 0;
+  int NumberOfFilePieces = 1;
 
 private:
   vtkTWCReader(const vtkTWCReader&) = delete;
   void operator=(const vtkTWCReader&) = delete;
+
+  /// Opens the share of the file's pieces of rank `piece` of `numPieces`.
+  bool OpenShare(int piece, int numPieces);
 
   /// Opens the file (header, times, cells, index) when the name or the file
   /// changed; false (with an error reported) if it cannot be read.

@@ -142,6 +142,7 @@ struct FileDecoder::Internal
   // none is (Meta: the first opened, else piece 0), and their merge.
   std::size_t FilePieces = 1;
   PieceRange Opened{ 0, 1 };
+  std::uint64_t DatasetPoints = 0; ///< 4.x: the whole dataset's (else Head's)
   std::vector<std::unique_ptr<FileDecoder>> Parts;
   std::unique_ptr<FileDecoder> MetaOnly;
   std::unique_ptr<PieceMerger> Merger;
@@ -620,6 +621,14 @@ void FileDecoder::Internal::openPieces(PieceRange range)
     }
   }
   Merger = std::make_unique<PieceMerger>(table.map, indices, points, cells);
+  // Without a map the pieces' points simply add up; those not opened are
+  // counted from their headers.
+  DatasetPoints = table.map.numPoints;
+  if (table.map.empty())
+    for (std::size_t k = 0; k < FilePieces; ++k)
+      DatasetPoints += k >= Opened.first && k < Opened.first + Opened.count
+        ? Parts[k - Opened.first]->header().numPoints
+        : FileDecoder(*this, table.pieces[k].offset, table.pieces[k].size).header().numPoints;
   Head = h;
   Head.quantizers.clear();
   Head.numPoints = Merger->numPoints();
@@ -744,6 +753,10 @@ FileDecoder::~FileDecoder() = default;
 
 int FileDecoder::versionMajor() const { return I->Major; }
 std::size_t FileDecoder::numPieces() const { return I->FilePieces; }
+std::uint64_t FileDecoder::datasetPoints() const
+{
+  return I->Major == format::PiecesMajor ? I->DatasetPoints : I->Head.numPoints;
+}
 PieceRange FileDecoder::openedPieces() const { return I->Opened; }
 const std::vector<std::uint64_t>& FileDecoder::globalPointIds() const
 {

@@ -52,6 +52,10 @@ public:
   /// Of a file with a piece map: the points' ids in the whole dataset (the
   /// same as their indices when every piece is opened); else empty.
   const std::vector<std::uint64_t>& globalPointIds() const;
+  /// The points of the whole dataset (all pieces, shared points once when
+  /// the file has a piece map), whichever pieces are opened: what a rate
+  /// is counted over.
+  std::uint64_t datasetPoints() const;
   /// Piece k's own file, its bytes and its points (k among those opened).
   const FileDecoder& piece(std::size_t k) const;
   /// For a 2.x file `quantizers` is empty (each segment has its own).

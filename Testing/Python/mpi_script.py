@@ -2,7 +2,10 @@
 batch session. Opens a .twc and the original PVD, applies forward -> inverse
 -> Temporal Error and Process Ids, and prints one RESULT line (rank 0).
 
-    pvbatch mpi_script.py PLUGIN FILE.twc ORIGINAL.pvd
+    pvbatch mpi_script.py PLUGIN FILE.twc ORIGINAL.pvd [pieces]
+
+With `pieces` (a file of spatial pieces, twc encode --pieces): the reader
+alone, each rank decoding its share, and the points each rank holds.
 """
 import json
 import sys
@@ -14,18 +17,31 @@ plugin, twc_file, pvd = sys.argv[1:4]
 LoadPlugin(plugin, ns=globals())  # defines TemporalWaveletTransform, TemporalError...
 pm = servermanager.vtkProcessModule.GetProcessModule()
 reader = OpenDataFile(twc_file)
-original = OpenDataFile(pvd)
-forward = TemporalWaveletTransform(Input=reader)
-inverse = TemporalWaveletTransform(Input=forward, Direction="Inverse")
-error = TemporalError(Input=inverse, Reference=original)
-ranks = ProcessIdScalars(Input=error)
-ranks.UpdatePipeline(reader.TimestepValues[7])
-info = ranks.GetDataInformation()
-kg = servermanager.Fetch(error).GetFieldData().GetArray("KGError").GetValue(0)
-print("RESULT " + json.dumps({
-    "ranks": pm.GetNumberOfLocalPartitions(),
-    "points": info.GetNumberOfPoints(),
-    "process_id_range": list(ranks.PointData["ProcessId"].GetRange()),
-    "time_steps": len(reader.TimestepValues),
-    "kg_error": kg,
-}))
+if sys.argv[4:] == ["pieces"]:
+    ranks = ProcessIdScalars(Input=reader)
+    ranks.UpdatePipeline(reader.TimestepValues[7])
+    info = ranks.GetDataInformation()
+    reader.UpdatePropertyInformation()
+    print("RESULT " + json.dumps({
+        "ranks": pm.GetNumberOfLocalPartitions(),
+        "points": info.GetNumberOfPoints(),
+        "cells": info.GetNumberOfCells(),
+        "process_id_range": list(ranks.PointData["ProcessId"].GetRange()),
+        "time_steps": len(reader.TimestepValues),
+    }))
+else:
+    original = OpenDataFile(pvd)
+    forward = TemporalWaveletTransform(Input=reader)
+    inverse = TemporalWaveletTransform(Input=forward, Direction="Inverse")
+    error = TemporalError(Input=inverse, Reference=original)
+    ranks = ProcessIdScalars(Input=error)
+    ranks.UpdatePipeline(reader.TimestepValues[7])
+    info = ranks.GetDataInformation()
+    kg = servermanager.Fetch(error).GetFieldData().GetArray("KGError").GetValue(0)
+    print("RESULT " + json.dumps({
+        "ranks": pm.GetNumberOfLocalPartitions(),
+        "points": info.GetNumberOfPoints(),
+        "process_id_range": list(ranks.PointData["ProcessId"].GetRange()),
+        "time_steps": len(reader.TimestepValues),
+        "kg_error": kg,
+    }))

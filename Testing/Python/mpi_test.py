@@ -4,8 +4,9 @@
     /usr/bin/python3 mpi_test.py --mpirun mpirun --pvbatch pvbatch --plugin TWCPlugin.so
         --twc bin/twc --examples Data --work WORKDIR
 
-The reader is serial: rank 0 decodes and holds every point, rank 1 an empty
-piece, which the filters pass through without complaint. Checks: 2 ranks, all
+A file of one piece: rank 0 decodes and holds every point, rank 1 an empty
+piece, which the filters pass through without complaint. A file of 4 pieces
+(twc encode --pieces 4): each rank decodes its 2. Checks: 2 ranks, all
 2562 points of the wave example, the KG error of forward -> inverse of the
 decoded file against the original equals `twc compare` (the transform is
 lossless), no error messages, no hang (timeout).
@@ -53,6 +54,30 @@ def main():
     check(abs(result["kg_error"] / stats["kg_error_percent"] - 1) < 1e-4,
           "KG error %.6f %% = twc compare %.6f %%" % (result["kg_error"],
                                                       stats["kg_error_percent"]))
+    errors = [l for l in (run.stdout + run.stderr).splitlines() if " ERR| " in l]
+    check(not errors, "no error messages" + ("" if not errors else ": " + errors[0]))
+
+    # A file of 4 spatial pieces: each rank decodes its 2, so both hold points,
+    # all 5120 cells once, and the points of both shares (those on the cut
+    # between the shares twice, the others once).
+    pieced = os.path.join(args.work, "wave_pieces.twc")
+    encoded = subprocess.run([args.twc, "encode", pvd, "-o", pieced, "--rate", "2", "--pieces", "4"],
+                             check=True, capture_output=True, text=True).stdout
+    stored = int(encoded.split("pieces    4, each coded on its own: ")[1].split()[0])
+    run = subprocess.run(command[:-3] + [args.plugin, pieced, pvd, "pieces"],
+                         capture_output=True, text=True, timeout=600)
+    lines = [l for l in run.stdout.splitlines() if l.startswith("RESULT ")]
+    check(run.returncode == 0 and len(lines) == 1,
+          "the pieced file read on 2 ranks (exit code %d, %d result lines)" % (run.returncode, len(lines)))
+    if lines:
+        result = json.loads(lines[0][len("RESULT "):])
+        print(result)
+        check(result["process_id_range"] == [0, 1], "both ranks hold points")
+        check(result["cells"] == 5120, "every cell once over the ranks")
+        check(2562 < result["points"] < stored,
+              "%d points over the ranks, between the input's 2562 and the 4 pieces' %d"
+              % (result["points"], stored))
+        check(result["time_steps"] == 120, "120 time steps")
     errors = [l for l in (run.stdout + run.stderr).splitlines() if " ERR| " in l]
     check(not errors, "no error messages" + ("" if not errors else ": " + errors[0]))
     if failures:
