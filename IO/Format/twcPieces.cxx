@@ -44,29 +44,6 @@ DataArray gatherTuples(const DataArray& a, std::size_t tuples, std::size_t frame
   return out;
 }
 
-/// The KG error's denominator: the squared distance of every coordinate to
-/// its frame's mean (twcMetrics.h).
-double deviationSquared(const Sequence& seq)
-{
-  double sum = 0;
-  for (std::size_t t = 0; t < seq.numFrames; ++t)
-  {
-    double mean[3] = { 0, 0, 0 };
-    for (std::size_t v = 0; v < seq.numPoints; ++v)
-      for (int c = 0; c < 3; ++c)
-        mean[c] += seq.coordinate(t, v, c);
-    for (double& m : mean)
-      m /= static_cast<double>(seq.numPoints);
-    for (std::size_t v = 0; v < seq.numPoints; ++v)
-      for (int c = 0; c < 3; ++c)
-      {
-        const double d = seq.coordinate(t, v, c) - mean[c];
-        sum += d * d;
-      }
-  }
-  return sum;
-}
-
 /// Writes ids as the first, then the gaps minus one: a piece's ids increase,
 /// and a spatial piece of a mesh numbered along its surface has long runs
 /// of consecutive ids (gaps of 0), which zstd then packs.
@@ -550,6 +527,96 @@ PieceTable readPieceTable(std::uint64_t fileSize, const ReadAt& read, std::uint6
 }
 
 // --------------------------------------------------------------- encode
+double outsideBytes(std::size_t numPieces, std::size_t mapBytes)
+{
+  return static_cast<double>(format::PreambleSize + numPieces * format::SectionHeaderSize +
+    (mapBytes ? format::SectionHeaderSize + mapBytes : 0) + format::SectionHeaderSize + 10 +
+    16 * numPieces + 8 + format::SectionHeaderSize + format::EndPayloadSize);
+}
+
+std::vector<double> coordinateSums(const Sequence& seq)
+{
+  std::vector<double> sums(3 * seq.numFrames, 0.0);
+  for (std::size_t t = 0; t < seq.numFrames; ++t)
+    for (std::size_t v = 0; v < seq.numPoints; ++v)
+      for (int c = 0; c < 3; ++c)
+        sums[3 * t + c] += seq.coordinate(t, v, c);
+  return sums;
+}
+
+double deviationSquared(const Sequence& seq, const std::vector<double>& means)
+{
+  std::vector<double> m = means;
+  if (m.empty())
+  {
+    m = coordinateSums(seq);
+    for (double& x : m)
+      x /= static_cast<double>(std::max<std::size_t>(seq.numPoints, 1));
+  }
+  double sum = 0;
+  for (std::size_t t = 0; t < seq.numFrames; ++t)
+    for (std::size_t v = 0; v < seq.numPoints; ++v)
+      for (int c = 0; c < 3; ++c)
+      {
+        const double d = seq.coordinate(t, v, c) - m[3 * t + c];
+        sum += d * d;
+      }
+  return sum;
+}
+
+EncoderOptions absoluteFieldBounds(const Sequence& seq, const EncoderOptions& opt,
+  const std::vector<std::vector<double>>& ranges)
+{
+  // A relative bound is relative to the whole array's range, not a piece's.
+  EncoderOptions po = opt;
+  po.fieldBounds.clear();
+  for (std::size_t i = 0; i < seq.arrays.size(); ++i)
+  {
+    const DataArray& a = seq.arrays[i];
+    FieldBound b = opt.boundOf(a);
+    if (b.kind == FieldBound::Kind::Relative && lossyCodable(a))
+    {
+      b.components.clear();
+      for (int c = 0; c < a.components; ++c)
+      {
+        const double lo = ranges[i][2 * c], hi = ranges[i][2 * c + 1];
+        b.components.push_back(hi >= lo ? b.value * (hi - lo) : 0.0);
+      }
+      b.kind = FieldBound::Kind::Absolute;
+    }
+    po.fieldBounds.emplace_back(a.name, b);
+  }
+  po.otherFields = opt.otherFields;
+  return po;
+}
+
+EncoderOptions pieceOptions(const EncoderOptions& opt, const PieceTotals& totals)
+{
+  EncoderOptions po = opt;
+  const double T = static_cast<double>(totals.frames);
+  if (opt.control == RateControl::Rate)
+  {
+    // One rate over every piece's points: the pieces' bytes add up to the
+    // file's budget less what lies outside them.
+    const double budget = opt.rate * totals.datasetPoints * T / 8;
+    if (budget <= totals.outsideBytes)
+    {
+      throw Error("A rate of " + std::to_string(opt.rate) + " bits per vertex per frame does not even hold the " +
+        std::to_string(totals.pieces) + " pieces' table (" +
+        std::to_string(static_cast<long long>(totals.outsideBytes)) +
+        " bytes): ask for fewer pieces or a higher rate.");
+    }
+    po.rate = (budget - totals.outsideBytes) * 8 / (totals.piecePoints * T);
+  }
+  else if (opt.control == RateControl::KGError && totals.pieceDeviation > 0 && totals.deviation > 0)
+  {
+    // Each piece's KG error is relative to its own deviation; their squared
+    // errors add up to the whole's when each is scaled by sqrt(D / sum D_p).
+    po.kgError = opt.kgError * std::sqrt(totals.deviation / totals.pieceDeviation);
+  }
+  return po;
+}
+
 EncodeResult encodePieces(const Sequence& seq, const std::vector<std::uint32_t>& cellPiece,
   std::size_t numPieces, const EncoderOptions& opt)
 {
@@ -559,58 +626,26 @@ EncodeResult encodePieces(const Sequence& seq, const std::vector<std::uint32_t>&
   if (opt.autoLevels)
     throw Error("Pieces share one number of wavelet levels: give --levels N, not auto.");
   PieceSplit split = splitPieces(seq, cellPiece, numPieces);
-  EncoderOptions po = opt;
-  po.progress = nullptr; // reported piece by piece below
-
-  // A relative bound is relative to the whole array's range, not a piece's.
-  po.fieldBounds.clear();
+  std::vector<std::vector<double>> ranges;
   for (const DataArray& a : seq.arrays)
-  {
-    FieldBound b = opt.boundOf(a);
-    if (b.kind == FieldBound::Kind::Relative && lossyCodable(a))
-    {
-      b.components = absoluteBounds(a, tuplesOf(a, seq.numPoints, seq.cells.numCells()), b);
-      b.kind = FieldBound::Kind::Absolute;
-    }
-    po.fieldBounds.emplace_back(a.name, b);
-  }
-  po.otherFields = opt.otherFields;
-
+    ranges.push_back(componentRanges(a));
   std::vector<std::uint8_t> mapBytes;
   writePieceMap(split.map, mapBytes);
-  // What the file spends outside the pieces: preamble, PIEC headers, PMAP,
-  // PTAB, the end marker.
-  const double outside = static_cast<double>(format::PreambleSize + numPieces * format::SectionHeaderSize +
-    format::SectionHeaderSize + mapBytes.size() + format::SectionHeaderSize + 10 + 16 * numPieces + 8 +
-    format::SectionHeaderSize + format::EndPayloadSize);
-  double piecePoints = 0;
+  PieceTotals totals;
+  totals.pieces = numPieces;
+  totals.frames = seq.numFrames;
+  totals.datasetPoints = static_cast<double>(seq.numPoints);
+  totals.outsideBytes = outsideBytes(numPieces, mapBytes.size());
   for (const Sequence& p : split.pieces)
-    piecePoints += static_cast<double>(p.numPoints);
-  const double T = static_cast<double>(seq.numFrames);
-  if (opt.control == RateControl::Rate)
   {
-    // One rate over every piece's points: the pieces' bytes add up to the
-    // file's budget less what lies outside them.
-    const double budget = opt.rate * static_cast<double>(seq.numPoints) * T / 8;
-    if (budget <= outside)
-    {
-      throw Error("A rate of " + std::to_string(opt.rate) + " bits per vertex per frame does not even hold the " +
-        std::to_string(numPieces) + " pieces' table (" + std::to_string(static_cast<long long>(outside)) +
-        " bytes): ask for fewer pieces or a higher rate.");
-    }
-    po.rate = (budget - outside) * 8 / (piecePoints * T);
+    totals.piecePoints += static_cast<double>(p.numPoints);
+    if (opt.control == RateControl::KGError)
+      totals.pieceDeviation += deviationSquared(p);
   }
-  else if (opt.control == RateControl::KGError)
-  {
-    // Each piece's KG error is relative to its own deviation; their squared
-    // errors add up to the whole's when each is scaled by sqrt(D / sum D_p).
-    double pieces = 0;
-    for (const Sequence& p : split.pieces)
-      pieces += deviationSquared(p);
-    const double whole = deviationSquared(seq);
-    if (pieces > 0 && whole > 0)
-      po.kgError = opt.kgError * std::sqrt(whole / pieces);
-  }
+  if (opt.control == RateControl::KGError)
+    totals.deviation = deviationSquared(seq);
+  EncoderOptions po = pieceOptions(absoluteFieldBounds(seq, opt, ranges), totals);
+  po.progress = nullptr; // reported piece by piece below
 
   EncodeResult out;
   std::vector<std::vector<std::uint8_t>> files;

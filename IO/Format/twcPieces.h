@@ -107,6 +107,35 @@ using ReadAt = std::function<const std::uint8_t*(
   std::uint64_t offset, std::uint64_t n, std::vector<std::uint8_t>& buffer)>;
 PieceTable readPieceTable(std::uint64_t fileSize, const ReadAt& read, std::uint64_t memoryLimit);
 
+/// What the target of a file of pieces needs to know of all the pieces (in
+/// one process, their sums; in a parallel run, the ranks' sums by reduction).
+struct PieceTotals
+{
+  std::size_t pieces = 0;
+  std::size_t frames = 0;
+  double datasetPoints = 0; ///< V, what the rate is counted over
+  double piecePoints = 0;   ///< the pieces' points added up (shared points each time)
+  double outsideBytes = 0;  ///< what the file spends outside the pieces
+  double deviation = 0;     ///< the dataset's squared deviation from its frame means
+  double pieceDeviation = 0; ///< each piece's from its own frame means, added up
+};
+/// The options each piece is encoded with so that `opt`'s target holds for
+/// the whole file (see encodePieces); relative field bounds must have been
+/// made absolute on the whole arrays' ranges before.
+EncoderOptions pieceOptions(const EncoderOptions& opt, const PieceTotals& totals);
+/// What the file of `numPieces` pieces spends outside them (preamble, PIEC
+/// headers, PTAB, the end marker), plus `mapBytes` of PMAP if not 0.
+double outsideBytes(std::size_t numPieces, std::size_t mapBytes);
+/// Per frame, the sum of each coordinate over the points (3 T values).
+std::vector<double> coordinateSums(const Sequence& seq);
+/// The squared deviation of the coordinates from `means` (3 T values: the
+/// frame means), or from the sequence's own frame means when empty.
+double deviationSquared(const Sequence& seq, const std::vector<double>& means = {});
+/// `opt` with every relative field bound made absolute from `ranges`
+/// (per array of `seq`, as componentRanges gives them: of the whole dataset).
+EncoderOptions absoluteFieldBounds(const Sequence& seq, const EncoderOptions& opt,
+  const std::vector<std::vector<double>>& ranges);
+
 /// Encodes `seq` as `numPieces` pieces (cellPiece as for splitPieces), each
 /// coded on its own, under one target for the whole file: a step or a
 /// maximum error holds in every piece, so for the file; a rate target is
