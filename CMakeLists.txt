@@ -36,7 +36,8 @@ find_package(ParaView 5.11 REQUIRED
 find_package(VTK REQUIRED COMPONENTS
   CommonCore CommonDataModel CommonExecutionModel CommonSystem
   IOCore IOLegacy IOXML IOGeometry IOPLY IOExodus FiltersCore
-  FiltersParallelDIY2) # vtkRedistributeDataSetFilter: twc encode --pieces
+  FiltersParallelDIY2 # vtkRedistributeDataSetFilter: twc encode --pieces
+  ParallelCore)       # vtkMultiProcessController: the writer under MPI
 find_package(zstd REQUIRED)
 find_package(ZLIB REQUIRED)
 

@@ -11,7 +11,8 @@ add_library(twc_vtkio STATIC
   twcVTKSeriesWriter.cxx # twc::Sequence -> VTK datasets, PVD collections
   twcVTKComposite.cxx    # composite datasets <-> one point set and a block table
   twcGLTFInput.cxx       # glTF animations through vtkGLTFReader
-  twcVTKPartition.cxx)   # spatial pieces through vtkRedistributeDataSetFilter
+  twcVTKPartition.cxx    # spatial pieces through vtkRedistributeDataSetFilter
+  twcVTKParallel.cxx)    # one file from the ranks of a parallel run
 target_include_directories(twc_vtkio PUBLIC "${CMAKE_CURRENT_SOURCE_DIR}")
 target_link_libraries(twc_vtkio
   PUBLIC
@@ -33,7 +34,8 @@ target_link_libraries(twc_vtkio
     VTK::IOIOSS # vtkIOSSReader: Exodus files as ParaView 5.11 opens them
   PRIVATE
     twc_format # twcOutput: outputs that are complete or absent
-    VTK::FiltersParallelDIY2) # vtkRedistributeDataSetFilter (twcVTKPartition)
+    VTK::FiltersParallelDIY2 # vtkRedistributeDataSetFilter (twcVTKPartition)
+    VTK::ParallelCore) # vtkMultiProcessController (twcVTKParallel)
 target_compile_options(twc_vtkio PRIVATE $<$<CXX_COMPILER_ID:GNU,Clang>:-Wall -Wextra>)
 
 # The VTK module TWC::IO: vtkTWCReader and vtkTWCWriter.

@@ -12,6 +12,11 @@
 #include "twcParallel.h"
 #include "twcSegment.h"
 #include "twcStreamEncoder.h"
+#include "twcVTKParallel.h"
+#include "vtkCellData.h"
+#include "vtkDataArray.h"
+#include "vtkMultiProcessController.h"
+#include "vtkPointData.h"
 #include "twcVTKSequence.h"
 
 #include "vtkDataObject.h"
@@ -324,7 +329,8 @@ int vtkTWCWriter::RequestInformation(
   // a first reading, not by a search over the whole file): a sequence that
   // fits in memory is gathered unless streaming is asked for. Its size is
   // estimated from the input's points now (the data of the last update).
-  bool streamed = segmented && this->Streaming != STREAMING_NEVER;
+  // Under MPI each rank's piece is held whole (twcVTKParallel.h).
+  bool streamed = segmented && this->Streaming != STREAMING_NEVER && !twc::parallelPeers();
   if (streamed && this->Streaming == STREAMING_AUTOMATIC)
   {
     vtkInformation* inInfo = inputVector[0]->GetInformationObject(0);
@@ -347,6 +353,13 @@ int vtkTWCWriter::RequestUpdateExtent(
   vtkInformation*, vtkInformationVector** inputVector, vtkInformationVector*)
 {
   this->Internals->Gather.RequestUpdateExtent(inputVector);
+  if (vtkMultiProcessController* peers = twc::parallelPeers())
+  {
+    // Each rank writes the piece of the dataset it holds.
+    vtkInformation* inInfo = inputVector[0]->GetInformationObject(0);
+    inInfo->Set(vtkStreamingDemandDrivenPipeline::UPDATE_PIECE_NUMBER(), peers->GetLocalProcessId());
+    inInfo->Set(vtkStreamingDemandDrivenPipeline::UPDATE_NUMBER_OF_PIECES(), peers->GetNumberOfProcesses());
+  }
   return 1;
 }
 
@@ -398,6 +411,12 @@ int vtkTWCWriter::WriteGathered(vtkInformation* request, vtkInformationVector** 
   }
   vtkTWCTemporalGather::ProgressScope progress(gather);
 
+  if (vtkMultiProcessController* peers = twc::parallelPeers())
+  {
+    const int ok = this->WriteParallel(peers);
+    gather.Release();
+    return ok;
+  }
   int ok = 1;
   try
   {
@@ -456,6 +475,80 @@ int vtkTWCWriter::WriteGathered(vtkInformation* request, vtkInformationVector** 
   // whole sequence until it is deleted would double the memory it needs.
   gather.Release();
   return ok;
+}
+
+int vtkTWCWriter::WriteParallel(vtkMultiProcessController* peers)
+{
+  vtkTWCTemporalGather& gather = this->Internals->Gather;
+  twc::EncoderOptions options = encoderOptions(this->Wavelet, this->Levels, this->TargetMode,
+    this->Rate, this->KGError, this->MaxError, this->Step);
+  options.segmentFrames = static_cast<std::size_t>(this->SegmentLength);
+  setFieldOptions(options, this->Internals->FieldBounds, this->DefaultFieldBound);
+  options.progress = [&gather](double f) { gather.ReportProgress(0.5 + 0.45 * f); };
+  const auto local = [&]() -> std::optional<twc::LocalPiece> {
+    std::vector<vtkDataObject*> frames;
+    for (std::size_t k = 0; k < gather.GetNumberOfSteps(); ++k)
+    {
+      frames.push_back(gather.GetFrame(0, k));
+    }
+    const std::vector<vtkPointSet*> points = twc::vtk::pointSets(frames);
+    if (twc::vtk::allEmpty(points))
+    {
+      return std::nullopt; // a rank without a piece
+    }
+    twc::LocalPiece piece;
+    piece.sequence = twc::fromVTKDatasets(points, gather.GetTimeSteps());
+    piece.sequence.blocks = gather.GetBlocks(0);
+    piece.sequence.keepArrays(static_cast<twc::ArraySelection>(std::clamp(this->Arrays, 0, 2)));
+    // Global ids (of the first step: the points and cells do not change)
+    // let a reader merge the ranks' pieces into one dataset again.
+    const auto ids = [](vtkDataArray* a, vtkIdType n, std::vector<std::uint64_t>& out) {
+      if (!a || a->GetNumberOfComponents() != 1 || a->GetNumberOfTuples() != n)
+        return;
+      for (vtkIdType i = 0; i < n; ++i)
+      {
+        const double v = a->GetTuple1(i);
+        if (!(v >= 0))
+        {
+          out.clear();
+          return;
+        }
+        out.push_back(static_cast<std::uint64_t>(v));
+      }
+    };
+    ids(points[0]->GetPointData()->GetGlobalIds(), points[0]->GetNumberOfPoints(), piece.pointIds);
+    ids(points[0]->GetCellData()->GetGlobalIds(), points[0]->GetNumberOfCells(), piece.cellIds);
+    return piece;
+  };
+  try
+  {
+    const twc::ParallelWriteResult r = twc::writeParallel(
+      peers, local, gather.GetNumberOfSteps(), options, this->FileName, this->MeasureErrors != 0);
+    this->WrittenRate = r.rate;
+    this->WrittenBytes = static_cast<vtkIdType>(r.fileBytes);
+    this->WrittenKGError = r.kgError;
+    this->WrittenMaxError = r.maxError;
+    this->WrittenSegments = -1;
+    this->InputPasses = 1;
+    this->WrittenPieces = static_cast<int>(r.pieces);
+    if (peers->GetLocalProcessId() == 0 && r.pieces > 1 && !r.merged)
+    {
+      vtkWarningMacro(<< this->FileName << ": " << r.unmerged << " (decoded, the points on the cuts "
+                      << "between the ranks come once per piece).");
+    }
+    if (peers->GetLocalProcessId() == 0)
+    {
+      this->ReportWritten(static_cast<std::size_t>(r.points), gather.GetNumberOfSteps(), r.levels);
+    }
+    gather.ReportProgress(1.0);
+  }
+  catch (const std::exception& e)
+  {
+    vtkErrorMacro(<< "Cannot write " << this->FileName << ": " << e.what());
+    this->SetErrorCode(vtkErrorCode::UnknownError);
+    return 0;
+  }
+  return 1;
 }
 
 int vtkTWCWriter::WriteStreamed(vtkInformation* request, vtkInformationVector** inputVector)
@@ -694,6 +787,10 @@ void vtkTWCWriter::ReportWritten(std::size_t numPoints, std::size_t numFrames, i
   message << "TWC writer: " << this->FileName << ": " << this->WrittenBytes << " bytes, "
           << std::setprecision(6) << this->WrittenRate << " bits per vertex per frame ("
           << numPoints << " points, " << numFrames << " time steps, " << levels << " levels";
+  if (this->WrittenPieces > 1)
+  {
+    message << ", " << this->WrittenPieces << " pieces, one from each rank";
+  }
   if (this->WrittenSegments > 1)
   {
     message << ", " << this->WrittenSegments << " segments of " << this->SegmentLength

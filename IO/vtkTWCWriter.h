@@ -43,6 +43,8 @@
 #include "TWCIOModule.h" // for export macro
 #include "vtkWriter.h"
 
+class vtkMultiProcessController;
+
 class TWCIO_EXPORT vtkTWCWriter : public vtkWriter
 {
 public:
@@ -229,6 +231,8 @@ public:
    */
   vtkGetMacro(WrittenSegments, int);
   vtkGetMacro(InputPasses, int);
+  /** The pieces of the file written: the ranks that held points under MPI, else 1. */
+  vtkGetMacro(WrittenPieces, int);
   ///@}
 
   vtkTypeBool ProcessRequest(vtkInformation*, vtkInformationVector**, vtkInformationVector*) override;
@@ -270,6 +274,7 @@ protected:
   int NumberOfThreads = 0;
   int WrittenSegments = 0;
   int InputPasses = 0;
+  int WrittenPieces = 1;
   double WrittenRate = 0.0;
   vtkIdType WrittenBytes = 0;
   double WrittenKGError = 0.0;
@@ -283,6 +288,8 @@ private:
   /// the steps streamed into twc::StreamEncoder, one per pass of the loop.
   int WriteGathered(vtkInformation* request, vtkInformationVector** inputVector);
   int WriteStreamed(vtkInformation* request, vtkInformationVector** inputVector);
+  /// Under MPI: each rank codes its piece, rank 0 writes the file (twcVTKParallel.h).
+  int WriteParallel(vtkMultiProcessController* peers);
   /// The Output Messages line and the information properties' values.
   void ReportWritten(std::size_t numPoints, std::size_t numFrames, int levels);
 

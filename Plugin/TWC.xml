@@ -124,6 +124,14 @@
         <SimpleIntInformationHelper />
         <Documentation>The time segments the file holds, each decoded on its own (1 for a format 1.x file).</Documentation>
       </IntVectorProperty>
+      <IntVectorProperty name="NumberOfFilePieces"
+                         label="Pieces In File"
+                         command="GetNumberOfFilePieces"
+                         information_only="1"
+                         panel_visibility="default">
+        <SimpleIntInformationHelper />
+        <Documentation>The spatial pieces the file holds (twc encode --pieces, or a write from several ranks); each rank of a parallel session decodes its share of them.</Documentation>
+      </IntVectorProperty>
       <IntVectorProperty name="NumberOfDecodes"
                          command="GetNumberOfDecodes"
                          information_only="1"
@@ -155,7 +163,7 @@
 
   <!-- ================================================================== -->
   <ProxyGroup name="writers">
-    <WriterProxy name="TWCWriter" class="vtkTWCWriter" label="TWC Writer">
+    <WriterProxy name="TWCWriter" class="vtkTWCWriter" label="TWC Writer" supports_parallel="1">
       <Documentation short_help="Write every time step into one .twc file.">
         Compresses every time step of an animated mesh (polydata or unstructured
         grid whose points move while its cells stay the same) into one .twc
@@ -450,6 +458,13 @@
                          panel_visibility="never">
         <SimpleIntInformationHelper />
         <Documentation>The time segments of the file written last (1 when its steps were gathered in memory).</Documentation>
+      </IntVectorProperty>
+      <IntVectorProperty name="WrittenPieces"
+                         command="GetWrittenPieces"
+                         information_only="1"
+                         panel_visibility="never">
+        <SimpleIntInformationHelper />
+        <Documentation>The spatial pieces of the file written last: one from each rank that held points in a parallel session, else 1.</Documentation>
       </IntVectorProperty>
       <IntVectorProperty name="InputPasses"
                          command="GetInputPasses"

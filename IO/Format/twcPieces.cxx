@@ -131,52 +131,93 @@ PieceSplit splitPieces(const Sequence& seq, const std::vector<std::uint32_t>& ce
 
   // Each piece as a sequence of its own, its points and cells in the order
   // of the whole one.
-  std::vector<std::int64_t> local(V, -1);
   for (std::size_t p = 0; p < numPieces; ++p)
-  {
-    const std::vector<std::uint64_t>& pts = map.points[p];
-    const std::vector<std::uint64_t>& cls = map.cells[p];
-    for (std::size_t i = 0; i < pts.size(); ++i)
-      local[pts[i]] = static_cast<std::int64_t>(i);
-    Sequence piece;
-    piece.kind = seq.kind;
-    piece.scalar = seq.scalar;
-    piece.numPoints = pts.size();
-    piece.numFrames = seq.numFrames;
-    piece.times = seq.times;
-    visitPoints(piece, [&](auto& dst) {
-      using Real = typename std::decay_t<decltype(dst)>::value_type;
-      const std::vector<Real>& src = pointsOf<Real>(seq);
-      dst.resize(3 * pts.size() * seq.numFrames);
-      Real* out = dst.data();
-      for (std::size_t t = 0; t < seq.numFrames; ++t)
-        for (std::uint64_t v : pts)
-        {
-          const Real* in = src.data() + (t * V + v) * 3;
-          *out++ = in[0];
-          *out++ = in[1];
-          *out++ = in[2];
-        }
-    });
-    CellArray& cells = piece.cells;
-    cells.types.reserve(cls.size());
-    cells.offsets.reserve(cls.size() + 1);
-    for (std::uint64_t c : cls)
-    {
-      cells.types.push_back(seq.cells.types[c]);
-      for (std::int64_t k = seq.cells.offsets[c]; k < seq.cells.offsets[c + 1]; ++k)
-        cells.connectivity.push_back(local[static_cast<std::size_t>(seq.cells.connectivity[k])]);
-      cells.offsets.push_back(static_cast<std::int64_t>(cells.connectivity.size()));
-    }
-    for (const DataArray& a : seq.arrays)
-    {
-      const bool point = a.association == DataArray::Association::Point;
-      piece.arrays.push_back(gatherTuples(a, tuplesOf(a, V, C), a.timeVarying ? seq.numFrames : 1,
-        point ? pts : cls));
-    }
-    split.pieces.push_back(std::move(piece));
-  }
+    split.pieces.push_back(subsetSequence(seq, map.points[p], map.cells[p]));
   return split;
+}
+
+Sequence subsetSequence(const Sequence& seq, const std::vector<std::uint64_t>& pts,
+  const std::vector<std::uint64_t>& cls)
+{
+  const std::size_t V = seq.numPoints, C = seq.cells.numCells();
+  std::vector<std::int64_t> local(V, -1);
+  for (std::size_t i = 0; i < pts.size(); ++i)
+    local[pts[i]] = static_cast<std::int64_t>(i);
+  Sequence piece;
+  piece.kind = seq.kind;
+  piece.scalar = seq.scalar;
+  piece.numPoints = pts.size();
+  piece.numFrames = seq.numFrames;
+  piece.times = seq.times;
+  visitPoints(piece, [&](auto& dst) {
+    using Real = typename std::decay_t<decltype(dst)>::value_type;
+    const std::vector<Real>& src = pointsOf<Real>(seq);
+    dst.resize(3 * pts.size() * seq.numFrames);
+    Real* out = dst.data();
+    for (std::size_t t = 0; t < seq.numFrames; ++t)
+      for (std::uint64_t v : pts)
+      {
+        const Real* in = src.data() + (t * V + v) * 3;
+        *out++ = in[0];
+        *out++ = in[1];
+        *out++ = in[2];
+      }
+  });
+  CellArray& cells = piece.cells;
+  cells.types.reserve(cls.size());
+  cells.offsets.reserve(cls.size() + 1);
+  for (std::uint64_t c : cls)
+  {
+    cells.types.push_back(seq.cells.types[c]);
+    for (std::int64_t k = seq.cells.offsets[c]; k < seq.cells.offsets[c + 1]; ++k)
+    {
+      const std::int64_t v = local[static_cast<std::size_t>(seq.cells.connectivity[k])];
+      if (v < 0)
+        throw Error("Cell " + std::to_string(c) + " uses a point the piece does not hold.");
+      cells.connectivity.push_back(v);
+    }
+    cells.offsets.push_back(static_cast<std::int64_t>(cells.connectivity.size()));
+  }
+  for (const DataArray& a : seq.arrays)
+  {
+    const bool point = a.association == DataArray::Association::Point;
+    piece.arrays.push_back(gatherTuples(a, tuplesOf(a, V, C), a.timeVarying ? seq.numFrames : 1,
+      point ? pts : cls));
+  }
+  return piece;
+}
+
+Sequence orderedByIds(const Sequence& seq, std::vector<std::uint64_t>& pointIds, std::vector<std::uint64_t>& cellIds)
+{
+  const auto order = [](const std::vector<std::uint64_t>& ids, std::size_t n, const char* what) {
+    if (!ids.empty() && ids.size() != n)
+      throw Error(std::string("The global ") + what + " ids are not one per " + what + ".");
+    std::vector<std::uint64_t> o(n);
+    std::iota(o.begin(), o.end(), 0);
+    if (!ids.empty())
+    {
+      std::stable_sort(o.begin(), o.end(), [&](std::uint64_t a, std::uint64_t b) { return ids[a] < ids[b]; });
+      for (std::size_t i = 1; i < n; ++i)
+        if (ids[o[i]] == ids[o[i - 1]])
+          throw Error(std::string("Two ") + what + "s have the global id " + std::to_string(ids[o[i]]) + ".");
+    }
+    return o;
+  };
+  const std::vector<std::uint64_t> po = order(pointIds, seq.numPoints, "point");
+  const std::vector<std::uint64_t> co = order(cellIds, seq.cells.numCells(), "cell");
+  const auto permute = [](std::vector<std::uint64_t>& ids, const std::vector<std::uint64_t>& o) {
+    if (ids.empty())
+      return;
+    std::vector<std::uint64_t> sorted(o.size());
+    for (std::size_t i = 0; i < o.size(); ++i)
+      sorted[i] = ids[o[i]];
+    ids = std::move(sorted);
+  };
+  permute(pointIds, po);
+  permute(cellIds, co);
+  Sequence out = subsetSequence(seq, po, co);
+  out.blocks = seq.blocks;
+  return out;
 }
 
 // ------------------------------------------------------------------ merge

@@ -43,6 +43,15 @@ struct PieceSplit
   PieceMap map;
 };
 PieceSplit splitPieces(const Sequence& seq, const std::vector<std::uint32_t>& cellPiece, std::size_t numPieces);
+/// `seq` restricted to the points `points` and the cells `cells` (indices
+/// into seq's, in the order given; every cell's points among them).
+Sequence subsetSequence(const Sequence& seq, const std::vector<std::uint64_t>& points,
+  const std::vector<std::uint64_t>& cells);
+/// `seq` with its points in increasing order of `pointIds` (one per point,
+/// distinct) and its cells of `cellIds` (or in their order when empty): a
+/// piece whose points carry global ids, numbered as the piece map needs.
+/// The ids are sorted the same way.
+Sequence orderedByIds(const Sequence& seq, std::vector<std::uint64_t>& pointIds, std::vector<std::uint64_t>& cellIds);
 
 /// The inverse: decoded pieces merged into one dataset. With a map, the
 /// points and cells of the pieces given (all of a file's, or a rank's share)

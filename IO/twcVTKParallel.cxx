@@ -1,0 +1,337 @@
+// SPDX-License-Identifier: BSD-3-Clause
+#include "twcVTKParallel.h"
+
+#include "twcDecoder.h"
+#include "twcFieldCoder.h"
+#include "twcMemory.h"
+#include "twcOutput.h"
+#include "twcPieces.h"
+
+#include "vtkCommunicator.h"
+#include "vtkMultiProcessController.h"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <numeric>
+
+namespace twc
+{
+
+vtkMultiProcessController* parallelPeers()
+{
+  vtkMultiProcessController* c = vtkMultiProcessController::GetGlobalController();
+  return c && c->GetNumberOfProcesses() > 1 ? c : nullptr;
+}
+
+namespace
+{
+
+/// Every step of the write runs on every rank; a failure on one is made
+/// known to all at the next agreement, so that none waits for the others.
+class Agreement
+{
+public:
+  explicit Agreement(vtkMultiProcessController* c)
+    : C(c)
+  {
+  }
+  /// Runs `step`; then all ranks learn whether it worked on every one.
+  template <class F>
+  void run(F&& step)
+  {
+    double failed = 0;
+    try
+    {
+      step();
+    }
+    catch (const std::exception& e) // twc::Error in words; also std::bad_alloc
+    {
+      Message = e.what();
+      failed = 1;
+    }
+    double any = 0;
+    C->AllReduce(&failed, &any, 1, vtkCommunicator::MAX_OP);
+    if (any > 0)
+    {
+      throw Error(failed > 0 ? Message
+                             : std::string("Another rank could not write its piece (its own error "
+                                           "says why); nothing was written."));
+    }
+  }
+  std::vector<double> sum(std::vector<double> v) { return reduce(std::move(v), vtkCommunicator::SUM_OP); }
+  std::vector<double> max(std::vector<double> v) { return reduce(std::move(v), vtkCommunicator::MAX_OP); }
+
+private:
+  std::vector<double> reduce(std::vector<double> v, int op)
+  {
+    std::vector<double> out(v.size());
+    if (!v.empty())
+      C->AllReduce(v.data(), out.data(), static_cast<vtkIdType>(v.size()), op);
+    return out;
+  }
+  vtkMultiProcessController* C;
+  std::string Message;
+};
+
+/// Rank 0 receives each rank's piece in rank order; MPI counts are ints, so
+/// the bytes go in chunks of 1 GiB.
+constexpr int PieceTag = 73170;
+constexpr std::size_t Chunk = std::size_t(1) << 30;
+
+} // namespace
+
+ParallelWriteResult writeParallel(vtkMultiProcessController* c,
+  const std::function<std::optional<LocalPiece>()>& local, std::size_t frames,
+  const EncoderOptions& opt, const std::string& path, bool measureErrors)
+{
+  const int rank = c->GetLocalProcessId(), ranks = c->GetNumberOfProcesses();
+  Agreement agree(c);
+  std::optional<Sequence> seq;
+  std::vector<std::uint64_t> pointIds, cellIds;
+  agree.run([&] {
+    std::optional<LocalPiece> piece = local();
+    if (piece)
+    {
+      pointIds = std::move(piece->pointIds);
+      cellIds = std::move(piece->cellIds);
+      // Numbered by its global ids, as the piece map needs.
+      seq = pointIds.empty() ? std::move(piece->sequence) : orderedByIds(piece->sequence, pointIds, cellIds);
+    }
+    if (seq && seq->numFrames != frames)
+      throw Error("This rank's piece has " + std::to_string(seq->numFrames) + " time steps where the pipeline has " +
+        std::to_string(frames) + ".");
+    if (seq && !seq->blocks.empty())
+      throw Error("Writing a composite dataset from several ranks is not supported yet: apply Merge Blocks "
+                  "first.");
+  });
+
+  // What the target needs of the whole dataset: the points, each frame's
+  // coordinate sums (the KG error's means), and the data arrays' ranges (a
+  // relative bound is relative to the whole array's range).
+  std::vector<double> head(3 + 3 * frames, 0.0);
+  if (seq)
+  {
+    head[0] = 1;
+    head[1] = static_cast<double>(seq->numPoints);
+    head[2] = pointIds.empty() ? 0 : 1;
+    const std::vector<double> s = coordinateSums(*seq);
+    std::copy(s.begin(), s.end(), head.begin() + 3);
+  }
+  head = agree.sum(head);
+  const std::size_t pieces = static_cast<std::size_t>(head[0]);
+  const double points = head[1];
+  if (pieces == 0)
+    throw Error("No rank holds any point: there is nothing to write.");
+  std::vector<double> means(head.begin() + 3, head.end());
+  for (double& m : means)
+    m /= points;
+  // With global ids on every piece the file merges the pieces into the
+  // dataset they number, and the rate is counted over its points; else over
+  // every rank's.
+  const double largestId =
+    agree.max({ pointIds.empty() ? 0.0 : static_cast<double>(pointIds.back()) + 1 })[0];
+  const double datasetPoints = head[2] == static_cast<double>(pieces) && pieces > 1 ? largestId : points;
+  // Array ranges: as many values on every rank (the ranks with points have
+  // the same arrays; the others contribute nothing).
+  std::size_t rangeValues = 0;
+  if (seq)
+    for (const DataArray& a : seq->arrays)
+      rangeValues += 2 * static_cast<std::size_t>(a.components);
+  const std::size_t agreedValues = static_cast<std::size_t>(agree.max({ static_cast<double>(rangeValues) })[0]);
+  std::vector<std::vector<double>> ranges;
+  {
+    // max of (-lo, hi) gives the whole dataset's (lo, hi).
+    std::vector<double> r(agreedValues, -std::numeric_limits<double>::infinity());
+    agree.run([&] {
+      if (seq && rangeValues != agreedValues)
+        throw Error("The ranks' pieces hold different data arrays: give every rank the same arrays.");
+      std::size_t k = 0;
+      if (seq)
+        for (const DataArray& a : seq->arrays)
+        {
+          const std::vector<double> one = componentRanges(a);
+          for (std::size_t i = 0; i < one.size(); i += 2)
+          {
+            r[k++] = -one[i];
+            r[k++] = one[i + 1];
+          }
+        }
+    });
+    r = agree.max(r);
+    if (seq)
+    {
+      std::size_t k = 0;
+      for (const DataArray& a : seq->arrays)
+      {
+        std::vector<double> one;
+        for (int i = 0; i < a.components; ++i, k += 2)
+        {
+          one.push_back(-r[k]);
+          one.push_back(r[k + 1]);
+        }
+        ranges.push_back(one);
+      }
+    }
+  }
+  PieceTotals totals;
+  totals.pieces = pieces;
+  totals.frames = frames;
+  totals.datasetPoints = datasetPoints;
+  totals.piecePoints = points;
+  totals.outsideBytes = pieces > 1 ? outsideBytes(pieces, 0) : 0;
+  if (opt.control == RateControl::KGError)
+  {
+    const std::vector<double> d =
+      agree.sum({ seq ? deviationSquared(*seq, means) : 0.0, seq ? deviationSquared(*seq) : 0.0 });
+    totals.deviation = d[0];
+    totals.pieceDeviation = d[1];
+  }
+
+  // Each rank codes its piece.
+  EncodeResult coded;
+  agree.run([&] {
+    if (!seq)
+      return;
+    EncoderOptions po = pieceOptions(absoluteFieldBounds(*seq, opt, ranges), totals);
+    if (rank != 0)
+      po.progress = nullptr; // rank 0 speaks for all
+    coded = encode(*seq, po);
+  });
+
+  // Rank 0 writes the pieces in rank order, with a piece map when every
+  // piece's points carry global ids.
+  std::vector<double> sizes(3 * static_cast<std::size_t>(ranks), 0.0);
+  sizes[3 * rank] = static_cast<double>(coded.bytes.size());
+  sizes[3 * rank + 1] = static_cast<double>(pointIds.size());
+  sizes[3 * rank + 2] = static_cast<double>(cellIds.size());
+  sizes = agree.sum(sizes);
+  const auto send = [&](const std::uint8_t* data, std::size_t n) {
+    for (std::size_t at = 0; at < n; at += Chunk)
+      c->Send(reinterpret_cast<const char*>(data + at), static_cast<vtkIdType>(std::min(Chunk, n - at)), 0, PieceTag);
+  };
+  const auto receive = [&](std::uint8_t* data, std::size_t n, int from) {
+    for (std::size_t at = 0; at < n; at += Chunk)
+      if (!c->Receive(reinterpret_cast<char*>(data + at), static_cast<vtkIdType>(std::min(Chunk, n - at)), from, PieceTag))
+        throw Error("Rank " + std::to_string(from) + "'s piece did not arrive.");
+  };
+  double written = 0, merged = 0;
+  std::string unmerged;
+  agree.run([&] {
+    if (rank != 0)
+    {
+      send(coded.bytes.data(), coded.bytes.size());
+      send(reinterpret_cast<const std::uint8_t*>(pointIds.data()), 8 * pointIds.size());
+      send(reinterpret_cast<const std::uint8_t*>(cellIds.data()), 8 * cellIds.size());
+      return;
+    }
+    std::vector<std::vector<std::uint8_t>> files;
+    PieceMap map;
+    bool ids = true, cellIdsAll = true;
+    for (int r = 0; r < ranks; ++r)
+    {
+      const std::size_t size = static_cast<std::size_t>(sizes[3 * r]);
+      if (size == 0)
+        continue;
+      std::vector<std::uint64_t> pts(static_cast<std::size_t>(sizes[3 * r + 1]));
+      std::vector<std::uint64_t> cls(static_cast<std::size_t>(sizes[3 * r + 2]));
+      if (r == 0)
+      {
+        files.push_back(coded.bytes);
+        pts = pointIds;
+        cls = cellIds;
+      }
+      else
+      {
+        std::vector<std::uint8_t> bytes(size);
+        receive(bytes.data(), size, r);
+        receive(reinterpret_cast<std::uint8_t*>(pts.data()), 8 * pts.size(), r);
+        receive(reinterpret_cast<std::uint8_t*>(cls.data()), 8 * cls.size(), r);
+        files.push_back(std::move(bytes));
+      }
+      ids = ids && !pts.empty();
+      cellIdsAll = cellIdsAll && !cls.empty();
+      map.points.push_back(std::move(pts));
+      map.cells.push_back(std::move(cls));
+    }
+    if (files.size() > 1 && ids)
+    {
+      // Cells without global ids are numbered rank after rank.
+      std::uint64_t next = 0;
+      for (std::size_t k = 0; k < files.size(); ++k)
+      {
+        const FileDecoder piece(files[k].data(), files[k].size(), NoMemoryLimit);
+        if (!cellIdsAll)
+        {
+          map.cells[k].resize(piece.cells().numCells());
+          std::iota(map.cells[k].begin(), map.cells[k].end(), next);
+          next += map.cells[k].size();
+        }
+        for (std::uint64_t v : map.points[k])
+          map.numPoints = std::max(map.numPoints, v + 1);
+        for (std::uint64_t v : map.cells[k])
+          map.numCells = std::max(map.numCells, v + 1);
+      }
+      try
+      {
+        // The reader's checks: every point and cell covered, each cell once.
+        std::vector<std::uint8_t> bytes;
+        writePieceMap(map, bytes);
+        readPieceMap(bytes.data(), bytes.size(), NoMemoryLimit);
+      }
+      catch (const Error& e)
+      {
+        unmerged = std::string("the global ids do not number the dataset (") + e.what() +
+          "); the pieces are stored one after the other";
+        map = PieceMap{};
+      }
+    }
+    else
+    {
+      unmerged = ids ? "" : "the points carry no global ids; the pieces are stored one after the other";
+      map = PieceMap{};
+    }
+    // One piece in all (the others empty): the file a serial write gives.
+    const std::vector<std::uint8_t> file = files.size() == 1 ? files[0] : assemblePieces(files, map);
+    writeFileAtomically(path, file);
+    written = static_cast<double>(file.size());
+    merged = map.empty() ? 0 : 1;
+  });
+  ParallelWriteResult result;
+  result.fileBytes = static_cast<std::uint64_t>(agree.sum({ written })[0]);
+  result.pieces = pieces;
+  result.points = datasetPoints;
+  result.rate = 8.0 * static_cast<double>(result.fileBytes) / (datasetPoints * static_cast<double>(frames));
+  result.levels = static_cast<int>(agree.max({ seq ? static_cast<double>(coded.header.levels) : 0.0 })[0]);
+  result.merged = agree.max({ merged })[0] > 0;
+  result.unmerged = unmerged; // rank 0's words
+
+  if (!measureErrors)
+    return result;
+
+  // The errors of the file over every rank: each decodes its own piece.
+  std::vector<double> sums(2, 0.0), largest(1, 0.0);
+  agree.run([&] {
+    if (!seq)
+      return;
+    const DecodeResult d = decode(coded.bytes.data(), coded.bytes.size());
+    const Sequence& back = d.sequence;
+    for (std::size_t t = 0; t < frames; ++t)
+      for (std::size_t v = 0; v < seq->numPoints; ++v)
+        for (int k = 0; k < 3; ++k)
+        {
+          const double x = seq->coordinate(t, v, k), e = back.coordinate(t, v, k) - x;
+          const double dev = x - means[3 * t + k];
+          sums[0] += e * e;
+          sums[1] += dev * dev;
+          largest[0] = std::max(largest[0], std::abs(e));
+        }
+  });
+  sums = agree.sum(sums);
+  largest = agree.max(largest);
+  result.kgError = sums[1] > 0 ? 100 * std::sqrt(sums[0] / sums[1]) : 0;
+  result.maxError = largest[0];
+  return result;
+}
+
+} // namespace twc
