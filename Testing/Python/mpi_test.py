@@ -80,6 +80,54 @@ def main():
         check(result["time_steps"] == 120, "120 time steps")
     errors = [l for l in (run.stdout + run.stderr).splitlines() if " ERR| " in l]
     check(not errors, "no error messages" + ("" if not errors else ": " + errors[0]))
+
+    # The parallel writer: a partitioned series (a .pvtu of 2 pieces a step,
+    # with global ids) saved on 2 ranks, each writing its piece.
+    pvpython = os.path.join(os.path.dirname(args.pvbatch), "pvpython")
+    series = os.path.join(args.work, "wave_parts.pvd")
+    here = os.path.dirname(os.path.abspath(__file__))
+    subprocess.run([pvpython, os.path.join(here, "make_partitioned_series.py"), pvd, series, "2"],
+                   check=True, capture_output=True, timeout=600)
+    written = os.path.join(args.work, "wave_written_2ranks.twc")
+    run = subprocess.run([args.mpirun, "--allow-run-as-root", "--oversubscribe", "-np", "2", args.pvbatch,
+                          os.path.join(here, "mpi_write_script.py"), args.plugin, series, written, "2"],
+                         capture_output=True, text=True, timeout=600)
+    lines = [l for l in run.stdout.splitlines() if l.startswith("RESULT ")]
+    check(run.returncode == 0 and len(lines) == 1,
+          "SaveData on 2 ranks (exit code %d, %d result lines)" % (run.returncode, len(lines)))
+    if lines:
+        result = json.loads(lines[0][len("RESULT "):])
+        print(result)
+        with open(written, "rb") as f:
+            major = f.read(10)[8]
+        check(result["pieces"] == 2 and major == 4, "one file of 2 pieces (format %d.0)" % major)
+        check(abs(result["rate"] / 2 - 1) < 0.01, "rate %.4f within 1 %% of 2" % result["rate"])
+        again = json.loads(subprocess.run([args.twc, "compare", pvd, written, "--json"],
+                                          check=True, capture_output=True, text=True).stdout)
+        kg = again["kg_error_percent"]
+        check(kg <= 1.5 * stats["kg_error_percent"],
+              "twc compare of the 2-rank file against the original: KG %.4f %% (one piece: %.4f %%)"
+              % (kg, stats["kg_error_percent"]))
+        check(abs(result["kg_error"] / kg - 1) < 0.02,
+              "the writer's KG %.4f %% within 2 %% of twc compare's (it counts the cut's points twice)"
+              % result["kg_error"])
+        # Read back on 1 rank (the pieces merged into the original's 2562
+        # points) and on 3 (one piece each on ranks 0 and 1, rank 2 empty).
+        for ranks, expect in ((1, "2562"), (3, "pieces")):
+            run = subprocess.run([args.mpirun, "--allow-run-as-root", "--oversubscribe", "-np", str(ranks),
+                                  args.pvbatch, script, args.plugin, written, pvd, "pieces"],
+                                 capture_output=True, text=True, timeout=600)
+            lines = [l for l in run.stdout.splitlines() if l.startswith("RESULT ")]
+            check(run.returncode == 0 and len(lines) == 1, "the 2-rank file read on %d ranks" % ranks)
+            if lines:
+                got = json.loads(lines[0][len("RESULT "):])
+                print(got)
+                check(got["cells"] == 5120, "every cell once on %d ranks" % ranks)
+                if ranks == 1:
+                    check(got["points"] == 2562, "the 2562 points of the original on 1 rank")
+                else:
+                    check(got["process_id_range"] == [0, 1] and got["points"] > 2562,
+                          "ranks 0 and 1 hold a piece each (%d points), rank 2 none" % got["points"])
     if failures:
         print("%d check(s) failed" % len(failures))
         return 1
