@@ -9,6 +9,8 @@
 #include "twcVTKSequence.h"
 
 #include "vtkAlgorithmOutput.h"
+#include "vtkCommunicator.h"
+#include "vtkMultiProcessController.h"
 #include "vtkDataObject.h"
 #include "vtkDoubleArray.h"
 #include "vtkFieldData.h"
@@ -124,26 +126,81 @@ int vtkTemporalErrorFilter::RequestData(
       }
       const std::vector<vtkPointSet*> frames = twc::vtk::pointSets(objects[0]);
       const std::vector<double>& times = internals.Gather.GetTimeSteps();
-      if (twc::vtk::allEmpty(frames))
+      // In a parallel run each rank compares the points it holds, and the
+      // sums behind the errors are added up over the ranks (twc::ErrorSums),
+      // so that every rank reports the whole dataset's errors.
+      vtkMultiProcessController* peers = vtkMultiProcessController::GetGlobalController();
+      if (peers && peers->GetNumberOfProcesses() < 2)
+        peers = nullptr;
+      const bool empty = twc::vtk::allEmpty(frames);
+      if (empty && !peers)
       {
         internals.Results = twc::vtk::copiesOf(frames);
         internals.ResultTime.Modified();
         return internals.Gather.OutputStep(outputVector, internals.Results);
       }
-      vtkDataArray* renumbered = frames[0]->GetFieldData()->GetArray("TWCRenumbered");
-      if (renumbered && renumbered->GetTuple1(0) != 0)
+      twc::Sequence judged, reference;
+      twc::ErrorSums sums(T);
+      std::string failure;
+      try
       {
-        throw twc::Error("the input was read from a .twc file written with its points "
-                         "renumbered, so its point ids do not match the reference's.");
+        if (!empty)
+        {
+          vtkDataArray* renumbered = frames[0]->GetFieldData()->GetArray("TWCRenumbered");
+          if (renumbered && renumbered->GetTuple1(0) != 0)
+          {
+            throw twc::Error("the input was read from a .twc file written with its points "
+                             "renumbered, so its point ids do not match the reference's.");
+          }
+          judged = twc::fromVTKDatasets(frames, times);
+          reference = twc::fromVTKDatasets(twc::vtk::pointSets(objects[1]), times);
+          if (peers)
+            sums.add(reference, judged);
+        }
       }
-      const twc::Sequence judged = twc::fromVTKDatasets(frames, times);
-      const twc::Sequence reference =
-        twc::fromVTKDatasets(twc::vtk::pointSets(objects[1]), times);
+      catch (const std::exception& e)
+      {
+        if (!peers)
+          throw;
+        failure = e.what(); // said after every rank knows, so that none waits
+      }
+      if (peers)
+      {
+        double failed = failure.empty() ? 0 : 1, any = 0;
+        peers->AllReduce(&failed, &any, 1, vtkCommunicator::MAX_OP);
+        if (any > 0)
+          throw twc::Error(failure.empty() ? "another rank could not compare its points (its error says why)."
+                                           : failure);
+        std::vector<double> added(sums.added.size()), largest(sums.largest.size());
+        peers->AllReduce(sums.added.data(), added.data(), static_cast<vtkIdType>(added.size()),
+          vtkCommunicator::SUM_OP);
+        peers->AllReduce(sums.largest.data(), largest.data(), static_cast<vtkIdType>(largest.size()),
+          vtkCommunicator::MAX_OP);
+        sums.added = std::move(added);
+        sums.largest = std::move(largest);
+      }
       // Throws in words if the point counts differ.
-      const twc::ErrorStats stats = twc::compareSequences(reference, judged);
+      const twc::ErrorStats stats = peers ? sums.stats() : twc::compareSequences(reference, judged);
       this->KGErrorValue = stats.kgError;
       this->RMSE = stats.rmse;
       this->MaxErrorValue = stats.maxError;
+      if (empty)
+      {
+        // A rank without points: the dataset's errors, on empty frames.
+        internals.Results = twc::vtk::copiesOf(frames);
+        for (std::size_t k = 0; k < T; ++k)
+        {
+          vtkFieldData* fields = internals.Results[k]->GetFieldData();
+          fields->AddArray(scalar("KGError", stats.kgError));
+          fields->AddArray(scalar("RMSE", stats.rmse));
+          fields->AddArray(scalar("MaxError", stats.maxError));
+          fields->AddArray(scalar("MaxErrorRelative", stats.maxErrorRelative()));
+          fields->AddArray(scalar("FrameRMSE", sums.frameRMSE(k)));
+          fields->AddArray(scalar("FrameMaxErrorMagnitude", sums.frameMaxError(k)));
+        }
+        internals.ResultTime.Modified();
+        return internals.Gather.OutputStep(outputVector, internals.Results);
+      }
 
       const std::size_t V = judged.numPoints;
       std::vector<vtkSmartPointer<vtkAbstractArray>> globals = { scalar("KGError", stats.kgError),
@@ -226,8 +283,8 @@ int vtkTemporalErrorFilter::RequestData(
         {
           out->GetFieldData()->AddArray(array);
         }
-        out->GetFieldData()->AddArray(scalar("FrameRMSE", V ? std::sqrt(sum / V) : 0.0));
-        out->GetFieldData()->AddArray(scalar("FrameMaxErrorMagnitude", largest));
+        out->GetFieldData()->AddArray(scalar("FrameRMSE", peers ? sums.frameRMSE(k) : V ? std::sqrt(sum / V) : 0.0));
+        out->GetFieldData()->AddArray(scalar("FrameMaxErrorMagnitude", peers ? sums.frameMaxError(k) : largest));
         internals.Results.push_back(out);
         internals.Gather.ReportProgress(0.9 + 0.1 * (k + 1) / T);
       }

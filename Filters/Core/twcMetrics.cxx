@@ -99,6 +99,78 @@ ErrorStats ErrorAccumulator::result() const
   return st;
 }
 
+ErrorSums::ErrorSums(std::size_t frames)
+  : added(2 + 7 * frames, 0.0)
+  , largest(7 + frames, 0.0)
+{
+  for (int c = 1; c < 7; ++c)
+    largest[c] = -std::numeric_limits<double>::infinity();
+}
+
+void ErrorSums::add(const Sequence& original, const Sequence& decoded)
+{
+  if (original.numPoints != decoded.numPoints || original.numFrames != frames() ||
+    decoded.numFrames != frames())
+  {
+    throw Error("The sequences compared have different numbers of points or time steps (" +
+      std::to_string(original.numPoints) + " and " + std::to_string(decoded.numPoints) + " points, " +
+      std::to_string(original.numFrames) + " and " + std::to_string(decoded.numFrames) + " steps).");
+  }
+  added[0] += static_cast<double>(original.numPoints);
+  for (std::size_t t = 0; t < frames(); ++t)
+  {
+    double* f = added.data() + 2 + 7 * t;
+    for (std::size_t v = 0; v < original.numPoints; ++v)
+    {
+      double m = 0;
+      for (int c = 0; c < 3; ++c)
+      {
+        const double x = original.coordinate(t, v, c), e = decoded.coordinate(t, v, c) - x;
+        f[c] += x;
+        f[3 + c] += x * x;
+        f[6] += e * e;
+        m += e * e;
+        largest[0] = std::max(largest[0], std::abs(e));
+        largest[1 + c] = std::max(largest[1 + c], x);
+        largest[4 + c] = std::max(largest[4 + c], -x);
+      }
+      largest[7 + t] = std::max(largest[7 + t], std::sqrt(m));
+    }
+    added[1] += f[6];
+  }
+}
+
+ErrorStats ErrorSums::stats() const
+{
+  ErrorStats st;
+  const double n = added[0];
+  st.points = static_cast<std::size_t>(n);
+  st.frames = frames();
+  st.maxError = largest[0];
+  double dev = 0;
+  for (std::size_t t = 0; t < frames() && n > 0; ++t)
+    for (int c = 0; c < 3; ++c)
+    {
+      const double s = added[2 + 7 * t + c], s2 = added[2 + 7 * t + 3 + c];
+      dev += std::max(0.0, s2 - s * s / n);
+    }
+  if (n > 0 && frames() > 0)
+  {
+    double d2 = 0;
+    for (int c = 0; c < 3; ++c)
+      d2 += (largest[1 + c] + largest[4 + c]) * (largest[1 + c] + largest[4 + c]);
+    st.diagonal = std::sqrt(d2);
+    st.rmse = std::sqrt(added[1] / (n * static_cast<double>(frames())));
+  }
+  st.kgError = dev > 0 ? 100.0 * std::sqrt(added[1] / dev) : (added[1] > 0 ? 100.0 : 0.0);
+  return st;
+}
+
+double ErrorSums::frameRMSE(std::size_t t) const
+{
+  return added[0] > 0 ? std::sqrt(added[2 + 7 * t + 6] / added[0]) : 0.0;
+}
+
 ErrorStats compareSequences(
   const Sequence& original, const Sequence& decoded, const std::vector<std::size_t>& frameMap)
 {

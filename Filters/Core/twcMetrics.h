@@ -48,6 +48,29 @@ private:
   std::size_t Frames = 0, Points = 0;
 };
 
+/// compareSequences over a dataset whose points are split over the ranks of
+/// a parallel run: what each rank adds up of its points (`added`: summed
+/// over the ranks; `largest`: their maximum), from which every rank then
+/// gets the whole dataset's errors. The frame means the KG error needs come
+/// from the sums of x and x^2, so that no rank needs another's points.
+struct ErrorSums
+{
+  /// points, squared error, then per frame: sum x, y, z, sum x^2, y^2, z^2
+  /// and the frame's squared error.
+  std::vector<double> added;
+  /// largest coordinate error, the bounding box as (max x, y, z, -min x,
+  /// y, z), then per frame the largest error magnitude.
+  std::vector<double> largest;
+  /// Zeros for `frames` frames (a rank without points adds these).
+  explicit ErrorSums(std::size_t frames);
+  /// Adds `original` and `decoded` (the same frames, in order).
+  void add(const Sequence& original, const Sequence& decoded);
+  std::size_t frames() const { return (added.size() - 2) / 7; }
+  ErrorStats stats() const;
+  double frameRMSE(std::size_t t) const;
+  double frameMaxError(std::size_t t) const { return largest[7 + t]; }
+};
+
 /// For each decoded time value, the original frame with the nearest time.
 std::vector<std::size_t> matchFramesByTime(
   const std::vector<double>& originalTimes, const std::vector<double>& decodedTimes);

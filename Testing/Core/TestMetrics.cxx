@@ -171,6 +171,55 @@ TEST(Metrics, KGOfARandomSequenceMatchesTheDefinition)
   EXPECT_NEAR(twc::compareSequences(a2, b2).kgError, st.kgError, 1e-9);
 }
 
+TEST(Metrics, SumsOverPartsGiveTheWholesErrors)
+{
+  // The ranks of a parallel run each add up their points (ErrorSums); the
+  // sums of 3 uneven parts give compareSequences of the whole, though each
+  // part's own means differ from the whole's.
+  std::mt19937 rng(23);
+  std::normal_distribution<double> g(0.0, 1.0);
+  Sequence a;
+  a.scalar = twc::ScalarKind::Float64;
+  a.numPoints = 60;
+  a.numFrames = 5;
+  a.allocatePoints();
+  for (std::size_t i = 0; i < a.points64.size(); ++i)
+    a.points64[i] = 2 * g(rng) + (i % 3 == 0 ? 40 : 5); // far from the origin in x
+  Sequence b = a;
+  for (double& x : b.points64)
+    x += 0.02 * g(rng);
+  const auto part = [](const Sequence& s, std::size_t first, std::size_t count) {
+    Sequence p = s;
+    p.numPoints = count;
+    p.points64.clear();
+    for (std::size_t t = 0; t < s.numFrames; ++t)
+      p.points64.insert(p.points64.end(), s.points64.begin() + (t * s.numPoints + first) * 3,
+        s.points64.begin() + (t * s.numPoints + first + count) * 3);
+    return p;
+  };
+  twc::ErrorSums total(5);
+  for (const auto& [first, count] : { std::pair<std::size_t, std::size_t>{ 0, 7 }, { 7, 40 }, { 47, 13 } })
+  {
+    twc::ErrorSums one(5);
+    one.add(part(a, first, count), part(b, first, count));
+    for (std::size_t i = 0; i < total.added.size(); ++i)
+      total.added[i] += one.added[i];
+    for (std::size_t i = 0; i < total.largest.size(); ++i)
+      total.largest[i] = std::max(total.largest[i], one.largest[i]);
+  }
+  const twc::ErrorStats whole = twc::compareSequences(a, b), added = total.stats();
+  EXPECT_NEAR(added.kgError / whole.kgError, 1.0, 1e-9);
+  EXPECT_NEAR(added.rmse / whole.rmse, 1.0, 1e-12);
+  EXPECT_EQ(added.maxError, whole.maxError);
+  EXPECT_NEAR(added.diagonal, whole.diagonal, 1e-12);
+  EXPECT_EQ(added.points, 60u);
+  // A part that is the whole: the same errors.
+  twc::ErrorSums all(5);
+  all.add(a, b);
+  EXPECT_NEAR(all.stats().kgError / whole.kgError, 1.0, 1e-9);
+  EXPECT_THROW(all.add(part(a, 0, 3), b), twc::Error);
+}
+
 TEST(Metrics, DegenerateOriginal)
 {
   // All points at one place: ||G - E(G)|| = 0; KG is 0 if equal, else 100.

@@ -111,6 +111,19 @@ def main():
         check(abs(result["kg_error"] / kg - 1) < 0.02,
               "the writer's KG %.4f %% within 2 %% of twc compare's (it counts the cut's points twice)"
               % result["kg_error"])
+        # The Temporal Error of the file read on 2 ranks against the series on
+        # 2 ranks (each rank compares the piece it holds; the sums are added
+        # over the ranks): the writer's KG error, which counts the same points.
+        run = subprocess.run(command[:-3] + [args.plugin, written, series],
+                             capture_output=True, text=True, timeout=600)
+        lines = [l for l in run.stdout.splitlines() if l.startswith("RESULT ")]
+        check(run.returncode == 0 and len(lines) == 1, "Temporal Error on 2 ranks")
+        if lines:
+            got = json.loads(lines[0][len("RESULT "):])
+            print(got)
+            check(got["process_id_range"] == [0, 1] and abs(got["kg_error"] / result["kg_error"] - 1) < 1e-6,
+                  "Temporal Error over both ranks: KG %.6f %% = the writer's %.6f %%"
+                  % (got["kg_error"], result["kg_error"]))
         # Read back on 1 rank (the pieces merged into the original's 2562
         # points) and on 3 (one piece each on ranks 0 and 1, rank 2 empty).
         for ranks, expect in ((1, "2562"), (3, "pieces")):
