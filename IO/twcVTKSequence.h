@@ -153,6 +153,9 @@ public:
   explicit PVDWriter(const std::string& path);
   ~PVDWriter();
   void add(const Sequence& frames);
+  /// The same frames of several pieces: one dataset per piece and step,
+  /// listed with its `part` (ParaView reads them as one partitioned dataset).
+  void add(const std::vector<Sequence>& pieces);
   void commit();
 
 private:

@@ -294,7 +294,17 @@ bool isFrameFileName(const std::string& name, const std::string& stem)
   std::size_t i = stem.size() + 1, digits = 0;
   for (; i < name.size() && std::isdigit(static_cast<unsigned char>(name[i])); ++i)
     ++digits;
-  const std::string rest = name.substr(i);
+  std::string rest = name.substr(i);
+  if (rest.compare(0, 2, "_p") == 0)
+  {
+    // A piece of a partitioned collection: STEM_NNNNNN_pK.vtp
+    std::size_t j = 2;
+    while (j < rest.size() && std::isdigit(static_cast<unsigned char>(rest[j])))
+      ++j;
+    if (j == 2)
+      return false;
+    rest = rest.substr(j);
+  }
   return digits >= 6 &&
     (rest == ".vtp" || rest == ".vtu" || rest == ".vtp.tmp" || rest == ".vtu.tmp");
 }
@@ -407,6 +417,35 @@ void PVDWriter::add(const Sequence& seq)
     writeDataset(factory.Frame(t), I->Staging->folder() / name, (fs::path(I->Stem) / name).string());
     I->Xml << "    <DataSet timestep=\"" << formatExactly(seq.times[t]) << "\" part=\"0\" file=\""
            << xmlEscape((fs::path(I->Stem) / name).generic_string()) << "\"/>\n";
+  }
+}
+
+void PVDWriter::add(const std::vector<Sequence>& parts)
+{
+  if (parts.size() == 1)
+  {
+    add(parts[0]);
+    return;
+  }
+  std::vector<DatasetFactory> factories;
+  for (const Sequence& p : parts)
+  {
+    if (p.numFrames != parts[0].numFrames || p.times != parts[0].times)
+      throw Error("The pieces of a partitioned collection must have the same time steps.");
+    factories.emplace_back(p);
+  }
+  for (std::size_t t = 0; t < parts[0].numFrames; ++t, ++I->Next)
+  {
+    for (std::size_t k = 0; k < parts.size(); ++k)
+    {
+      throwIfInterrupted();
+      char number[48];
+      std::snprintf(number, sizeof(number), "_%06zu_p%zu", I->Next, k);
+      const std::string name = I->Stem + number + (parts[k].kind == DatasetKind::PolyData ? ".vtp" : ".vtu");
+      writeDataset(factories[k].Frame(t), I->Staging->folder() / name, (fs::path(I->Stem) / name).string());
+      I->Xml << "    <DataSet timestep=\"" << formatExactly(parts[k].times[t]) << "\" part=\"" << k
+             << "\" file=\"" << xmlEscape((fs::path(I->Stem) / name).generic_string()) << "\"/>\n";
+    }
   }
 }
 

@@ -50,7 +50,7 @@ usage:
              [--no-displacement] [--renumber] [--paper-weights] [--paper]
              [--animation NAME|INDEX] [--fps F] [--segment L] [--stream]
              [--pieces P] [--threads N] [--max-memory SIZE]
-  twc decode IN.twc -o OUT.pvd [--level K] [--frames A:B] [--threads N] [--max-memory SIZE]
+  twc decode IN.twc -o OUT.pvd [--level K] [--frames A:B] [--keep-pieces] [--threads N] [--max-memory SIZE]
   twc info IN.twc [--json] [--max-memory SIZE]
   twc compare ORIGINAL OTHER [--json] [--animation A] [--fps F]
   twc check INPUT [--self-intersections] [--animation A] [--fps F]
@@ -132,12 +132,15 @@ const CommandHelp Commands[] = {
   --max-memory SZ the memory the input may take whole (default: TWC_MAX_MEMORY,
                   else half of the memory available now)
 )" },
-  { "decode", "twc decode IN.twc -o OUT.pvd [--level K] [--frames A:B] [--threads N] [--max-memory SIZE]",
+  { "decode", "twc decode IN.twc -o OUT.pvd [--level K] [--frames A:B] [--keep-pieces] [--threads N] [--max-memory SIZE]",
     R"(decompress IN.twc into a PVD collection, one .vtp or .vtu per time step in OUT/
   --level K          decode the approximation and K detail levels only: the sequence
                      at 1/2^(N-K) of its frame rate (default: all N levels)
   --frames A:B       the time steps A to B-1 only (A: or :B leave one end open); only
                      the time segments that hold them are read and decoded
+  --keep-pieces      a file of spatial pieces (format 4.0): one dataset per piece
+                     and time step, listed with its part in the PVD (a partitioned
+                     dataset in ParaView), instead of the pieces merged into one
   --threads N        threads (default: one per core)
   --max-memory SIZE  refuse a file whose decoding needs more (e.g. 4G; default:
                      TWC_MAX_MEMORY, else half of the memory available now)
@@ -199,7 +202,7 @@ struct Args
 
 /// Options that take no value.
 const std::set<std::string> Flags = { "--json", "--paper-weights", "--paper",
-  "--self-intersections", "--renumber", "--stream", "--no-displacement" };
+  "--self-intersections", "--renumber", "--stream", "--no-displacement", "--keep-pieces" };
 
 Args parseArgs(int argc, char** argv, const std::vector<std::string>& valued)
 {
@@ -913,6 +916,7 @@ int decodeCommand(int argc, char** argv)
   {
     throw UsageError(std::string("usage: ") + findCommand("decode")->usage);
   }
+  const bool keepPieces = a.flags.count("--keep-pieces") > 0;
   if (!endsWith(lowered(a.options.at("-o")), ".pvd"))
   {
     throw UsageError("The output of 'twc decode' is a .pvd collection: name it OUT.pvd, not '" +
@@ -965,8 +969,19 @@ int decodeCommand(int argc, char** argv)
     const twc::SegmentSpan& a0 = file.segment(k);
     const twc::SegmentSpan& a1 = file.segment(std::min(s1, k + group) - 1);
     const auto t1 = std::chrono::steady_clock::now();
-    const twc::DecodeResult d = file.decodeFrames(
-      std::max(first, a0.first), std::min(last, a1.first + a1.frames), opt);
+    const std::size_t from = std::max(first, a0.first), to = std::min(last, a1.first + a1.frames);
+    if (keepPieces && file.numPieces() > 1)
+    {
+      // Each piece as the file holds it, one part of the collection each.
+      std::vector<twc::Sequence> pieces;
+      for (std::size_t p = 0; p < file.numPieces(); ++p)
+        pieces.push_back(file.piece(p).decodeFrames(from, to, opt).sequence);
+      decodeTime += seconds(t1);
+      writer.add(pieces);
+      frames += pieces[0].numFrames;
+      continue;
+    }
+    const twc::DecodeResult d = file.decodeFrames(from, to, opt);
     decodeTime += seconds(t1);
     writer.add(d.sequence);
     frames += d.sequence.numFrames;
@@ -1020,6 +1035,15 @@ int infoCommand(int argc, char** argv)
   std::printf("mesh        %s\n", info.mesh.c_str());
   if (!info.pointsFrom.empty())
     std::printf("points      rebuilt as the reference coordinates + the array '%s'\n", info.pointsFrom.c_str());
+  if (info.pieces.size() > 1)
+  {
+    std::size_t stored = 0;
+    for (const auto& p : info.pieces)
+      stored += p.first;
+    std::printf("pieces      %zu, each coded on its own, %zu points stored; %s\n", info.pieces.size(), stored,
+      info.pieceMap ? "a piece map merges them into the dataset's points and cells"
+                    : "without a piece map they follow each other");
+  }
   if (info.segments.size() > 1)
   {
     // Each segment has its own steps (in its SEGM section).

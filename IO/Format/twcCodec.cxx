@@ -506,6 +506,9 @@ FileInfo inspect(const std::uint8_t* data, std::size_t size, std::uint64_t maxMe
   info.renumbered = file.renumbered();
   info.blocks = file.blocks();
   info.pointsFrom = file.displacementArray();
+  for (std::size_t k = 0; k < file.numPieces(); ++k)
+    info.pieces.emplace_back(file.piece(k).header().numPoints, file.piece(k).cells().numCells());
+  info.pieceMap = !file.globalPointIds().empty();
   const CellArray& cells = file.cells();
   info.numCells = cells.numCells();
   info.mesh = analyzeForValence(cells, info.header.numPoints).describe();
@@ -517,6 +520,16 @@ FileInfo inspect(const std::uint8_t* data, std::size_t size, std::uint64_t maxMe
   {
     if (s.tag == format::TagArray)
       info.arrays.push_back(describeArray(s.data, s.size));
+  }
+  if (info.versionMajor == format::PiecesMajor)
+  {
+    // The static arrays live in the pieces.
+    for (const DataArray& a : file.staticArrays())
+    {
+      DataArray d = a;
+      d.values.clear();
+      info.arrays.push_back(std::move(d));
+    }
   }
   if (info.versionMajor > 1)
   {

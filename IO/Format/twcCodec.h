@@ -208,6 +208,10 @@ struct FileInfo
   std::vector<SegmentSpan> segments; ///< one for a 1.x file
   std::string pointsFrom;            ///< the array the points are rebuilt from (3.x), if any
   std::vector<Block> blocks;         ///< a composite input's leaves (3.x), if any
+  /// 4.x: each piece's points and cells, and whether a piece map merges
+  /// them into one dataset; one entry for a file of one piece.
+  std::vector<std::pair<std::size_t, std::size_t>> pieces;
+  bool pieceMap = false;
 };
 /// `maxMemory` as in DecoderOptions: the cells are decoded to describe them.
 FileInfo inspect(const std::uint8_t* data, std::size_t size, std::uint64_t maxMemory = 0);

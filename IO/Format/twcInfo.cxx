@@ -183,6 +183,10 @@ std::string infoJson(const FileInfo& info, const std::string& file)
   }
   o << "],\n  \"segments\": " << info.segments.size()
     << ",\n  \"segment_frames\": " << (h.segmentFrames ? h.segmentFrames : h.numFrames);
+  o << ",\n  \"pieces\": [";
+  for (std::size_t k = 0; k < info.pieces.size(); ++k)
+    o << (k ? ", " : "") << "{\"points\": " << info.pieces[k].first << ", \"cells\": " << info.pieces[k].second << "}";
+  o << "],\n  \"piece_map\": " << (info.pieceMap ? "true" : "false");
   o << ",\n  \"arrays\": [";
   for (std::size_t i = 0; i < info.arrays.size(); ++i)
   {

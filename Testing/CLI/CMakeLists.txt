@@ -1,5 +1,5 @@
 # Command-line round trips and bad input, driven by cli_test.py (exit 77 = skipped).
-set(_twc_cli_cases wave beam step levels errors conventions gltf cow horse dance segments fields)
+set(_twc_cli_cases wave beam step levels errors conventions gltf cow horse dance segments fields pieces)
 foreach(_case IN LISTS _twc_cli_cases)
   add_test(NAME twc_cli_${_case}
     COMMAND "${TWC_PYTHON3}" "${CMAKE_CURRENT_SOURCE_DIR}/cli_test.py" ${_case}

@@ -526,6 +526,57 @@ def case_fields(cli, a):
     return 0
 
 
+def case_pieces(cli, a):
+    """--pieces P: spatial pieces, one target for the file, merged back on
+    decoding; --keep-pieces; refusals in words."""
+    source = os.path.join(a.examples, "wave.pvd")
+    if not os.path.exists(source):
+        print(f"SKIP: the example {source} was not generated")
+        return SKIP
+    one = cli.path("one.twc")
+    cli.run("encode", source, "-o", one, "--rate", "2")
+    kg_one = cli.json("compare", source, one)["kg_error_percent"]
+    for pieces in (2, 3, 4):
+        twc = cli.path(f"p{pieces}.twc")
+        out = cli.run("encode", source, "-o", twc, "--rate", "2", "--pieces", str(pieces)).stdout
+        info = cli.json("info", twc)
+        check(info["format"] == "4.0" and len(info["pieces"]) == pieces and info["piece_map"],
+              f"{pieces} pieces: format {info['format']}, {len(info['pieces'])} pieces")
+        check(info["points"] == 2562 and info["cells"] == 5120, "the merged dataset is not the input's")
+        check(abs(info["bpvf"] - 2) <= 0.01 * 2, f"{pieces} pieces: rate {info['bpvf']} not within 1 % of 2")
+        stored = sum(p["points"] for p in info["pieces"])
+        check(f"{stored} points stored" in out, "encode and info disagree on the points stored")
+        direct = cli.json("compare", source, twc)
+        print(f"{pieces} pieces at 2 bpvf: KG {direct['kg_error_percent']:.4f} % (one piece {kg_one:.4f} %)")
+        check(direct["kg_error_percent"] < 1.6 * kg_one, "pieces cost more than 60 % of KG error at equal rate")
+        # Decoded, the pieces merge into the input's points: the same errors.
+        pvd = cli.path(f"p{pieces}.pvd")
+        cli.run("decode", twc, "-o", pvd)
+        via = cli.json("compare", source, pvd)
+        check(abs(via["kg_error_percent"] - direct["kg_error_percent"]) <= 1e-6,
+              "the decoded files do not hold the merged dataset")
+    # --keep-pieces: one file per piece and step, the points the pieces store.
+    kept = cli.path("kept.pvd")
+    cli.run("decode", cli.path("p4.twc"), "-o", kept, "--keep-pieces")
+    files = glob.glob(cli.path("kept", "*.vtp"))
+    check(len(files) == 4 * 120, f"--keep-pieces wrote {len(files)} files, not 4 x 120")
+    with open(kept) as f:
+        check(f.read().count('part="3"') == 120, "the PVD does not list the 4 parts of every step")
+    # A target the pieces cannot share, and options that do not go together.
+    cli.run("encode", source, "-o", cli.path("x.twc"), "--pieces", "0", expect=2, says="1 or more")
+    cli.run("encode", source, "-o", cli.path("x.twc"), "--pieces", "2", "--renumber", expect=1,
+            says="leave out --renumber")
+    cli.run("encode", source, "-o", cli.path("x.twc"), "--pieces", "6000", expect=1, says="every piece needs")
+    check(not os.path.exists(cli.path("x.twc")), "a refused encode left a file")
+    # A damaged file of pieces is refused in words.
+    with open(cli.path("p4.twc"), "rb") as f:
+        data = f.read()
+    with open(cli.path("cut.twc"), "wb") as f:
+        f.write(data[: len(data) // 2])
+    cli.run("decode", cli.path("cut.twc"), "-o", cli.path("cut.pvd"), expect=1, says="truncated")
+    return 0
+
+
 CASES = {name[5:]: f for name, f in globals().items() if name.startswith("case_")}
 
 
