@@ -113,7 +113,26 @@ std::vector<std::uint32_t> partitionCells(const Sequence& seq, std::size_t piece
       throw Error("Cannot split " + std::to_string(numCells) + " cells into " + asked +
         ": too few cells for a number of pieces that is not a power of two.");
     }
-    const std::vector<std::uint32_t> leaf = partitionCells(seq, leaves);
+    // Fewer leaves where the cell centres are too few distinct places for
+    // that many (a small mesh), down to the first power of two above pieces.
+    std::vector<std::uint32_t> leaf;
+    for (;;)
+    {
+      try
+      {
+        leaf = partitionCells(seq, leaves);
+        break;
+      }
+      catch (const Error&)
+      {
+        if (leaves / 2 < pieces)
+        {
+          throw Error("Cannot split the " + std::to_string(numCells) + " cells of frame 0 into " + asked +
+            ": their centres are at too few distinct places; ask for fewer pieces.");
+        }
+        leaves /= 2;
+      }
+    }
     std::vector<std::size_t> count(leaves, 0);
     for (std::uint32_t l : leaf)
       ++count[l];

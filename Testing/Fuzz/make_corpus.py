@@ -13,7 +13,7 @@ coder's repairs, data arrays of several types), the examples of the build
 option sets (wavelets, levels, the paper's coding, --renumber, targets).
 Then cuts the files into the inputs of each target, one folder per target:
 
-  fuzz_decode, fuzz_inspect, fuzz_decode_crcfix   whole .twc files
+  fuzz_decode, fuzz_inspect, fuzz_decode_crcfix   whole .twc files (1.0 to 4.0)
   fuzz_header         HEAD and TIME payloads
   fuzz_connectivity   numPoints u32 | CONN payload
   fuzz_valence        numPoints u32 | CONN payload after coder byte 1
@@ -425,6 +425,16 @@ def main():
                     if data[8] == 2:
                         for target in ("fuzz_decode", "fuzz_inspect", "fuzz_decode_crcfix"):
                             put(target, "%s-seg8" % name, data)
+            if small:
+                # Format 4.0: the small sources in 2 spatial pieces (whole
+                # files; each PIEC holds a file the other seeds cover).
+                out = os.path.join(work, "%s-pieces2.twc" % name)
+                if encode(args.twc, source, out, ["--kg-error", "5", "--pieces", "2", "--segment", "8"]):
+                    with open(out, "rb") as f:
+                        data = f.read()
+                    if data[8] == 4:
+                        for target in ("fuzz_decode", "fuzz_inspect", "fuzz_decode_crcfix"):
+                            put(target, "%s-pieces2" % name, data)
             if small or name == "blow":
                 # Format 3.0: lossy arrays (and, for the blow molding, the
                 # points rebuilt from its displacement), whole files.
