@@ -24,23 +24,7 @@ def main():
         parser.add_argument(option, required=True)
     args = parser.parse_args()
     os.makedirs(args.work, exist_ok=True)
-    pvd = os.path.join(args.examples, "wave.pvd")
-    twc_file = os.path.join(args.work, "wave_mpi.twc")
-    subprocess.run([args.twc, "encode", pvd, "-o", twc_file, "--rate", "2"], check=True,
-                   stdout=subprocess.DEVNULL)
-    stats = json.loads(subprocess.run([args.twc, "compare", pvd, twc_file, "--json"],
-                                      check=True, capture_output=True, text=True).stdout)
-    script = os.path.join(os.path.dirname(os.path.abspath(__file__)), "mpi_script.py")
-    command = [args.mpirun, "--allow-run-as-root", "--oversubscribe", "-np", "2",
-               args.pvbatch, script, args.plugin, twc_file, pvd]
-    run = subprocess.run(command, capture_output=True, text=True, timeout=600)
-    lines = [l for l in run.stdout.splitlines() if l.startswith("RESULT ")]
-    if run.returncode != 0 or len(lines) != 1:
-        print(run.stdout, run.stderr)
-        print("FAILED: exit code %d, %d result lines" % (run.returncode, len(lines)))
-        return 1
-    result = json.loads(lines[0][len("RESULT "):])
-    print(result)
+    here = os.path.dirname(os.path.abspath(__file__))
     failures = []
 
     def check(condition, message):
@@ -48,14 +32,41 @@ def main():
         if not condition:
             failures.append(message)
 
-    check(result["ranks"] == 2, "2 ranks")
-    check(result["points"] == 2562, "all 2562 points over the ranks")
-    check(result["time_steps"] == 120, "120 time steps")
-    check(abs(result["kg_error"] / stats["kg_error_percent"] - 1) < 1e-4,
-          "KG error %.6f %% = twc compare %.6f %%" % (result["kg_error"],
-                                                      stats["kg_error_percent"]))
-    errors = [l for l in (run.stdout + run.stderr).splitlines() if " ERR| " in l]
-    check(not errors, "no error messages" + ("" if not errors else ": " + errors[0]))
+    def pvbatch(ranks, script, *script_args):
+        """`mpirun -np RANKS pvbatch SCRIPT PLUGIN ARGS`: its RESULT (checked
+        to come once, with exit code 0 and no error message), or None."""
+        run = subprocess.run([args.mpirun, "--allow-run-as-root", "--oversubscribe", "-np", str(ranks),
+                              args.pvbatch, os.path.join(here, script), args.plugin, *script_args],
+                             capture_output=True, text=True, timeout=600)
+        lines = [l for l in run.stdout.splitlines() if l.startswith("RESULT ")]
+        errors = [l for l in (run.stdout + run.stderr).splitlines() if " ERR| " in l]
+        check(run.returncode == 0 and len(lines) == 1 and not errors,
+              "%s %s on %d ranks (exit code %d, %d result lines%s)" % (script, " ".join(script_args[-1:]), ranks,
+              run.returncode, len(lines), "" if not errors else ", " + errors[0]))
+        if run.returncode != 0 or len(lines) != 1:
+            print(run.stdout, run.stderr)
+            return None
+        result = json.loads(lines[0][len("RESULT "):])
+        print(result)
+        return result
+
+    def compare(original, twc_file):
+        return json.loads(subprocess.run([args.twc, "compare", original, twc_file, "--json"],
+                                         check=True, capture_output=True, text=True).stdout)
+
+    # A file of one piece: rank 0 decodes it, rank 1 gets an empty piece.
+    pvd = os.path.join(args.examples, "wave.pvd")
+    twc_file = os.path.join(args.work, "wave_mpi.twc")
+    subprocess.run([args.twc, "encode", pvd, "-o", twc_file, "--rate", "2"], check=True,
+                   stdout=subprocess.DEVNULL)
+    stats = compare(pvd, twc_file)
+    result = pvbatch(2, "mpi_script.py", twc_file, pvd)
+    if result:
+        check(result["ranks"] == 2, "2 ranks")
+        check(result["points"] == 2562, "all 2562 points over the ranks")
+        check(result["time_steps"] == 120, "120 time steps")
+        check(abs(result["kg_error"] / stats["kg_error_percent"] - 1) < 1e-4,
+              "KG error %.6f %% = twc compare %.6f %%" % (result["kg_error"], stats["kg_error_percent"]))
 
     # A file of 4 spatial pieces: each rank decodes its 2, so both hold points,
     # all 5120 cells once, and the points of both shares (those on the cut
@@ -64,47 +75,29 @@ def main():
     encoded = subprocess.run([args.twc, "encode", pvd, "-o", pieced, "--rate", "2", "--pieces", "4"],
                              check=True, capture_output=True, text=True).stdout
     stored = int(encoded.split("pieces    4, each coded on its own: ")[1].split()[0])
-    run = subprocess.run(command[:-3] + [args.plugin, pieced, pvd, "pieces"],
-                         capture_output=True, text=True, timeout=600)
-    lines = [l for l in run.stdout.splitlines() if l.startswith("RESULT ")]
-    check(run.returncode == 0 and len(lines) == 1,
-          "the pieced file read on 2 ranks (exit code %d, %d result lines)" % (run.returncode, len(lines)))
-    if lines:
-        result = json.loads(lines[0][len("RESULT "):])
-        print(result)
+    result = pvbatch(2, "mpi_script.py", pieced, pvd, "pieces")
+    if result:
         check(result["process_id_range"] == [0, 1], "both ranks hold points")
         check(result["cells"] == 5120, "every cell once over the ranks")
         check(2562 < result["points"] < stored,
               "%d points over the ranks, between the input's 2562 and the 4 pieces' %d"
               % (result["points"], stored))
         check(result["time_steps"] == 120, "120 time steps")
-    errors = [l for l in (run.stdout + run.stderr).splitlines() if " ERR| " in l]
-    check(not errors, "no error messages" + ("" if not errors else ": " + errors[0]))
 
     # The parallel writer: a partitioned series (a .pvtu of 2 pieces a step,
     # with global ids) saved on 2 ranks, each writing its piece.
     pvpython = os.path.join(os.path.dirname(args.pvbatch), "pvpython")
     series = os.path.join(args.work, "wave_parts.pvd")
-    here = os.path.dirname(os.path.abspath(__file__))
     subprocess.run([pvpython, os.path.join(here, "make_partitioned_series.py"), pvd, series, "2"],
                    check=True, capture_output=True, timeout=600)
     written = os.path.join(args.work, "wave_written_2ranks.twc")
-    run = subprocess.run([args.mpirun, "--allow-run-as-root", "--oversubscribe", "-np", "2", args.pvbatch,
-                          os.path.join(here, "mpi_write_script.py"), args.plugin, series, written, "2"],
-                         capture_output=True, text=True, timeout=600)
-    lines = [l for l in run.stdout.splitlines() if l.startswith("RESULT ")]
-    check(run.returncode == 0 and len(lines) == 1,
-          "SaveData on 2 ranks (exit code %d, %d result lines)" % (run.returncode, len(lines)))
-    if lines:
-        result = json.loads(lines[0][len("RESULT "):])
-        print(result)
+    result = pvbatch(2, "mpi_write_script.py", series, written, "2")
+    if result:
         with open(written, "rb") as f:
             major = f.read(10)[8]
         check(result["pieces"] == 2 and major == 4, "one file of 2 pieces (format %d.0)" % major)
         check(abs(result["rate"] / 2 - 1) < 0.01, "rate %.4f within 1 %% of 2" % result["rate"])
-        again = json.loads(subprocess.run([args.twc, "compare", pvd, written, "--json"],
-                                          check=True, capture_output=True, text=True).stdout)
-        kg = again["kg_error_percent"]
+        kg = compare(pvd, written)["kg_error_percent"]
         check(kg <= 1.5 * stats["kg_error_percent"],
               "twc compare of the 2-rank file against the original: KG %.4f %% (one piece: %.4f %%)"
               % (kg, stats["kg_error_percent"]))
@@ -114,33 +107,23 @@ def main():
         # The Temporal Error of the file read on 2 ranks against the series on
         # 2 ranks (each rank compares the piece it holds; the sums are added
         # over the ranks): the writer's KG error, which counts the same points.
-        run = subprocess.run(command[:-3] + [args.plugin, written, series],
-                             capture_output=True, text=True, timeout=600)
-        lines = [l for l in run.stdout.splitlines() if l.startswith("RESULT ")]
-        check(run.returncode == 0 and len(lines) == 1, "Temporal Error on 2 ranks")
-        if lines:
-            got = json.loads(lines[0][len("RESULT "):])
-            print(got)
+        got = pvbatch(2, "mpi_script.py", written, series)
+        if got:
             check(got["process_id_range"] == [0, 1] and abs(got["kg_error"] / result["kg_error"] - 1) < 1e-6,
                   "Temporal Error over both ranks: KG %.6f %% = the writer's %.6f %%"
                   % (got["kg_error"], result["kg_error"]))
         # Read back on 1 rank (the pieces merged into the original's 2562
         # points) and on 3 (one piece each on ranks 0 and 1, rank 2 empty).
-        for ranks, expect in ((1, "2562"), (3, "pieces")):
-            run = subprocess.run([args.mpirun, "--allow-run-as-root", "--oversubscribe", "-np", str(ranks),
-                                  args.pvbatch, script, args.plugin, written, pvd, "pieces"],
-                                 capture_output=True, text=True, timeout=600)
-            lines = [l for l in run.stdout.splitlines() if l.startswith("RESULT ")]
-            check(run.returncode == 0 and len(lines) == 1, "the 2-rank file read on %d ranks" % ranks)
-            if lines:
-                got = json.loads(lines[0][len("RESULT "):])
-                print(got)
-                check(got["cells"] == 5120, "every cell once on %d ranks" % ranks)
-                if ranks == 1:
-                    check(got["points"] == 2562, "the 2562 points of the original on 1 rank")
-                else:
-                    check(got["process_id_range"] == [0, 1] and got["points"] > 2562,
-                          "ranks 0 and 1 hold a piece each (%d points), rank 2 none" % got["points"])
+        for ranks in (1, 3):
+            got = pvbatch(ranks, "mpi_script.py", written, pvd, "pieces")
+            if not got:
+                continue
+            check(got["cells"] == 5120, "every cell once on %d ranks" % ranks)
+            if ranks == 1:
+                check(got["points"] == 2562, "the 2562 points of the original on 1 rank")
+            else:
+                check(got["process_id_range"] == [0, 1] and got["points"] > 2562,
+                      "ranks 0 and 1 hold a piece each (%d points), rank 2 none" % got["points"])
     if failures:
         print("%d check(s) failed" % len(failures))
         return 1
