@@ -117,6 +117,22 @@ else()
   message(STATUS "Testing/Python: no pvbatch or mpirun, twc_paraview_mpi not added")
 endif()
 
+find_program(TWC_PVSERVER pvserver)
+if(TWC_PVSERVER AND TWC_PVPYTHON AND TWC_MPIRUN AND TWC_EXAMPLES_AVAILABLE)
+  # Client-server: mpirun -np 2 pvserver (a free port chosen by the system,
+  # always stopped by the driver) and a pvpython client with Connect(): the
+  # plugin loaded on the server, a 4-piece file read on both ranks, Temporal
+  # Error, the writer's file of one piece per rank. About 11 s (20 s beside a build).
+  add_test(NAME twc_paraview_server
+    COMMAND "${TWC_PYTHON3}" "${_here}/server_test.py" --mpirun "${TWC_MPIRUN}"
+      --pvserver "${TWC_PVSERVER}" --pvpython "${TWC_PVPYTHON}" --plugin ${_plugin}
+      --twc $<TARGET_FILE:twc> --examples "${TWC_EXAMPLES_DIR}" --work "${_work}/server"
+      --deadline 240)
+  set_tests_properties(twc_paraview_server PROPERTIES TIMEOUT 300 PROCESSORS 2)
+else()
+  message(STATUS "Testing/Python: no pvserver, pvpython or mpirun, twc_paraview_server not added")
+endif()
+
 if(TWC_EXAMPLES_AVAILABLE)
   # import twc from /usr/bin/python3: writer -> reader on the beam example, arrays kept.
   add_test(NAME twc_python_package
