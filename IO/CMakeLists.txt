@@ -12,7 +12,8 @@ add_library(twc_vtkio STATIC
   twcVTKComposite.cxx    # composite datasets <-> one point set and a block table
   twcGLTFInput.cxx       # glTF animations through vtkGLTFReader
   twcVTKPartition.cxx    # spatial pieces through vtkRedistributeDataSetFilter
-  twcVTKParallel.cxx)    # one file from the ranks of a parallel run
+  twcVTKParallel.cxx     # one file from the ranks of a parallel run
+  twcVTKPieces.cxx)      # a partitioned series read piece by piece
 target_include_directories(twc_vtkio PUBLIC "${CMAKE_CURRENT_SOURCE_DIR}")
 target_link_libraries(twc_vtkio
   PUBLIC

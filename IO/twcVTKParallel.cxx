@@ -201,10 +201,11 @@ ParallelWriteResult writeParallel(vtkMultiProcessController* c,
 
   // Rank 0 writes the pieces in rank order, with a piece map when every
   // piece's points carry global ids.
-  std::vector<double> sizes(3 * static_cast<std::size_t>(ranks), 0.0);
-  sizes[3 * rank] = static_cast<double>(coded.bytes.size());
-  sizes[3 * rank + 1] = static_cast<double>(pointIds.size());
-  sizes[3 * rank + 2] = static_cast<double>(cellIds.size());
+  std::vector<double> sizes(4 * static_cast<std::size_t>(ranks), 0.0);
+  sizes[4 * rank] = static_cast<double>(coded.bytes.size());
+  sizes[4 * rank + 1] = static_cast<double>(pointIds.size());
+  sizes[4 * rank + 2] = static_cast<double>(cellIds.size());
+  sizes[4 * rank + 3] = seq ? static_cast<double>(seq->cells.numCells()) : 0.0;
   sizes = agree.sum(sizes);
   const auto send = [&](const std::uint8_t* data, std::size_t n) {
     for (std::size_t at = 0; at < n; at += Chunk)
@@ -227,14 +228,15 @@ ParallelWriteResult writeParallel(vtkMultiProcessController* c,
     }
     std::vector<std::vector<std::uint8_t>> files;
     PieceMap map;
-    bool ids = true, cellIdsAll = true;
+    std::vector<std::size_t> cellCounts;
     for (int r = 0; r < ranks; ++r)
     {
-      const std::size_t size = static_cast<std::size_t>(sizes[3 * r]);
+      const std::size_t size = static_cast<std::size_t>(sizes[4 * r]);
       if (size == 0)
         continue;
-      std::vector<std::uint64_t> pts(static_cast<std::size_t>(sizes[3 * r + 1]));
-      std::vector<std::uint64_t> cls(static_cast<std::size_t>(sizes[3 * r + 2]));
+      std::vector<std::uint64_t> pts(static_cast<std::size_t>(sizes[4 * r + 1]));
+      std::vector<std::uint64_t> cls(static_cast<std::size_t>(sizes[4 * r + 2]));
+      cellCounts.push_back(static_cast<std::size_t>(sizes[4 * r + 3]));
       if (r == 0)
       {
         files.push_back(coded.bytes);
@@ -249,48 +251,11 @@ ParallelWriteResult writeParallel(vtkMultiProcessController* c,
         receive(reinterpret_cast<std::uint8_t*>(cls.data()), 8 * cls.size(), r);
         files.push_back(std::move(bytes));
       }
-      ids = ids && !pts.empty();
-      cellIdsAll = cellIdsAll && !cls.empty();
       map.points.push_back(std::move(pts));
       map.cells.push_back(std::move(cls));
     }
-    if (files.size() > 1 && ids)
-    {
-      // Cells without global ids are numbered rank after rank.
-      std::uint64_t next = 0;
-      for (std::size_t k = 0; k < files.size(); ++k)
-      {
-        const FileDecoder piece(files[k].data(), files[k].size(), NoMemoryLimit);
-        if (!cellIdsAll)
-        {
-          map.cells[k].resize(piece.cells().numCells());
-          std::iota(map.cells[k].begin(), map.cells[k].end(), next);
-          next += map.cells[k].size();
-        }
-        for (std::uint64_t v : map.points[k])
-          map.numPoints = std::max(map.numPoints, v + 1);
-        for (std::uint64_t v : map.cells[k])
-          map.numCells = std::max(map.numCells, v + 1);
-      }
-      try
-      {
-        // The reader's checks: every point and cell covered, each cell once.
-        std::vector<std::uint8_t> bytes;
-        writePieceMap(map, bytes);
-        readPieceMap(bytes.data(), bytes.size(), NoMemoryLimit);
-      }
-      catch (const Error& e)
-      {
-        unmerged = std::string("the global ids do not number the dataset (") + e.what() +
-          "); the pieces are stored one after the other";
-        map = PieceMap{};
-      }
-    }
-    else
-    {
-      unmerged = ids ? "" : "the points carry no global ids; the pieces are stored one after the other";
-      map = PieceMap{};
-    }
+    if (files.size() > 1)
+      map = mapFromIds(std::move(map.points), std::move(map.cells), cellCounts, unmerged);
     // One piece in all (the others empty): the file a serial write gives.
     const std::vector<std::uint8_t> file = files.size() == 1 ? files[0] : assemblePieces(files, map);
     writeFileAtomically(path, file);

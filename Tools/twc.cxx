@@ -16,6 +16,7 @@
 #include "twcMetrics.h"
 #include "twcOutput.h"
 #include "twcVTKPartition.h"
+#include "twcVTKPieces.h"
 #include "twcVTKSequence.h"
 
 #include <algorithm>
@@ -391,6 +392,13 @@ twc::Sequence readInput(const std::string& path, const Args& a)
   {
     throw UsageError("--animation and --fps apply to glTF files (.glb, .gltf) only.");
   }
+  // A partitioned series (.pvd of .pvtu/.pvtp files): its pieces merged by
+  // their global ids, as the file `twc encode` makes of it decodes (without
+  // ids they follow each other, as VTK appends them). --pieces reads it as
+  // VTK appends it, to split it anew.
+  const std::size_t pieces = twc::partitionedPieces(path);
+  if (pieces > 1 && !a.options.count("--pieces"))
+    return twc::mergeGivenPieces(twc::readPartitioned(path, pieces));
   return twc::readSequence(path);
 }
 
@@ -840,7 +848,16 @@ int encodeCommand(int argc, char** argv)
 
   const auto t0 = std::chrono::steady_clock::now();
   opt.reportPhase("reading " + a.positional[0]);
-  twc::Sequence seq = readInput(a.positional[0], a);
+  // A partitioned series keeps its pieces (unless --pieces asks otherwise).
+  const std::size_t inputPieces = a.options.count("--pieces") ? 1 : twc::partitionedPieces(a.positional[0]);
+  std::vector<twc::GivenPiece> given;
+  if (inputPieces > 1)
+  {
+    given = twc::readPartitioned(a.positional[0], inputPieces);
+    for (twc::GivenPiece& p : given)
+      p.sequence.keepArrays(arraySelection(a.options.count("--arrays") ? a.options.at("--arrays") : "all"));
+  }
+  twc::Sequence seq = inputPieces > 1 ? twc::mergeGivenPieces(given) : readInput(a.positional[0], a);
   seq.keepArrays(arraySelection(a.options.count("--arrays") ? a.options.at("--arrays") : "all"));
   const double readTime = seconds(t0);
   const twc::OutlierReport outliers = twc::findOutliers(seq);
@@ -850,7 +867,15 @@ int encodeCommand(int argc, char** argv)
   }
   const auto t1 = std::chrono::steady_clock::now();
   twc::EncodeResult r;
-  if (pieces > 1)
+  if (inputPieces > 1)
+  {
+    bar.phase("coding the input's " + std::to_string(inputPieces) + " pieces");
+    std::string why;
+    r = twc::encodeGivenPieces(std::move(given), opt, why);
+    if (!why.empty())
+      std::fprintf(stderr, "twc encode: warning: %s\n", why.c_str());
+  }
+  else if (pieces > 1)
   {
     bar.phase("splitting into " + std::to_string(pieces) + " pieces");
     r = twc::encodePieces(seq, twc::partitionCells(seq, pieces), pieces, opt);

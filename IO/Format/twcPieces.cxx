@@ -658,43 +658,20 @@ EncoderOptions pieceOptions(const EncoderOptions& opt, const PieceTotals& totals
   return po;
 }
 
-EncodeResult encodePieces(const Sequence& seq, const std::vector<std::uint32_t>& cellPiece,
-  std::size_t numPieces, const EncoderOptions& opt)
+/// Each piece encoded with `po` (freed once coded), the reports added up.
+struct PiecesResult : EncodeResult
 {
-  seq.validate();
-  if (opt.renumberPoints)
-    throw Error("Pieces keep their point ids (the piece map relies on them): leave out --renumber.");
-  if (opt.autoLevels)
-    throw Error("Pieces share one number of wavelet levels: give --levels N, not auto.");
-  PieceSplit split = splitPieces(seq, cellPiece, numPieces);
-  std::vector<std::vector<double>> ranges;
-  for (const DataArray& a : seq.arrays)
-    ranges.push_back(componentRanges(a));
-  std::vector<std::uint8_t> mapBytes;
-  writePieceMap(split.map, mapBytes);
-  PieceTotals totals;
-  totals.pieces = numPieces;
-  totals.frames = seq.numFrames;
-  totals.datasetPoints = static_cast<double>(seq.numPoints);
-  totals.outsideBytes = outsideBytes(numPieces, mapBytes.size());
-  for (const Sequence& p : split.pieces)
-  {
-    totals.piecePoints += static_cast<double>(p.numPoints);
-    if (opt.control == RateControl::KGError)
-      totals.pieceDeviation += deviationSquared(p);
-  }
-  if (opt.control == RateControl::KGError)
-    totals.deviation = deviationSquared(seq);
-  EncoderOptions po = pieceOptions(absoluteFieldBounds(seq, opt, ranges), totals);
-  po.progress = nullptr; // reported piece by piece below
-
-  EncodeResult out;
-  std::vector<std::vector<std::uint8_t>> files;
+  std::vector<std::vector<std::uint8_t>> pieceFiles;
+};
+PiecesResult encodeEach(std::vector<Sequence>& pieces, const EncoderOptions& po, const EncoderOptions& opt)
+{
+  PiecesResult out;
+  const std::size_t numPieces = pieces.size();
   for (std::size_t p = 0; p < numPieces; ++p)
   {
     opt.reportPhase("piece " + std::to_string(p + 1) + " of " + std::to_string(numPieces));
-    EncodeResult r = encode(split.pieces[p], po);
-    split.pieces[p] = Sequence(); // its memory back
+    EncodeResult r = encode(pieces[p], po);
+    pieces[p] = Sequence(); // its memory back
     out.iterations += r.iterations;
     out.transformSeconds += r.transformSeconds;
     out.allocationSeconds += r.allocationSeconds;
@@ -717,12 +694,203 @@ EncodeResult encodePieces(const Sequence& seq, const std::vector<std::uint32_t>&
       if (r.pointsFrom != out.pointsFrom)
         out.pointsFrom.clear();
     }
-    files.push_back(std::move(r.bytes));
+    out.pieceFiles.push_back(std::move(r.bytes));
     opt.reportProgress(0.95 * static_cast<double>(p + 1) / static_cast<double>(numPieces));
   }
-  out.header.numPoints = seq.numPoints;
-  out.bytes = assemblePieces(files, split.map);
   return out;
+}
+
+PieceMap mapFromIds(std::vector<std::vector<std::uint64_t>> pointIds,
+  std::vector<std::vector<std::uint64_t>> cellIds, const std::vector<std::size_t>& cellCounts,
+  std::string& why)
+{
+  PieceMap map;
+  why.clear();
+  const bool points = std::none_of(pointIds.begin(), pointIds.end(), [](const auto& v) { return v.empty(); });
+  if (!points)
+  {
+    why = "the points carry no global ids; the pieces are stored one after the other";
+    return map;
+  }
+  const bool cells = std::none_of(cellIds.begin(), cellIds.end(), [](const auto& v) { return v.empty(); });
+  std::uint64_t next = 0;
+  for (std::size_t k = 0; k < pointIds.size(); ++k)
+  {
+    if (!cells)
+    {
+      // Cells without global ids are numbered piece after piece.
+      cellIds[k].resize(cellCounts[k]);
+      std::iota(cellIds[k].begin(), cellIds[k].end(), next);
+      next += cellCounts[k];
+    }
+    for (std::uint64_t v : pointIds[k])
+      map.numPoints = std::max(map.numPoints, v + 1);
+    for (std::uint64_t c : cellIds[k])
+      map.numCells = std::max(map.numCells, c + 1);
+  }
+  map.points = std::move(pointIds);
+  map.cells = std::move(cellIds);
+  try
+  {
+    // The reader's checks: every point and cell covered, each cell once.
+    std::vector<std::uint8_t> bytes;
+    writePieceMap(map, bytes);
+    readPieceMap(bytes.data(), bytes.size(), NoMemoryLimit);
+  }
+  catch (const Error& e)
+  {
+    why = std::string("the global ids do not number the dataset (") + e.what() +
+      "); the pieces are stored one after the other";
+    return PieceMap{};
+  }
+  return map;
+}
+
+Sequence mergeGivenPieces(std::vector<GivenPiece> pieces)
+{
+  std::vector<std::vector<std::uint64_t>> pointIds, cellIds;
+  std::vector<std::size_t> counts, points, indices;
+  std::vector<const CellArray*> cells;
+  for (GivenPiece& p : pieces)
+  {
+    if (!p.pointIds.empty())
+      p.sequence = orderedByIds(p.sequence, p.pointIds, p.cellIds);
+    pointIds.push_back(p.pointIds);
+    cellIds.push_back(p.cellIds);
+    counts.push_back(p.sequence.cells.numCells());
+  }
+  std::string why;
+  const PieceMap map = pieces.size() > 1 ? mapFromIds(pointIds, cellIds, counts, why) : PieceMap{};
+  std::vector<Sequence> sequences;
+  for (std::size_t k = 0; k < pieces.size(); ++k)
+  {
+    indices.push_back(k);
+    points.push_back(pieces[k].sequence.numPoints);
+    sequences.push_back(std::move(pieces[k].sequence));
+  }
+  for (const Sequence& s : sequences)
+    cells.push_back(&s.cells);
+  const PieceMerger merger(map, indices, points, cells);
+  return merger.merge(sequences);
+}
+
+EncodeResult encodeGivenPieces(std::vector<GivenPiece> pieces, const EncoderOptions& opt, std::string& why)
+{
+  if (pieces.empty())
+    throw Error("There is no piece to encode.");
+  std::vector<std::vector<std::uint64_t>> pointIds, cellIds;
+  std::vector<std::size_t> cellCounts;
+  PieceTotals totals;
+  totals.pieces = pieces.size();
+  totals.frames = pieces[0].sequence.numFrames;
+  std::vector<double> sums(3 * totals.frames, 0.0);
+  std::vector<std::vector<double>> ranges;
+  for (GivenPiece& p : pieces)
+  {
+    p.sequence.validate();
+    if (p.sequence.numFrames != totals.frames || p.sequence.times != pieces[0].sequence.times)
+      throw Error("The pieces have different time steps: every piece needs the same.");
+    if (!p.sequence.blocks.empty())
+      throw Error("A piece is a composite dataset: pieces of composite datasets are not supported yet.");
+    if (!p.pointIds.empty())
+      p.sequence = orderedByIds(p.sequence, p.pointIds, p.cellIds);
+    pointIds.push_back(p.pointIds);
+    cellIds.push_back(p.cellIds);
+    cellCounts.push_back(p.sequence.cells.numCells());
+    totals.piecePoints += static_cast<double>(p.sequence.numPoints);
+    const std::vector<double> s = coordinateSums(p.sequence);
+    for (std::size_t i = 0; i < s.size(); ++i)
+      sums[i] += s[i];
+    // The data arrays' ranges over every piece (lo, hi per component).
+    for (std::size_t i = 0; i < p.sequence.arrays.size(); ++i)
+    {
+      const std::vector<double> r = componentRanges(p.sequence.arrays[i]);
+      if (ranges.size() <= i)
+        ranges.push_back(r);
+      else if (ranges[i].size() != r.size())
+        throw Error("The pieces hold different data arrays: every piece needs the same.");
+      else
+        for (std::size_t c = 0; c < r.size(); c += 2)
+        {
+          ranges[i][c] = std::min(ranges[i][c], r[c]);
+          ranges[i][c + 1] = std::max(ranges[i][c + 1], r[c + 1]);
+        }
+    }
+  }
+  const PieceMap map = pieces.size() > 1 ? mapFromIds(pointIds, cellIds, cellCounts, why) : PieceMap{};
+  std::vector<std::uint8_t> mapBytes;
+  if (!map.empty())
+    writePieceMap(map, mapBytes);
+  totals.datasetPoints = map.empty() ? totals.piecePoints : static_cast<double>(map.numPoints);
+  totals.outsideBytes = pieces.size() > 1 ? outsideBytes(pieces.size(), mapBytes.size()) : 0;
+  if (opt.control == RateControl::KGError)
+  {
+    std::vector<double> means = sums;
+    for (double& m : means)
+      m /= totals.piecePoints;
+    for (const GivenPiece& p : pieces)
+    {
+      totals.deviation += deviationSquared(p.sequence, means);
+      totals.pieceDeviation += deviationSquared(p.sequence);
+    }
+  }
+  std::vector<Sequence> sequences;
+  for (GivenPiece& p : pieces)
+    sequences.push_back(std::move(p.sequence));
+  EncoderOptions po = pieceOptions(absoluteFieldBounds(sequences[0], opt, ranges), totals);
+  po.progress = nullptr; // reported piece by piece
+  PiecesResult out = encodeEach(sequences, po, opt);
+  out.header.numPoints = static_cast<std::size_t>(totals.datasetPoints);
+  out.bytes = out.pieceFiles.size() == 1 ? std::move(out.pieceFiles[0]) : assemblePieces(out.pieceFiles, map);
+  return std::move(static_cast<EncodeResult&>(out));
+}
+
+EncodeResult encodePieces(const Sequence& seq, const std::vector<std::uint32_t>& cellPiece,
+  std::size_t numPieces, const EncoderOptions& opt)
+{
+  seq.validate();
+  if (opt.renumberPoints)
+    throw Error("Pieces keep their point ids (the piece map relies on them): leave out --renumber.");
+  if (opt.autoLevels)
+    throw Error("Pieces share one number of wavelet levels: give --levels N, not auto.");
+  PieceSplit split = splitPieces(seq, cellPiece, numPieces);
+  std::vector<std::vector<double>> ranges;
+  for (const DataArray& a : seq.arrays)
+    ranges.push_back(componentRanges(a));
+  std::vector<std::uint8_t> mapBytes;
+  writePieceMap(split.map, mapBytes);
+  PieceTotals totals;
+  totals.pieces = numPieces;
+  totals.frames = seq.numFrames;
+  totals.datasetPoints = static_cast<double>(seq.numPoints);
+  totals.outsideBytes = outsideBytes(numPieces, mapBytes.size());
+  // The dataset's deviation as the pieces hold its points (a point on a cut
+  // once per piece, about the dataset's frame means), against each piece's
+  // about its own: the pieces' squared errors, each counted as often, then
+  // add up to the target's (twc::pieceOptions).
+  std::vector<double> means;
+  if (opt.control == RateControl::KGError)
+  {
+    means = coordinateSums(seq);
+    for (double& m : means)
+      m /= static_cast<double>(seq.numPoints);
+  }
+  for (const Sequence& p : split.pieces)
+  {
+    totals.piecePoints += static_cast<double>(p.numPoints);
+    if (opt.control == RateControl::KGError)
+    {
+      totals.deviation += deviationSquared(p, means);
+      totals.pieceDeviation += deviationSquared(p);
+    }
+  }
+  EncoderOptions po = pieceOptions(absoluteFieldBounds(seq, opt, ranges), totals);
+  po.progress = nullptr; // reported piece by piece below
+
+  PiecesResult out = encodeEach(split.pieces, po, opt);
+  out.header.numPoints = seq.numPoints;
+  out.bytes = assemblePieces(out.pieceFiles, split.map);
+  return std::move(static_cast<EncodeResult&>(out));
 }
 
 } // namespace twc

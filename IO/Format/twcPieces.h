@@ -145,6 +145,32 @@ double deviationSquared(const Sequence& seq, const std::vector<double>& means = 
 EncoderOptions absoluteFieldBounds(const Sequence& seq, const EncoderOptions& opt,
   const std::vector<std::vector<double>>& ranges);
 
+/// A piece as it comes (a rank's, a partitioned file's): its sequence and,
+/// where the dataset carries them, the global ids of its points and cells
+/// (VTK's GlobalIds attributes), by which a reader merges the pieces back.
+struct GivenPiece
+{
+  Sequence sequence;
+  std::vector<std::uint64_t> pointIds, cellIds; ///< empty: none
+};
+/// The piece map of pieces whose points carry global ids (each piece's
+/// increasing, as orderedByIds leaves them); cells without ids are numbered
+/// piece after piece (`cellCounts`). Empty, with the reason in `why`, unless
+/// every piece has point ids and they number the dataset (every id from 0 to
+/// the largest used, each cell in one piece).
+PieceMap mapFromIds(std::vector<std::vector<std::uint64_t>> pointIds,
+  std::vector<std::vector<std::uint64_t>> cellIds, const std::vector<std::size_t>& cellCounts,
+  std::string& why);
+/// The pieces merged into one dataset as a reader of the file
+/// encodeGivenPieces writes would give it: numbered by their global ids where
+/// they carry ones that number the dataset, else one after the other.
+Sequence mergeGivenPieces(std::vector<GivenPiece> pieces);
+/// Encodes pieces as they come under one target for the whole file, each
+/// numbered by its global ids first (the file then has a piece map and
+/// decodes into the dataset they number), as encodePieces does.
+/// `why` receives why the file has no piece map, if it has none.
+EncodeResult encodeGivenPieces(std::vector<GivenPiece> pieces, const EncoderOptions& opt, std::string& why);
+
 /// Encodes `seq` as `numPieces` pieces (cellPiece as for splitPieces), each
 /// coded on its own, under one target for the whole file: a step or a
 /// maximum error holds in every piece, so for the file; a rate target is

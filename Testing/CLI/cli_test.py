@@ -568,6 +568,26 @@ def case_pieces(cli, a):
             says="leave out --renumber")
     cli.run("encode", source, "-o", cli.path("x.twc"), "--pieces", "6000", expect=1, says="every piece needs")
     check(not os.path.exists(cli.path("x.twc")), "a refused encode left a file")
+    # A partitioned series (a .pvtu of 2 pieces a step, with global ids)
+    # keeps its pieces, merged back by their ids on decoding; --pieces 1
+    # appends them as VTK does (the cut's points twice).
+    series = cli.path("parts.pvd")
+    maker = os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "Python", "make_partitioned_series.py")
+    subprocess.run([sys.executable, maker, source, series, "2"], check=True, capture_output=True)
+    kept_pieces = cli.path("series.twc")
+    cli.run("encode", series, "-o", kept_pieces, "--rate", "2")
+    info = cli.json("info", kept_pieces)
+    check(len(info["pieces"]) == 2 and info["piece_map"] and info["points"] == 2562,
+          f"the series' 2 pieces were not kept and merged: {info['pieces']}, {info['points']} points")
+    check(abs(info["bpvf"] - 2) <= 0.01 * 2, f"series: rate {info['bpvf']} not within 1 % of 2")
+    by_series = cli.json("compare", series, kept_pieces)["kg_error_percent"]
+    by_original = cli.json("compare", source, kept_pieces)["kg_error_percent"]
+    check(abs(by_series - by_original) <= 1e-9, "the series merged by its ids is not the original")
+    appended = cli.path("appended.twc")
+    cli.run("encode", series, "-o", appended, "--rate", "2", "--pieces", "1")
+    info = cli.json("info", appended)
+    check(len(info["pieces"]) == 1 and info["points"] == 2562 + 2 * 48,
+          f"--pieces 1 should append the series' pieces: {info['points']} points")
     # A damaged file of pieces is refused in words.
     with open(cli.path("p4.twc"), "rb") as f:
         data = f.read()

@@ -3,58 +3,74 @@ output: a .pvtu per time step whose P pieces (.vtu) split the cells in P runs
 of their order, the same at every step, each point and cell carrying its
 index in the original as VTK's GlobalIds. A .pvd lists the .pvtu files.
 
-    pvpython make_partitioned_series.py IN.pvd OUT.pvd P
+    python3 make_partitioned_series.py IN.pvd OUT.pvd P
+
+Plain VTK (python3-paraview's vtkmodules): runs under /usr/bin/python3 and pvpython.
 """
-import os, sys
+import os
+import sys
+import xml.etree.ElementTree as ET
+
 from vtkmodules.vtkCommonCore import vtkIdList, vtkIdTypeArray
 from vtkmodules.vtkFiltersCore import vtkExtractCells
-from vtkmodules.vtkIOXML import vtkXMLUnstructuredGridWriter
-from paraview.simple import OpenDataFile
-from paraview import servermanager
+from vtkmodules.vtkIOXML import vtkXMLGenericDataObjectReader, vtkXMLUnstructuredGridWriter
 
-src, out_pvd, parts = sys.argv[1], sys.argv[2], int(sys.argv[3])
-reader = OpenDataFile(src)
-folder = os.path.splitext(out_pvd)[0]
-os.makedirs(folder, exist_ok=True)
-entries = []
-for k, t in enumerate(reader.TimestepValues):
-    reader.UpdatePipeline(t)
-    data = servermanager.Fetch(reader)
-    for assoc, n in ((data.GetPointData(), data.GetNumberOfPoints()), (data.GetCellData(), data.GetNumberOfCells())):
-        ids = vtkIdTypeArray()
-        ids.SetName("GlobalIds")
-        ids.SetNumberOfTuples(n)
-        for i in range(n):
-            ids.SetValue(i, i)
-        assoc.SetGlobalIds(ids)
-    C = data.GetNumberOfCells()
-    pieces = []
-    for p in range(parts):
-        cells = vtkIdList()
-        for c in range(p * C // parts, (p + 1) * C // parts):
-            cells.InsertNextId(c)
-        ex = vtkExtractCells()
-        ex.SetInputData(data)
-        ex.SetCellList(cells)
-        ex.Update()
-        ex.GetOutput().GetCellData().RemoveArray("vtkOriginalCellIds")
-        name = "%s/s%04d_p%d.vtu" % (os.path.basename(folder), k, p)
-        w = vtkXMLUnstructuredGridWriter()
-        w.SetInputData(ex.GetOutput())
-        w.SetFileName(os.path.join(os.path.dirname(out_pvd), name))
-        w.Write()
-        pieces.append(os.path.basename(name))
-    # The step's pieces in a .pvtu, as a parallel solver or ParaView writes them.
-    pvtu = "%s/s%04d.pvtu" % (os.path.basename(folder), k)
-    scalar = "Float64" if data.GetPoints().GetDataType() == 11 else "Float32"
-    with open(os.path.join(os.path.dirname(out_pvd), pvtu), "w") as f:
-        f.write('<?xml version="1.0"?>\n<VTKFile type="PUnstructuredGrid" version="1.0" '
-                'byte_order="LittleEndian" header_type="UInt64">\n<PUnstructuredGrid GhostLevel="0">\n'
-                '<PPointData GlobalIds="GlobalIds"><PDataArray type="Int64" IdType="1" Name="GlobalIds"/></PPointData>\n'
-                '<PCellData GlobalIds="GlobalIds"><PDataArray type="Int64" IdType="1" Name="GlobalIds"/></PCellData>\n'
-                '<PPoints><PDataArray type="%s" Name="Points" NumberOfComponents="3"/></PPoints>\n%s\n'
-                '</PUnstructuredGrid>\n</VTKFile>\n' % (scalar, "\n".join('<Piece Source="%s"/>' % q for q in pieces)))
-    entries.append('<DataSet timestep="%r" file="%s"/>' % (t, pvtu))
-with open(out_pvd, "w") as f:
-    f.write('<?xml version="1.0"?>\n<VTKFile type="Collection" version="0.1">\n<Collection>\n%s\n</Collection>\n</VTKFile>\n'
-            % "\n".join(entries))
+
+def main():
+    src, out_pvd, parts = sys.argv[1], sys.argv[2], int(sys.argv[3])
+    folder = os.path.splitext(out_pvd)[0]
+    os.makedirs(folder, exist_ok=True)
+    entries = []
+    steps = [(float(e.get("timestep")), e.get("file")) for e in ET.parse(src).getroot().iter("DataSet")]
+    for k, (t, name) in enumerate(sorted(steps)):
+        reader = vtkXMLGenericDataObjectReader()
+        reader.SetFileName(os.path.join(os.path.dirname(src), name))
+        reader.Update()
+        data = reader.GetOutput()
+        for attributes, n in ((data.GetPointData(), data.GetNumberOfPoints()),
+                              (data.GetCellData(), data.GetNumberOfCells())):
+            ids = vtkIdTypeArray()
+            ids.SetName("GlobalIds")
+            ids.SetNumberOfTuples(n)
+            for i in range(n):
+                ids.SetValue(i, i)
+            attributes.SetGlobalIds(ids)
+        C = data.GetNumberOfCells()
+        pieces = []
+        for p in range(parts):
+            cells = vtkIdList()
+            for c in range(p * C // parts, (p + 1) * C // parts):
+                cells.InsertNextId(c)
+            extract = vtkExtractCells()
+            extract.SetInputData(data)
+            extract.SetCellList(cells)
+            extract.Update()
+            piece = extract.GetOutput()
+            piece.GetCellData().RemoveArray("vtkOriginalCellIds")
+            name = "s%04d_p%d.vtu" % (k, p)
+            writer = vtkXMLUnstructuredGridWriter()
+            writer.SetInputData(piece)
+            writer.SetFileName(os.path.join(folder, name))
+            writer.Write()
+            pieces.append(name)
+        # The step's pieces in a .pvtu, as a parallel solver or ParaView writes them.
+        pvtu = "%s/s%04d.pvtu" % (os.path.basename(folder), k)
+        scalar = "Float64" if data.GetPoints().GetDataType() == 11 else "Float32"
+        with open(os.path.join(os.path.dirname(out_pvd), pvtu), "w") as f:
+            f.write('<?xml version="1.0"?>\n<VTKFile type="PUnstructuredGrid" version="1.0" '
+                    'byte_order="LittleEndian" header_type="UInt64">\n<PUnstructuredGrid GhostLevel="0">\n'
+                    '<PPointData GlobalIds="GlobalIds"><PDataArray type="Int64" IdType="1" Name="GlobalIds"/>'
+                    '</PPointData>\n'
+                    '<PCellData GlobalIds="GlobalIds"><PDataArray type="Int64" IdType="1" Name="GlobalIds"/>'
+                    '</PCellData>\n'
+                    '<PPoints><PDataArray type="%s" Name="Points" NumberOfComponents="3"/></PPoints>\n%s\n'
+                    '</PUnstructuredGrid>\n</VTKFile>\n'
+                    % (scalar, "\n".join('<Piece Source="%s"/>' % q for q in pieces)))
+        entries.append('<DataSet timestep="%r" file="%s"/>' % (t, pvtu))
+    with open(out_pvd, "w") as f:
+        f.write('<?xml version="1.0"?>\n<VTKFile type="Collection" version="0.1">\n<Collection>\n%s\n'
+                '</Collection>\n</VTKFile>\n' % "\n".join(entries))
+
+
+if __name__ == "__main__":
+    main()
