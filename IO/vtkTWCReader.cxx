@@ -15,6 +15,7 @@
 #include "vtkFieldData.h"
 #include "vtkInformation.h"
 #include "vtkInformationVector.h"
+#include "vtkIdTypeArray.h"
 #include "vtkIntArray.h"
 #include "vtkMultiBlockDataSet.h"
 #include "vtkObjectFactory.h"
@@ -259,6 +260,19 @@ bool vtkTWCReader::OpenShare(int piece, int numPieces)
 
 namespace
 {
+/// `ids` as a VTK id array named `name`, or null when empty.
+vtkSmartPointer<vtkIdTypeArray> idArray(const char* name, const std::vector<std::uint64_t>& ids)
+{
+  if (ids.empty())
+    return nullptr;
+  auto a = vtkSmartPointer<vtkIdTypeArray>::New();
+  a->SetName(name);
+  a->SetNumberOfTuples(static_cast<vtkIdType>(ids.size()));
+  for (std::size_t i = 0; i < ids.size(); ++i)
+    a->SetValue(static_cast<vtkIdType>(i), static_cast<vtkIdType>(ids[i]));
+  return a;
+}
+
 /// The detail levels a decode uses for the property value `requested`.
 int effectiveLevels(int requested, int fileLevels)
 {
@@ -453,6 +467,18 @@ int vtkTWCReader::RequestData(
         decoded.sequence.cells = twc::CellArray{};
       }
       std::vector<vtkSmartPointer<vtkPointSet>> frames = twc::toVTKDatasets(decoded.sequence);
+      // A file with a piece map: the points' and cells' ids in the whole
+      // dataset, as VTK's global ids, so that ParaView's filters (ghost
+      // cells, Redistribute DataSet) and a parallel write see one dataset.
+      vtkSmartPointer<vtkIdTypeArray> pointIds = idArray("GlobalPointIds", file.globalPointIds());
+      vtkSmartPointer<vtkIdTypeArray> cellIds = idArray("GlobalCellIds", file.globalCellIds());
+      for (const auto& frame : frames)
+      {
+        if (pointIds && pointIds->GetNumberOfTuples() == frame->GetNumberOfPoints())
+          frame->GetPointData()->SetGlobalIds(pointIds);
+        if (cellIds && cellIds->GetNumberOfTuples() == frame->GetNumberOfCells())
+          frame->GetCellData()->SetGlobalIds(cellIds);
+      }
       vtkNew<vtkDoubleArray> rate;
       rate->SetName("TWCRate");
       rate->InsertNextValue(this->FileRate);

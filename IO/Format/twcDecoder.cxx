@@ -763,6 +763,11 @@ const std::vector<std::uint64_t>& FileDecoder::globalPointIds() const
   static const std::vector<std::uint64_t> none;
   return I->Merger ? I->Merger->globalPointIds() : none;
 }
+const std::vector<std::uint64_t>& FileDecoder::globalCellIds() const
+{
+  static const std::vector<std::uint64_t> none;
+  return I->Merger ? I->Merger->globalCellIds() : none;
+}
 const FileDecoder& FileDecoder::piece(std::size_t k) const
 {
   if (I->Parts.empty())

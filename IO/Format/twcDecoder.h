@@ -52,6 +52,7 @@ public:
   /// Of a file with a piece map: the points' ids in the whole dataset (the
   /// same as their indices when every piece is opened); else empty.
   const std::vector<std::uint64_t>& globalPointIds() const;
+  const std::vector<std::uint64_t>& globalCellIds() const;
   /// The points of the whole dataset (all pieces, shared points once when
   /// the file has a piece map), whichever pieces are opened: what a rate
   /// is counted over.

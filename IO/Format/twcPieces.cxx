@@ -272,7 +272,10 @@ PieceMerger::PieceMerger(const PieceMap& map, const std::vector<std::size_t>& pi
     }
     std::sort(cellIds.begin(), cellIds.end(), [](const auto& a, const auto& b) { return a.first < b.first; });
     for (const auto& c : cellIds)
+    {
+      GlobalCells.push_back(c.first);
       CellSource.push_back(c.second);
+    }
   }
   Cells.types.reserve(CellSource.size());
   for (const Source& s : CellSource)

@@ -70,6 +70,7 @@ public:
   const CellArray& cells() const { return Cells; }
   /// The merged points' indices in the whole dataset (a map's), or empty.
   const std::vector<std::uint64_t>& globalPointIds() const { return GlobalPoints; }
+  const std::vector<std::uint64_t>& globalCellIds() const { return GlobalCells; }
   /// The pieces' frames (the same frames of each) merged into one sequence;
   /// every piece must hold the same data arrays.
   Sequence merge(const std::vector<Sequence>& parts) const;
@@ -84,7 +85,7 @@ private:
   };
   DataArray mergeArray(const std::vector<const DataArray*>& parts, std::size_t frames) const;
   std::vector<Source> PointSource, CellSource;
-  std::vector<std::uint64_t> GlobalPoints;
+  std::vector<std::uint64_t> GlobalPoints, GlobalCells;
   std::vector<std::pair<std::size_t, std::size_t>> PieceTuples; ///< each piece's points and cells
   CellArray Cells;
 };
