@@ -131,7 +131,8 @@ ParallelWriteResult writeParallel(vtkMultiProcessController* c,
   // every rank's.
   const double largestId =
     agree.max({ pointIds.empty() ? 0.0 : static_cast<double>(pointIds.back()) + 1 })[0];
-  const double datasetPoints = head[2] == static_cast<double>(pieces) && pieces > 1 ? largestId : points;
+  const bool mapped = head[2] == static_cast<double>(pieces) && pieces > 1;
+  const double datasetPoints = mapped ? largestId : points;
   // Array ranges: as many values on every rank (the ranks with points have
   // the same arrays; the others contribute nothing).
   std::size_t rangeValues = 0;
@@ -179,7 +180,31 @@ ParallelWriteResult writeParallel(vtkMultiProcessController* c,
   totals.frames = frames;
   totals.datasetPoints = datasetPoints;
   totals.piecePoints = points;
-  totals.outsideBytes = pieces > 1 ? outsideBytes(pieces, 0) : 0;
+  // The piece map, when there will be one: about what each rank's ids take
+  // packed on their own.
+  double mapBytes = 0;
+  if (mapped)
+  {
+    double own = 0;
+    if (seq)
+    {
+      PieceMap one;
+      one.numPoints = static_cast<std::uint64_t>(largestId);
+      one.numCells = cellIds.empty() ? seq->cells.numCells() : cellIds.back() + 1;
+      one.points = { pointIds };
+      one.cells = { cellIds };
+      if (cellIds.empty())
+      {
+        one.cells[0].resize(seq->cells.numCells());
+        std::iota(one.cells[0].begin(), one.cells[0].end(), 0);
+      }
+      std::vector<std::uint8_t> bytes;
+      writePieceMap(one, bytes);
+      own = static_cast<double>(bytes.size());
+    }
+    mapBytes = agree.sum({ own })[0];
+  }
+  totals.outsideBytes = pieces > 1 ? outsideBytes(pieces, static_cast<std::size_t>(mapBytes)) : 0;
   if (opt.control == RateControl::KGError)
   {
     const std::vector<double> d =

@@ -208,7 +208,7 @@ struct FileDecoder::Internal
     return p;
   }
 
-  void open(PieceRange pieces);
+  void open(PieceRange pieces, bool isPiece = false);
   void openSegmented();
   void openWhole();
   void openPieces(PieceRange pieces);
@@ -521,11 +521,17 @@ void FileDecoder::Internal::decodeSegment(
 
 /// Reads the preamble and opens what the version says: a 1.x file whole, a
 /// 2.x or 3.x one by its sections, a 4.x one by its pieces.
-void FileDecoder::Internal::open(PieceRange pieces)
+void FileDecoder::Internal::open(PieceRange pieces, bool isPiece)
 {
   std::vector<std::uint8_t> pre;
   const std::size_t n = static_cast<std::size_t>(std::min<std::uint64_t>(Size, format::PreambleSize));
   Major = readPreamble(read(0, n, pre), n);
+  if (Major == format::PiecesMajor && isPiece)
+  {
+    // Refused before it is opened: pieces within pieces would recurse as deep
+    // as a forged file nests them.
+    throw Error("A piece of the file is itself a file of pieces: the file is corrupt.");
+  }
   if (Major == format::PiecesMajor)
   {
     if (CheckEverySection)
@@ -746,7 +752,7 @@ FileDecoder::FileDecoder(const Internal& parent, std::uint64_t offset, std::uint
     if (I->Fd < 0)
       throw Error("Cannot open '" + parent.Path + "' again: " + std::strerror(errno) + ".");
   }
-  I->open(PieceRange{});
+  I->open(PieceRange{}, true);
 }
 
 FileDecoder::~FileDecoder() = default;

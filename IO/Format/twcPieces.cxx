@@ -18,17 +18,31 @@ namespace twc
 namespace
 {
 
-/// Bytes of one tuple of `a` and the number of tuples it has per frame.
+/// The number of tuples `a` has per frame.
 std::size_t tuplesOf(const DataArray& a, std::size_t numPoints, std::size_t numCells)
 {
   return a.association == DataArray::Association::Point ? numPoints : numCells;
+}
+
+/// `a` without its values (copying them only to drop them would copy the
+/// whole dataset's array for every piece).
+DataArray describedLike(const DataArray& a)
+{
+  DataArray out;
+  out.name = a.name;
+  out.association = a.association;
+  out.vtkType = a.vtkType;
+  out.components = a.components;
+  out.timeVarying = a.timeVarying;
+  out.coding = a.coding;
+  return out;
 }
 
 /// `a` restricted to the tuples `ids` (in that order), frame by frame.
 DataArray gatherTuples(const DataArray& a, std::size_t tuples, std::size_t frames,
   const std::vector<std::uint64_t>& ids)
 {
-  DataArray out = a;
+  DataArray out = describedLike(a);
   const std::size_t tb = a.frameBytes(1);
   out.values.resize(frames * ids.size() * tb);
   std::uint8_t* dst = out.values.data();
@@ -306,7 +320,7 @@ DataArray PieceMerger::mergeArray(const std::vector<const DataArray*>& parts, st
   }
   const bool point = first.association == DataArray::Association::Point;
   const std::vector<Source>& sources = point ? PointSource : CellSource;
-  DataArray out = first;
+  DataArray out = describedLike(first);
   const std::size_t tb = first.frameBytes(1);
   out.values.resize(frames * sources.size() * tb);
   std::uint8_t* dst = out.values.data();
@@ -425,7 +439,7 @@ PieceMap readPieceMap(const std::uint8_t* data, std::size_t size, std::uint64_t 
     throw Error("The piece map's counts are out of range: the file is corrupt.");
   }
   std::vector<std::pair<std::uint64_t, std::uint64_t>> counts(static_cast<std::size_t>(P));
-  double ids = 0;
+  double ids = 0, pointsHeld = 0, cellsHeld = 0;
   for (auto& [np, nc] : counts)
   {
     np = r.varint();
@@ -433,7 +447,13 @@ PieceMap readPieceMap(const std::uint8_t* data, std::size_t size, std::uint64_t 
     if (np > map.numPoints || nc > map.numCells)
       throw Error("A piece of the piece map is larger than the dataset: the file is corrupt.");
     ids += static_cast<double>(np) + static_cast<double>(nc);
+    pointsHeld += static_cast<double>(np);
+    cellsHeld += static_cast<double>(nc);
   }
+  // Each cell in exactly one piece, each point in one at least: checked on
+  // the counts before anything the size of the dataset is allocated.
+  if (cellsHeld != static_cast<double>(map.numCells) || pointsHeld < static_cast<double>(map.numPoints))
+    throw Error("The piece map's pieces do not cover the dataset's points and cells: the file is corrupt.");
   // Every id takes at least one byte of the stream zstd unpacks, at most ten.
   const unsigned long long declared = ZSTD_getFrameContentSize(data + r.position(), r.remaining());
   if (declared == ZSTD_CONTENTSIZE_ERROR || declared == ZSTD_CONTENTSIZE_UNKNOWN ||
@@ -441,7 +461,7 @@ PieceMap readPieceMap(const std::uint8_t* data, std::size_t size, std::uint64_t 
   {
     throw Error("The piece map is damaged: the file is corrupt.");
   }
-  checkAllocation(static_cast<double>(declared) + 8 * ids, "Reading the piece map", memoryLimit);
+  checkAllocation(static_cast<double>(declared) + 9 * ids, "Reading the piece map", memoryLimit);
   std::vector<std::uint8_t> raw(static_cast<std::size_t>(declared));
   const std::size_t n = ZSTD_decompress(raw.data(), raw.size(), data + r.position(), r.remaining());
   if (ZSTD_isError(n) || n != raw.size())

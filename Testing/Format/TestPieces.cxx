@@ -260,6 +260,28 @@ TEST(Pieces, DamagedFilesAreRefused)
     }
   }
   EXPECT_EQ(refused, 300); // every byte lies under a CRC
+  // A piece that is itself a file of pieces is refused before it is opened.
+  const std::vector<std::uint8_t> nested = twc::assemblePieces({ good, good }, twc::PieceMap{});
+  try
+  {
+    twc::decode(nested.data(), nested.size());
+    FAIL() << "a file of pieces within pieces was accepted";
+  }
+  catch (const twc::Error& e)
+  {
+    EXPECT_NE(std::string(e.what()).find("itself a file of pieces"), std::string::npos) << e.what();
+  }
+  // A piece map whose counts claim a huge dataset is refused before allocating.
+  twc::PieceMap big;
+  big.numPoints = 3;
+  big.numCells = 1;
+  big.points = { { 0, 1, 2 } };
+  big.cells = { { 0 } };
+  std::vector<std::uint8_t> bytes;
+  twc::writePieceMap(big, bytes);
+  EXPECT_NO_THROW(twc::readPieceMap(bytes.data(), bytes.size(), 0));
+  bytes[1] = 0xFF; // numCells becomes a varint of more bytes: counts no longer cover it
+  EXPECT_THROW(twc::readPieceMap(bytes.data(), bytes.size(), 0), twc::Error);
 }
 
 } // namespace
