@@ -161,7 +161,7 @@ def breakdown(a, one, many, work):
 def main():
     p = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     p.add_argument("--twc", type=pathlib.Path, default=HERE.parents[1] / "build" / "bin" / "twc")
-    p.add_argument("--data", type=pathlib.Path, default=pathlib.Path("/work/shared/data"),
+    p.add_argument("--data", type=pathlib.Path, default=HERE.parents[2] / "shared" / "data",
                    help="the shared data folder (NAME/NAME.npz)")
     p.add_argument("--cache", type=pathlib.Path, default=pathlib.Path("/tmp/peers"),
                    help="the .pvd of each sequence, written there when missing")
