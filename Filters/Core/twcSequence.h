@@ -104,6 +104,18 @@ struct DataArray
     std::memcpy(&d, values.data() + 8 * i, 8);
     return d;
   }
+  /// The array's name, association, type, components and whether it varies,
+  /// without its values (nor how a file holds it).
+  DataArray described() const
+  {
+    DataArray d;
+    d.name = name;
+    d.association = association;
+    d.vtkType = vtkType;
+    d.components = components;
+    d.timeVarying = timeVarying;
+    return d;
+  }
   /// Bytes of one frame's block for `tuples` tuples.
   std::size_t frameBytes(std::size_t tuples) const
   {

@@ -25,15 +25,10 @@ std::size_t tuplesOf(const DataArray& a, std::size_t numPoints, std::size_t numC
 }
 
 /// `a` without its values (copying them only to drop them would copy the
-/// whole dataset's array for every piece).
+/// whole dataset's array for every piece), with how a file holds it.
 DataArray describedLike(const DataArray& a)
 {
-  DataArray out;
-  out.name = a.name;
-  out.association = a.association;
-  out.vtkType = a.vtkType;
-  out.components = a.components;
-  out.timeVarying = a.timeVarying;
+  DataArray out = a.described();
   out.coding = a.coding;
   return out;
 }

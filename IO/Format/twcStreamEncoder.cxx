@@ -271,12 +271,7 @@ struct Stream
     for (DataArray& a : Pending.arrays)
     {
       const std::size_t fb = a.values.size() / n;
-      DataArray tail;
-      tail.name = a.name;
-      tail.association = a.association;
-      tail.vtkType = a.vtkType;
-      tail.components = a.components;
-      tail.timeVarying = a.timeVarying;
+      DataArray tail = a.described();
       tail.values.assign(a.values.begin() + frames * fb, a.values.end());
       rest.arrays.push_back(std::move(tail));
       a.values.resize(frames * fb);
