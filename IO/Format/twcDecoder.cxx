@@ -209,6 +209,21 @@ struct FileDecoder::Internal
   }
 
   void open(PieceRange pieces, bool isPiece = false);
+  /// The HEAD of the file of `size` bytes at `offset` (a piece not opened),
+  /// read alone: its preamble and first section, the CRC checked.
+  Header headerAt(std::uint64_t offset, std::uint64_t size) const
+  {
+    std::vector<std::uint8_t> pre, buffer;
+    if (size < format::PreambleSize + format::SectionHeaderSize)
+      throw Error("A piece of the file is too short to hold a header: the file is corrupt.");
+    const int major = readPreamble(read(offset, format::PreambleSize, pre), format::PreambleSize);
+    if (major == format::PiecesMajor)
+      throw Error("A piece of the file is itself a file of pieces: the file is corrupt.");
+    const Piece head = section(offset + format::PreambleSize, format::TagHeader, buffer);
+    if (format::PreambleSize + format::SectionHeaderSize + head.size > size)
+      throw Error("A piece's header runs past the piece: the file is corrupt.");
+    return readHeader(head.data, head.size, major);
+  }
   void openSegmented();
   void openWhole();
   void openPieces(PieceRange pieces);
@@ -634,7 +649,7 @@ void FileDecoder::Internal::openPieces(PieceRange range)
     for (std::size_t k = 0; k < FilePieces; ++k)
       DatasetPoints += k >= Opened.first && k < Opened.first + Opened.count
         ? Parts[k - Opened.first]->header().numPoints
-        : FileDecoder(*this, table.pieces[k].offset, table.pieces[k].size).header().numPoints;
+        : headerAt(table.pieces[k].offset, table.pieces[k].size).numPoints;
   Head = h;
   Head.quantizers.clear();
   Head.numPoints = Merger->numPoints();

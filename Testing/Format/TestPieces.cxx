@@ -216,6 +216,39 @@ TEST(Pieces, AShareOfThePiecesOpensAlone)
   std::filesystem::remove(path);
 }
 
+TEST(Pieces, WithoutAMapThePiecesFollowEachOther)
+{
+  // Pieces that came as pieces (no map): merged one after the other, and a
+  // share knows the whole dataset's points from the other pieces' headers.
+  const twc::Sequence s = sheetWithCellData(10, 8, 12);
+  twc::EncoderOptions opt;
+  opt.control = twc::RateControl::MaxError;
+  opt.maxError = 1e-3;
+  const twc::PieceSplit split = twc::splitPieces(s, rowBands(s, 3), 3);
+  std::vector<std::vector<std::uint8_t>> files;
+  std::size_t points = 0, cells = 0;
+  for (const twc::Sequence& p : split.pieces)
+  {
+    files.push_back(twc::encode(p, opt).bytes);
+    points += p.numPoints;
+    cells += p.cells.numCells();
+  }
+  const std::vector<std::uint8_t> bytes = twc::assemblePieces(files, twc::PieceMap{});
+  const twc::FileDecoder whole(bytes.data(), bytes.size());
+  EXPECT_EQ(whole.header().numPoints, points);
+  EXPECT_EQ(whole.cells().numCells(), cells);
+  EXPECT_TRUE(whole.globalPointIds().empty());
+  const twc::FileDecoder share(bytes.data(), bytes.size(), 0, twc::PieceRange{ 1, 1 });
+  EXPECT_EQ(share.header().numPoints, split.pieces[1].numPoints);
+  EXPECT_EQ(share.datasetPoints(), points);
+  const twc::DecodeResult d = whole.decodeFrames(0, s.numFrames);
+  // Piece 1's points come after piece 0's, as it decodes alone.
+  const twc::DecodeResult one = twc::decode(files[1].data(), files[1].size());
+  const std::size_t at = split.pieces[0].numPoints;
+  for (std::size_t v = 0; v < split.pieces[1].numPoints; ++v)
+    EXPECT_EQ(d.sequence.coordinate(5, at + v, 2), one.sequence.coordinate(5, v, 2));
+}
+
 TEST(Pieces, RefusedInWords)
 {
   const twc::Sequence s = makeSheet(6, 5, 8);
