@@ -294,6 +294,9 @@ ParallelWriteResult writeParallel(vtkMultiProcessController* c,
   result.rate = 8.0 * static_cast<double>(result.fileBytes) / (datasetPoints * static_cast<double>(frames));
   result.levels = static_cast<int>(agree.max({ seq ? static_cast<double>(coded.header.levels) : 0.0 })[0]);
   result.merged = agree.max({ merged })[0] > 0;
+  result.segments = static_cast<int>(agree.max({ seq && !coded.bytes.empty()
+      ? static_cast<double>(FileDecoder(coded.bytes.data(), coded.bytes.size(), NoMemoryLimit).numSegments())
+      : 0.0 })[0]);
   result.unmerged = unmerged; // rank 0's words
 
   if (!measureErrors)

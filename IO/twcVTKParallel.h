@@ -38,6 +38,7 @@ struct ParallelWriteResult
   double points = 0;          ///< every rank's points added up (the rate's V)
   double rate = 0;            ///< bits per vertex per frame, every byte counted
   int levels = 0;
+  int segments = 0; ///< time segments of each piece
   double kgError = -1, maxError = -1; ///< over every rank, when measured
   /// The file has a piece map (the ranks' global point ids cover 0..V-1):
   /// decoding gives the dataset in its global numbering; else why not.

@@ -39,8 +39,9 @@ vtkSmartPointer<vtkXMLDataParser> parse(const std::string& file)
   return parser;
 }
 
-/// One id per tuple of a one-component array, or none (negative or missing).
-std::vector<std::uint64_t> idsOf(vtkDataArray* a, vtkIdType n)
+} // namespace
+
+std::vector<std::uint64_t> globalIdsOf(vtkDataArray* a, long long n)
 {
   std::vector<std::uint64_t> ids;
   if (!a || a->GetNumberOfComponents() != 1 || a->GetNumberOfTuples() != n)
@@ -55,8 +56,6 @@ std::vector<std::uint64_t> idsOf(vtkDataArray* a, vtkIdType n)
   }
   return ids;
 }
-
-} // namespace
 
 std::size_t partitionedPieces(const std::string& input)
 {
@@ -144,8 +143,8 @@ std::vector<GivenPiece> readPartitioned(const std::string& input, std::size_t pi
       raw.push_back(f);
     GivenPiece piece;
     piece.sequence = fromVTKDatasets(raw, times);
-    piece.pointIds = idsOf(raw[0]->GetPointData()->GetGlobalIds(), raw[0]->GetNumberOfPoints());
-    piece.cellIds = idsOf(raw[0]->GetCellData()->GetGlobalIds(), raw[0]->GetNumberOfCells());
+    piece.pointIds = globalIdsOf(raw[0]->GetPointData()->GetGlobalIds(), raw[0]->GetNumberOfPoints());
+    piece.cellIds = globalIdsOf(raw[0]->GetCellData()->GetGlobalIds(), raw[0]->GetNumberOfCells());
     out.push_back(std::move(piece));
   }
   return out;

@@ -11,8 +11,14 @@
 #include <string>
 #include <vector>
 
+class vtkDataArray;
+
 namespace twc
 {
+
+/// The ids in `a` (VTK's GlobalIds of `n` points or cells), or none when it is
+/// missing, of another length or holds a negative id.
+std::vector<std::uint64_t> globalIdsOf(vtkDataArray* a, long long n);
 
 /// The number of pieces of `input` when it is a .pvd whose time steps are
 /// .pvtu or .pvtp files of more than one piece (the first step's count), else 1.

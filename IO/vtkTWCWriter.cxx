@@ -13,6 +13,7 @@
 #include "twcSegment.h"
 #include "twcStreamEncoder.h"
 #include "twcVTKParallel.h"
+#include "twcVTKPieces.h"
 #include "vtkCellData.h"
 #include "vtkDataArray.h"
 #include "vtkMultiProcessController.h"
@@ -502,22 +503,8 @@ int vtkTWCWriter::WriteParallel(vtkMultiProcessController* peers)
     piece.sequence.keepArrays(static_cast<twc::ArraySelection>(std::clamp(this->Arrays, 0, 2)));
     // Global ids (of the first step: the points and cells do not change)
     // let a reader merge the ranks' pieces into one dataset again.
-    const auto ids = [](vtkDataArray* a, vtkIdType n, std::vector<std::uint64_t>& out) {
-      if (!a || a->GetNumberOfComponents() != 1 || a->GetNumberOfTuples() != n)
-        return;
-      for (vtkIdType i = 0; i < n; ++i)
-      {
-        const double v = a->GetTuple1(i);
-        if (!(v >= 0))
-        {
-          out.clear();
-          return;
-        }
-        out.push_back(static_cast<std::uint64_t>(v));
-      }
-    };
-    ids(points[0]->GetPointData()->GetGlobalIds(), points[0]->GetNumberOfPoints(), piece.pointIds);
-    ids(points[0]->GetCellData()->GetGlobalIds(), points[0]->GetNumberOfCells(), piece.cellIds);
+    piece.pointIds = twc::globalIdsOf(points[0]->GetPointData()->GetGlobalIds(), points[0]->GetNumberOfPoints());
+    piece.cellIds = twc::globalIdsOf(points[0]->GetCellData()->GetGlobalIds(), points[0]->GetNumberOfCells());
     return piece;
   };
   try
@@ -528,7 +515,7 @@ int vtkTWCWriter::WriteParallel(vtkMultiProcessController* peers)
     this->WrittenBytes = static_cast<vtkIdType>(r.fileBytes);
     this->WrittenKGError = r.kgError;
     this->WrittenMaxError = r.maxError;
-    this->WrittenSegments = -1;
+    this->WrittenSegments = r.segments;
     this->InputPasses = 1;
     this->WrittenPieces = static_cast<int>(r.pieces);
     if (peers->GetLocalProcessId() == 0 && r.pieces > 1 && !r.merged)
