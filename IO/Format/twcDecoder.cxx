@@ -228,6 +228,15 @@ struct FileDecoder::Internal
   void openWhole();
   void openPieces(PieceRange pieces);
   DecodeResult decodePieces(std::size_t first, std::size_t last, const DecoderOptions& opt) const;
+  std::size_t segmentOf(std::size_t frame) const
+  {
+    if (frame >= Head.numFrames)
+    {
+      throw Error("The file has " + std::to_string(Head.numFrames) + " time steps; there is no step " +
+        std::to_string(frame) + ".");
+    }
+    return Head.segmentFrames ? std::min<std::size_t>(frame / Head.segmentFrames, Spans.size() - 1) : 0;
+  }
   void decodeGlobals(const Piece& conn);
   const CodingOrder& mesh() const
   {
@@ -680,6 +689,21 @@ DecodeResult FileDecoder::Internal::decodePieces(
   std::size_t first, std::size_t last, const DecoderOptions& opt) const
 {
   DecodeResult result;
+  if (!Parts.empty())
+  {
+    // Each piece checks what its own decode takes; the pieces' frames and
+    // their merge are held together, checked here before any is decoded.
+    double frames = 0, piecePoints = 0;
+    for (std::size_t k = segmentOf(first); k <= segmentOf(last - 1); ++k)
+      frames += static_cast<double>(Spans[k].frames);
+    for (const auto& part : Parts)
+      piecePoints += static_cast<double>(part->header().numPoints);
+    const double realSize = Head.scalar == ScalarKind::Float32 ? 4 : 8;
+    checkAllocation(3 * frames * realSize * (piecePoints + static_cast<double>(Head.numPoints)),
+      "Decoding this file's pieces", opt.maxMemory ? opt.maxMemory : Limit,
+      std::to_string(Parts.size()) + " pieces of " + std::to_string(Head.numPoints) + " points and " +
+        std::to_string(static_cast<std::size_t>(frames)) + " time steps");
+  }
   std::vector<Sequence> parts;
   for (const auto& part : Parts)
   {
@@ -864,14 +888,7 @@ const SegmentSpan& FileDecoder::segment(std::size_t k) const { return I->Spans.a
 
 std::size_t FileDecoder::segmentOf(std::size_t frame) const
 {
-  if (frame >= I->Head.numFrames)
-  {
-    throw Error("The file has " + std::to_string(I->Head.numFrames) + " time steps; there is no step " +
-      std::to_string(frame) + ".");
-  }
-  return I->Head.segmentFrames
-    ? std::min<std::size_t>(frame / I->Head.segmentFrames, I->Spans.size() - 1)
-    : 0;
+  return I->segmentOf(frame);
 }
 
 DecodeResult FileDecoder::decodeFrames(std::size_t first, std::size_t last, const DecoderOptions& opt) const

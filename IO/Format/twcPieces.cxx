@@ -10,6 +10,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <functional>
 #include <numeric>
 
 namespace twc
@@ -651,6 +652,12 @@ EncoderOptions absoluteFieldBounds(const Sequence& seq, const EncoderOptions& op
 
 EncoderOptions pieceOptions(const EncoderOptions& opt, const PieceTotals& totals)
 {
+  // What a reader could not merge: pieces numbered each its own way, or with
+  // levels each chose for itself.
+  if (totals.pieces > 1 && opt.renumberPoints)
+    throw Error("Pieces keep their point ids (the piece map relies on them): leave out --renumber.");
+  if (totals.pieces > 1 && opt.autoLevels)
+    throw Error("Pieces share one number of wavelet levels: give --levels N (or the default), not auto.");
   EncoderOptions po = opt;
   const double T = static_cast<double>(totals.frames);
   if (opt.control == RateControl::Rate)
@@ -764,6 +771,21 @@ PieceMap mapFromIds(std::vector<std::vector<std::uint64_t>> pointIds,
   return map;
 }
 
+namespace
+{
+/// True when the piece's points (and cells) already come in increasing order
+/// of their ids, or have none: then orderedByIds would only copy it.
+bool inIdOrder(const GivenPiece& p)
+{
+  const auto increasing = [](const std::vector<std::uint64_t>& ids) {
+    return std::adjacent_find(ids.begin(), ids.end(), std::greater_equal<std::uint64_t>()) == ids.end();
+  };
+  return p.pointIds.empty() ||
+    (p.pointIds.size() == p.sequence.numPoints && increasing(p.pointIds) &&
+      (p.cellIds.empty() || (p.cellIds.size() == p.sequence.cells.numCells() && increasing(p.cellIds))));
+}
+} // namespace
+
 Sequence mergeGivenPieces(std::vector<GivenPiece> pieces)
 {
   std::vector<std::vector<std::uint64_t>> pointIds, cellIds;
@@ -771,7 +793,7 @@ Sequence mergeGivenPieces(std::vector<GivenPiece> pieces)
   std::vector<const CellArray*> cells;
   for (GivenPiece& p : pieces)
   {
-    if (!p.pointIds.empty())
+    if (!inIdOrder(p))
       p.sequence = orderedByIds(p.sequence, p.pointIds, p.cellIds);
     pointIds.push_back(p.pointIds);
     cellIds.push_back(p.cellIds);
@@ -810,7 +832,7 @@ EncodeResult encodeGivenPieces(std::vector<GivenPiece> pieces, const EncoderOpti
       throw Error("The pieces have different time steps: every piece needs the same.");
     if (!p.sequence.blocks.empty())
       throw Error("A piece is a composite dataset: pieces of composite datasets are not supported yet.");
-    if (!p.pointIds.empty())
+    if (!inIdOrder(p))
       p.sequence = orderedByIds(p.sequence, p.pointIds, p.cellIds);
     pointIds.push_back(p.pointIds);
     cellIds.push_back(p.cellIds);
@@ -867,48 +889,17 @@ EncodeResult encodePieces(const Sequence& seq, const std::vector<std::uint32_t>&
   std::size_t numPieces, const EncoderOptions& opt)
 {
   seq.validate();
-  if (opt.renumberPoints)
-    throw Error("Pieces keep their point ids (the piece map relies on them): leave out --renumber.");
-  if (opt.autoLevels)
-    throw Error("Pieces share one number of wavelet levels: give --levels N, not auto.");
+  // The split's pieces are pieces whose ids are where they lie in `seq`.
   PieceSplit split = splitPieces(seq, cellPiece, numPieces);
-  std::vector<std::vector<double>> ranges;
-  for (const DataArray& a : seq.arrays)
-    ranges.push_back(componentRanges(a));
-  std::vector<std::uint8_t> mapBytes;
-  writePieceMap(split.map, mapBytes);
-  PieceTotals totals;
-  totals.pieces = numPieces;
-  totals.frames = seq.numFrames;
-  totals.datasetPoints = static_cast<double>(seq.numPoints);
-  totals.outsideBytes = outsideBytes(numPieces, mapBytes.size());
-  // The dataset's deviation as the pieces hold its points (a point on a cut
-  // once per piece, about the dataset's frame means), against each piece's
-  // about its own: the pieces' squared errors, each counted as often, then
-  // add up to the target's (twc::pieceOptions).
-  std::vector<double> means;
-  if (opt.control == RateControl::KGError)
+  std::vector<GivenPiece> pieces(numPieces);
+  for (std::size_t p = 0; p < numPieces; ++p)
   {
-    means = coordinateSums(seq);
-    for (double& m : means)
-      m /= static_cast<double>(seq.numPoints);
+    pieces[p].sequence = std::move(split.pieces[p]);
+    pieces[p].pointIds = std::move(split.map.points[p]);
+    pieces[p].cellIds = std::move(split.map.cells[p]);
   }
-  for (const Sequence& p : split.pieces)
-  {
-    totals.piecePoints += static_cast<double>(p.numPoints);
-    if (opt.control == RateControl::KGError)
-    {
-      totals.deviation += deviationSquared(p, means);
-      totals.pieceDeviation += deviationSquared(p);
-    }
-  }
-  EncoderOptions po = pieceOptions(absoluteFieldBounds(seq, opt, ranges), totals);
-  po.progress = nullptr; // reported piece by piece below
-
-  PiecesResult out = encodeEach(split.pieces, po, opt);
-  out.header.numPoints = seq.numPoints;
-  out.bytes = assemblePieces(out.pieceFiles, split.map);
-  return std::move(static_cast<EncodeResult&>(out));
+  std::string why;
+  return encodeGivenPieces(std::move(pieces), opt, why);
 }
 
 } // namespace twc

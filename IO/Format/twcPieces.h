@@ -131,7 +131,8 @@ struct PieceTotals
 };
 /// The options each piece is encoded with so that `opt`'s target holds for
 /// the whole file (see encodePieces); relative field bounds must have been
-/// made absolute on the whole arrays' ranges before.
+/// made absolute on the whole arrays' ranges before. Throws for what pieces
+/// cannot share (renumbered points, levels chosen per piece).
 EncoderOptions pieceOptions(const EncoderOptions& opt, const PieceTotals& totals);
 /// What the file of `numPieces` pieces spends outside them (preamble, PIEC
 /// headers, PTAB, the end marker), plus `mapBytes` of PMAP if not 0.
@@ -178,7 +179,8 @@ EncodeResult encodeGivenPieces(std::vector<GivenPiece> pieces, const EncoderOpti
 /// shared out as one rate over the pieces' points (every byte of the file,
 /// the shared points and the piece map counted); a KG error target is given
 /// to each piece scaled by its share of the dataset's deviation, so that the
-/// squared errors add up to the target's.
+/// squared errors add up to the target's. The split's pieces are coded as
+/// encodeGivenPieces codes pieces, with their places in `seq` as their ids.
 EncodeResult encodePieces(const Sequence& seq, const std::vector<std::uint32_t>& cellPiece,
   std::size_t numPieces, const EncoderOptions& opt);
 
