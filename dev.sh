@@ -90,6 +90,13 @@ sanitize_tests() {
   mkdir -p "$logs"
   logs=$(cd "$logs" && pwd)
   local status=0
+  # Open MPI on this one machine through its own shared-memory and TCP
+  # transports: the UCX and libfabric ones it would otherwise load (VTK's
+  # DIY and IOSS start MPI even in a serial run) allocate in their plugins'
+  # constructors and are unloaded before exit, so that LeakSanitizer
+  # reports, now and then, a leak in "<unknown module>" that no suppression
+  # can name.
+  OMPI_MCA_pml=ob1 OMPI_MCA_btl=self,vader,tcp OMPI_MCA_osc='^ucx' \
   ASAN_OPTIONS="halt_on_error=1:detect_leaks=1:log_path=$logs/asan" \
   LSAN_OPTIONS="suppressions=$PWD/Testing/lsan.supp:print_suppressions=0" \
   UBSAN_OPTIONS="halt_on_error=1:print_stacktrace=1:log_path=$logs/ubsan" \
