@@ -1,6 +1,7 @@
 // SPDX-License-Identifier: BSD-3-Clause
 #include "twcVTKParallel.h"
 
+#include "twcCollective.h"
 #include "twcDecoder.h"
 #include "twcFieldCoder.h"
 #include "twcMemory.h"
@@ -9,6 +10,7 @@
 
 #include "vtkCommunicator.h"
 #include "vtkMultiProcessController.h"
+#include "vtkSmartPointer.h"
 
 #include <algorithm>
 #include <cmath>
@@ -72,6 +74,52 @@ private:
   }
   vtkMultiProcessController* C;
   std::string Message;
+};
+
+/// The ranks that code a piece, meeting through their own controller (the
+/// ranks without points do not take part in the search).
+class RanksCollective : public Collective
+{
+public:
+  explicit RanksCollective(vtkMultiProcessController* c)
+    : C(c)
+  {
+  }
+  int size() const override { return C->GetNumberOfProcesses(); }
+  int rank() const override { return C->GetLocalProcessId(); }
+
+protected:
+  std::vector<std::vector<double>> exchange(double status, const std::vector<double>& values) override
+  {
+    // First what each rank brings, then (when all are ready) the values.
+    const int n = size();
+    const double head[2] = { status, static_cast<double>(values.size()) };
+    std::vector<double> heads(2 * static_cast<std::size_t>(n));
+    C->AllGather(head, heads.data(), 2);
+    std::vector<std::vector<double>> out(n);
+    bool all = true;
+    for (int k = 0; k < n; ++k)
+    {
+      out[k] = { heads[2 * k] };
+      all = all && heads[2 * k] == Ready && heads[2 * k + 1] == static_cast<double>(values.size());
+    }
+    if (!all)
+    {
+      for (int k = 0; k < n; ++k)
+        if (heads[2 * k] == Ready)
+          out[k].clear(); // ready, but not alike: gather calls that a disagreement
+      return out;
+    }
+    std::vector<double> everything(values.size() * static_cast<std::size_t>(n));
+    if (!values.empty())
+      C->AllGather(values.data(), everything.data(), static_cast<vtkIdType>(values.size()));
+    for (int k = 0; k < n; ++k)
+      out[k].insert(out[k].end(), everything.begin() + k * values.size(), everything.begin() + (k + 1) * values.size());
+    return out;
+  }
+
+private:
+  vtkMultiProcessController* C;
 };
 
 /// Rank 0 receives each rank's piece in rank order; MPI counts are ints, so
@@ -206,22 +254,45 @@ ParallelWriteResult writeParallel(vtkMultiProcessController* c,
   }
   totals.outsideBytes = pieces > 1 ? outsideBytes(pieces, static_cast<std::size_t>(mapBytes)) : 0;
   if (opt.control == RateControl::KGError)
-  {
-    const std::vector<double> d =
-      agree.sum({ seq ? deviationSquared(*seq, means) : 0.0, seq ? deviationSquared(*seq) : 0.0 });
-    totals.deviation = d[0];
-    totals.pieceDeviation = d[1];
-  }
+    totals.deviation = agree.sum({ seq ? deviationSquared(*seq, means) : 0.0 })[0];
 
-  // Each rank codes its piece.
+  // Each rank codes its piece; a rate or KG error target is met by one
+  // lambda for them all, searched together by the ranks that hold points.
+  vtkSmartPointer<vtkMultiProcessController> coders;
+  if (pieces > 1)
+  {
+    coders.TakeReference(c->PartitionController(seq ? 1 : 0, rank));
+    if (!coders)
+      throw Error("The ranks could not form a group to share the target (the controller cannot be partitioned).");
+  }
   EncodeResult coded;
   agree.run([&] {
     if (!seq)
       return;
     EncoderOptions po = pieceOptions(absoluteFieldBounds(*seq, opt, ranges), totals);
     if (rank != 0)
+    {
       po.progress = nullptr; // rank 0 speaks for all
-    coded = encode(*seq, po);
+      po.phase = nullptr;
+    }
+    std::optional<RanksCollective> together;
+    if (coders)
+    {
+      together.emplace(coders);
+      po.shared.collective = &*together;
+    }
+    try
+    {
+      coded = encode(*seq, po);
+      if (together)
+        together->leave();
+    }
+    catch (...)
+    {
+      if (together && !together->heardOfAFailure())
+        together->failed(); // the others must not wait for this rank
+      throw;
+    }
   });
 
   // Rank 0 writes the pieces in rank order, with a piece map when every
@@ -232,6 +303,12 @@ ParallelWriteResult writeParallel(vtkMultiProcessController* c,
   sizes[4 * rank + 2] = static_cast<double>(cellIds.size());
   sizes[4 * rank + 3] = seq ? static_cast<double>(seq->cells.numCells()) : 0.0;
   sizes = agree.sum(sizes);
+  {
+    double total = totals.outsideBytes;
+    for (int r = 0; r < ranks; ++r)
+      total += sizes[4 * r];
+    checkPiecesRate(total, opt, totals);
+  }
   const auto send = [&](const std::uint8_t* data, std::size_t n) {
     for (std::size_t at = 0; at < n; at += Chunk)
       c->Send(reinterpret_cast<const char*>(data + at), static_cast<vtkIdType>(std::min(Chunk, n - at)), 0, PieceTag);

@@ -127,8 +127,10 @@ const CommandHelp Commands[] = {
   --pieces P      split the dataset into P spatial pieces (ParaView's kd-tree
                   partitioner on the first time step), each coded on its own, so
                   that the ranks of a parallel ParaView read one piece each; the
-                  target holds for the whole file, and decoding merges the pieces
-                  back into the input's points and cells (a format 4.0 file)
+                  target holds for the whole file (a rate or KG error target
+                  under one lambda for all pieces, coded side by side), and
+                  decoding merges the pieces back into the input's points and
+                  cells (a format 4.0 file)
   --threads N     threads (default: one per core); the output is the same for any N
   --max-memory SZ the memory the input may take whole (default: TWC_MAX_MEMORY,
                   else half of the memory available now)
@@ -1126,7 +1128,7 @@ int compareCommand(int argc, char** argv)
   }
   else
   {
-    other = twc::readSequence(a.positional[1]);
+    other = readInput(a.positional[1], a); // a partitioned series merged, as the original
     if (other.numFrames != original.numFrames)
     {
       frames = twc::matchFramesByTime(original.times, other.times);

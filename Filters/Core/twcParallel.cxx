@@ -12,6 +12,22 @@
 namespace twc
 {
 
+namespace
+{
+thread_local bool Serial = false;
+} // namespace
+
+SerialScope::SerialScope()
+  : Outer(Serial)
+{
+  Serial = true;
+}
+
+SerialScope::~SerialScope()
+{
+  Serial = Outer;
+}
+
 void parallelFor(std::size_t n, std::size_t grain,
   const std::function<void(std::size_t, std::size_t)>& body)
 {
@@ -19,7 +35,7 @@ void parallelFor(std::size_t n, std::size_t grain,
   {
     return;
   }
-  if (n <= grain)
+  if (n <= grain || Serial)
   {
     body(0, n);
     return;
@@ -96,6 +112,8 @@ void runWithThreads(int n, const std::function<void()>& body)
 
 int threads()
 {
+  if (Serial)
+    return 1;
   return vtkSMPTools::GetEstimatedNumberOfThreads();
 }
 

@@ -41,6 +41,21 @@ void runWithThreads(int n, const std::function<void()>& body);
 /// The threads parallelFor may use now.
 int threads();
 
+/// While one lives, parallelFor runs its whole range on this thread: for
+/// threads that are the parallelism themselves (the pieces of a file coded
+/// side by side, twc::runTogether).
+class SerialScope
+{
+public:
+  SerialScope();
+  ~SerialScope();
+  SerialScope(const SerialScope&) = delete;
+  SerialScope& operator=(const SerialScope&) = delete;
+
+private:
+  bool Outer;
+};
+
 } // namespace twc
 
 #endif

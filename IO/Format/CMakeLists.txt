@@ -5,6 +5,7 @@ add_library(twc_format STATIC
   twcBlocks.cxx
   twcCellCoder.cxx
   twcCodec.cxx
+  twcCollective.cxx
   twcCodingOrder.cxx
   twcConnectivityCoder.cxx
   twcContainer.cxx

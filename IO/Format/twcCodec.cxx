@@ -289,7 +289,9 @@ EncodeResult encodeWithLevels(const Sequence& seq, const EncoderOptions& opt, in
         ? "; the connectivity takes " + bpvf(conn.size()) +
           ", mostly the point ids (--renumber drops them)"
         : "");
-  if (opt.control == RateControl::Rate && target <= static_cast<double>(fixed))
+  // A piece of a shared target is judged with the others (TargetSolver).
+  const bool ownRate = opt.control == RateControl::Rate && !opt.sharesTarget();
+  if (ownRate && target <= static_cast<double>(fixed))
   {
     throw Error("A rate of " + formatNumber(opt.rate) +
       " bits per vertex per frame cannot be met: the header, time values, connectivity and data "
@@ -302,7 +304,7 @@ EncodeResult encodeWithLevels(const Sequence& seq, const EncoderOptions& opt, in
   result.iterations = bands.passes;
   result.transformSeconds = bands.transformSeconds;
   result.allocationSeconds = bands.allocationSeconds;
-  if (opt.control == RateControl::Rate && static_cast<double>(fixed + bands.bytes) > 1.05 * target)
+  if (ownRate && static_cast<double>(fixed + bands.bytes) > 1.05 * target)
   {
     throw Error("A rate of " + formatNumber(opt.rate) +
       " bits per vertex per frame cannot be met: even the coarsest quantization needs " +

@@ -21,6 +21,8 @@
 namespace twc
 {
 
+class Collective;
+
 /// How the encoder chooses its quantization steps.
 enum class RateControl
 {
@@ -45,6 +47,20 @@ enum class Allocation
 /// (docs/BENCHMARKS.md, "Time segments"). EncoderOptions keeps one segment
 /// by default, so that a program that asks for nothing gets a 1.0 file.
 constexpr std::size_t DefaultSegmentFrames = 128;
+
+/// One rate or KG error target for the pieces of a file, each coded by its
+/// own encoder at the same time and all meeting through `collective`
+/// (twcCollective.h): the rate control searches one lambda for them all,
+/// each probe measuring the whole file, so that the bits go where they buy
+/// the most error over the whole dataset, not in equal shares per piece.
+struct SharedTarget
+{
+  Collective* collective = nullptr; ///< null: the target is this encoder's own
+  double bytes = 0;        ///< Rate: what the pieces' files may take together
+  double kgError = 0;      ///< KGError: the target of the whole dataset, percent
+  double deviation = 0;    ///< KGError: every piece's points' squared deviation from the dataset's frame means
+  double coefficients = 0; ///< 3 T times the points of every piece added up
+};
 
 /// The codec settings, apart from the data (twc::Sequence).
 struct EncoderOptions
@@ -94,6 +110,14 @@ struct EncoderOptions
   double kgError = 1; ///< for RateControl::KGError, percent
   double maxError = 0; ///< for RateControl::MaxError, in coordinate units
   double rateTolerance = 0.005; ///< stop the search within this relative distance of a rate target
+  /// With a collective: the Rate or KGError target is not this encoder's
+  /// but the pieces' together, as `shared` gives it; Step and MaxError
+  /// targets are each piece's own anyway.
+  SharedTarget shared;
+  bool sharesTarget() const
+  {
+    return shared.collective && (control == RateControl::Rate || control == RateControl::KGError);
+  }
   double rounding = 0.5;        ///< quantizer rounding (1/2 = uniform, less = dead zone)
   /// Called with the fraction of work done, never smaller than the one
   /// before; may be empty.

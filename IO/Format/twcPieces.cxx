@@ -2,9 +2,11 @@
 #include "twcPieces.h"
 
 #include "twcByteIO.h"
+#include "twcCollective.h"
 #include "twcContainer.h"
 #include "twcFormat.h"
 #include "twcMemory.h"
+#include "twcParallel.h"
 
 #include <zstd.h>
 
@@ -660,6 +662,7 @@ EncoderOptions pieceOptions(const EncoderOptions& opt, const PieceTotals& totals
     throw Error("Pieces share one number of wavelet levels: give --levels N (or the default), not auto.");
   EncoderOptions po = opt;
   const double T = static_cast<double>(totals.frames);
+  po.shared.coefficients = 3 * totals.piecePoints * T;
   if (opt.control == RateControl::Rate)
   {
     // One rate over every piece's points: the pieces' bytes add up to the
@@ -672,32 +675,75 @@ EncoderOptions pieceOptions(const EncoderOptions& opt, const PieceTotals& totals
         std::to_string(static_cast<long long>(totals.outsideBytes)) +
         " bytes): ask for fewer pieces or a higher rate.");
     }
-    po.rate = (budget - totals.outsideBytes) * 8 / (totals.piecePoints * T);
+    po.shared.bytes = budget - totals.outsideBytes;
+    po.rate = po.shared.bytes * 8 / (totals.piecePoints * T); // that of a lone piece
   }
-  else if (opt.control == RateControl::KGError && totals.pieceDeviation > 0 && totals.deviation > 0)
+  else if (opt.control == RateControl::KGError)
   {
-    // Each piece's KG error is relative to its own deviation; their squared
-    // errors add up to the whole's when each is scaled by sqrt(D / sum D_p).
-    po.kgError = opt.kgError * std::sqrt(totals.deviation / totals.pieceDeviation);
+    po.shared.kgError = opt.kgError;
+    po.shared.deviation = totals.deviation;
+    // The points rebuilt from a displacement would be measured against
+    // their references' spread, not the dataset's.
+    if (totals.pieces > 1)
+      po.rebuildFromDisplacement = false;
   }
   return po;
 }
 
+void checkPiecesRate(double fileBytes, const EncoderOptions& opt, const PieceTotals& totals)
+{
+  const double V = totals.datasetPoints, T = static_cast<double>(totals.frames);
+  if (opt.control == RateControl::Rate && totals.pieces > 1 && fileBytes > 1.05 * opt.rate * V * T / 8)
+  {
+    throw Error("A rate of " + formatNumber(opt.rate) +
+      " bits per vertex per frame cannot be met in " + std::to_string(totals.pieces) +
+      " pieces: even the coarsest quantization needs " + formatNumber(8 * fileBytes / (V * T)) +
+      ". Ask for at least that, or for fewer pieces.");
+  }
+}
+
 /// Each piece encoded with `po` (freed once coded), the reports added up.
+/// A rate or KG error target is shared: the pieces are coded side by side
+/// (twc::runTogether) under one lambda, measured on the whole file.
 struct PiecesResult : EncodeResult
 {
   std::vector<std::vector<std::uint8_t>> pieceFiles;
 };
 PiecesResult encodeEach(std::vector<Sequence>& pieces, const EncoderOptions& po, const EncoderOptions& opt)
 {
-  PiecesResult out;
   const std::size_t numPieces = pieces.size();
+  std::vector<EncodeResult> coded(numPieces);
+  if (numPieces > 1 && (po.control == RateControl::Rate || po.control == RateControl::KGError))
+  {
+    opt.reportPhase("the " + std::to_string(numPieces) + " pieces, side by side under one target");
+    runTogether(numPieces, threads(), [&](std::size_t p, Collective& together) {
+      EncoderOptions mine = po;
+      mine.shared.collective = &together;
+      if (p == 0)
+      {
+        // The first piece speaks for all (one thread calls the callbacks).
+        mine.phase = opt.phase;
+        mine.progress = [&](double f) { opt.reportProgress(0.95 * f); };
+      }
+      else
+        mine.phase = nullptr;
+      coded[p] = encode(pieces[p], mine);
+      pieces[p] = Sequence(); // its memory back
+    });
+  }
+  else
+    for (std::size_t p = 0; p < numPieces; ++p)
+    {
+      opt.reportPhase("piece " + std::to_string(p + 1) + " of " + std::to_string(numPieces));
+      coded[p] = encode(pieces[p], po);
+      pieces[p] = Sequence();
+      opt.reportProgress(0.95 * static_cast<double>(p + 1) / static_cast<double>(numPieces));
+    }
+  PiecesResult out;
   for (std::size_t p = 0; p < numPieces; ++p)
   {
-    opt.reportPhase("piece " + std::to_string(p + 1) + " of " + std::to_string(numPieces));
-    EncodeResult r = encode(pieces[p], po);
-    pieces[p] = Sequence(); // its memory back
-    out.iterations += r.iterations;
+    EncodeResult& r = coded[p];
+    out.iterations = std::max(out.iterations, r.iterations); // side by side, or each its own
     out.transformSeconds += r.transformSeconds;
     out.allocationSeconds += r.allocationSeconds;
     if (p == 0)
@@ -720,7 +766,6 @@ PiecesResult encodeEach(std::vector<Sequence>& pieces, const EncoderOptions& po,
         out.pointsFrom.clear();
     }
     out.pieceFiles.push_back(std::move(r.bytes));
-    opt.reportProgress(0.95 * static_cast<double>(p + 1) / static_cast<double>(numPieces));
   }
   return out;
 }
@@ -869,10 +914,7 @@ EncodeResult encodeGivenPieces(std::vector<GivenPiece> pieces, const EncoderOpti
     for (double& m : means)
       m /= totals.piecePoints;
     for (const GivenPiece& p : pieces)
-    {
       totals.deviation += deviationSquared(p.sequence, means);
-      totals.pieceDeviation += deviationSquared(p.sequence);
-    }
   }
   std::vector<Sequence> sequences;
   for (GivenPiece& p : pieces)
@@ -882,6 +924,7 @@ EncodeResult encodeGivenPieces(std::vector<GivenPiece> pieces, const EncoderOpti
   PiecesResult out = encodeEach(sequences, po, opt);
   out.header.numPoints = static_cast<std::size_t>(totals.datasetPoints);
   out.bytes = out.pieceFiles.size() == 1 ? std::move(out.pieceFiles[0]) : assemblePieces(out.pieceFiles, map);
+  checkPiecesRate(static_cast<double>(out.bytes.size()), opt, totals);
   return std::move(static_cast<EncodeResult&>(out));
 }
 

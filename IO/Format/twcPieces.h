@@ -126,14 +126,18 @@ struct PieceTotals
   double datasetPoints = 0; ///< V, what the rate is counted over
   double piecePoints = 0;   ///< the pieces' points added up (shared points each time)
   double outsideBytes = 0;  ///< what the file spends outside the pieces
-  double deviation = 0;     ///< the dataset's squared deviation from its frame means
-  double pieceDeviation = 0; ///< each piece's from its own frame means, added up
+  double deviation = 0;     ///< every piece's squared deviation from the dataset's frame means
 };
 /// The options each piece is encoded with so that `opt`'s target holds for
-/// the whole file (see encodePieces); relative field bounds must have been
-/// made absolute on the whole arrays' ranges before. Throws for what pieces
-/// cannot share (renumbered points, levels chosen per piece).
+/// the whole file (see encodePieces): its shared target (SharedTarget, for a
+/// collective the caller gives), the rate of a lone piece. Relative field
+/// bounds must have been made absolute on the whole arrays' ranges before.
+/// Throws for what pieces cannot share (renumbered points, levels chosen
+/// per piece).
 EncoderOptions pieceOptions(const EncoderOptions& opt, const PieceTotals& totals);
+/// Throws in words when the pieces' file of `fileBytes` misses `opt`'s rate
+/// target by more than 5 % (the coarsest quantization could not meet it).
+void checkPiecesRate(double fileBytes, const EncoderOptions& opt, const PieceTotals& totals);
 /// What the file of `numPieces` pieces spends outside them (preamble, PIEC
 /// headers, PTAB, the end marker), plus `mapBytes` of PMAP if not 0.
 double outsideBytes(std::size_t numPieces, std::size_t mapBytes);

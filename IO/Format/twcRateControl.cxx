@@ -1,6 +1,8 @@
 // SPDX-License-Identifier: BSD-3-Clause
 #include "twcRateControl.h"
 
+#include "twcCollective.h"
+
 #include "twcAllocator.h"
 #include "twcBandCoder.h"
 #include "twcCodingOrder.h"
@@ -498,7 +500,33 @@ public:
     , Passes(passes)
   {
     const double vt = static_cast<double>(bands.Seq.numPoints) * bands.Seq.numFrames;
-    NumCoefficients = 3 * vt;
+    NumCoefficients = AllCoefficients = 3 * vt;
+    if (opt.sharesTarget())
+    {
+      // The pieces' target: the whole file's bytes, or its squared error
+      // against the whole dataset's deviation.
+      Shared = opt.shared.collective;
+      AllCoefficients = opt.shared.coefficients;
+      if (opt.control == RateControl::Rate)
+      {
+        Target = opt.shared.bytes;
+        AllFixed = Shared->sum(static_cast<double>(fixedBytes));
+        if (Target <= AllFixed)
+        {
+          throw Error("A rate of " + formatNumber(opt.rate) +
+            " bits per vertex per frame cannot be met: the pieces' headers, time values, connectivity and "
+            "data arrays alone take " + formatNumber(8.0 * AllFixed / (AllCoefficients / 3)) + ".");
+        }
+      }
+      else
+      {
+        Target = opt.shared.kgError;
+        Deviation = opt.shared.deviation;
+        if (!(Target > 0) || !(Deviation > 0))
+          throw Error("The KG error target must be a positive percentage of a dataset that moves.");
+      }
+      return;
+    }
     switch (opt.control)
     {
       case RateControl::Rate:
@@ -530,28 +558,53 @@ public:
     }
   }
 
-  /// Bits the bands may take (rate targets).
-  double bandBits() const { return 8.0 * (Target - static_cast<double>(Fixed)); }
+  /// Bits the bands may take (rate targets): with a shared target, this
+  /// piece's share by its coefficients (a first guess, which the search
+  /// over the whole file then corrects).
+  double bandBits() const
+  {
+    return Shared ? 8.0 * (Target - AllFixed) * NumCoefficients / AllCoefficients
+                  : 8.0 * (Target - static_cast<double>(Fixed));
+  }
   /// The reconstruction MSE per coefficient the target stands for (for a
   /// first guess; exact for KG targets).
   double targetMSE() const
   {
-    return Opt.control == RateControl::KGError ? std::pow(Target / 100, 2) * Deviation / NumCoefficients
+    return Opt.control == RateControl::KGError ? std::pow(Target / 100, 2) * Deviation / AllCoefficients
                                                : Target * Target / 12;
   }
   double numCoefficients() const { return NumCoefficients; }
 
+  /// Where a shared search starts: the pieces' own guesses `x`, averaged
+  /// in log weighted by their coefficients (the same on every piece).
+  double commonStart(double x) const
+  {
+    if (!Shared)
+      return x;
+    const std::vector<double> s = Shared->sum({ NumCoefficients * std::log(x), NumCoefficients });
+    return std::exp(s[0] / s[1]);
+  }
+
   /// The measured quantity for one step set: file bytes, KG error or max
-  /// error; NaN if a step is too fine for the quantizer.
+  /// error; NaN if a step is too fine for the quantizer. With a shared
+  /// target, that of the whole file: every piece measures its own part
+  /// (a NaN too) and they add them up.
   double measure(const std::vector<double>& steps)
   {
-    if (!B.quantizeAll(steps))
-      return std::numeric_limits<double>::quiet_NaN();
-    if (Opt.control == RateControl::Rate)
-      return static_cast<double>(Fixed + B.codeAll());
-    double sse, mx;
-    B.measureError(sse, mx);
-    return Opt.control == RateControl::KGError ? 100 * std::sqrt(sse / Deviation) : mx;
+    double local = std::numeric_limits<double>::quiet_NaN();
+    double mx = 0;
+    if (B.quantizeAll(steps))
+    {
+      if (Opt.control == RateControl::Rate)
+        local = static_cast<double>(Fixed + B.codeAll());
+      else
+        B.measureError(local, mx);
+    }
+    if (Shared)
+      local = Shared->sum(local);
+    if (Opt.control == RateControl::Rate || std::isnan(local))
+      return local;
+    return Opt.control == RateControl::KGError ? 100 * std::sqrt(local / Deviation) : mx;
   }
 
   /// The steps of `family`, searched from x0, that meet the target.
@@ -595,6 +648,8 @@ private:
   std::size_t Fixed;
   int& Passes;
   double Target = 0, Deviation = 0, NumCoefficients = 0;
+  Collective* Shared = nullptr;
+  double AllCoefficients = 0, AllFixed = 0; ///< over the pieces of a shared target
 };
 
 /// Seconds since `t0`.
@@ -771,7 +826,7 @@ CodedBands codeBandsTyped(const Sequence& seq, const EncoderOptions& opt,
     TargetSolver<Real> solver(bands, opt, fixedBytes, out.passes);
     const bool rate = opt.control == RateControl::Rate;
     const StepFamily uniform = [&](double q) { return bands.uniformSteps(q); };
-    const double q0 = rate ? 1e-3 * bands.spread() : std::sqrt(12 * solver.targetMSE());
+    const double q0 = solver.commonStart(rate ? 1e-3 * bands.spread() : std::sqrt(12 * solver.targetMSE()));
     switch (opt.allocation)
     {
       case Allocation::Uniform:
@@ -806,7 +861,7 @@ CodedBands codeBandsTyped(const Sequence& seq, const EncoderOptions& opt,
           out.allocationSeconds += since(t1);
           return s;
         };
-        steps = solver.solve(model, lambda);
+        steps = solver.solve(model, solver.commonStart(lambda));
         break;
       }
       case Allocation::Operational:
@@ -831,6 +886,8 @@ CodedBands codeBandsTyped(const Sequence& seq, const EncoderOptions& opt,
     }
     out.parameter = solver.Parameter;
   }
+  if (opt.shared.collective)
+    opt.shared.collective->done(); // what follows is this piece's own
   if (bands.CodedSteps == steps)
   {
     out.bytes = bands.payloadBytes();

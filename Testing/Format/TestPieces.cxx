@@ -152,6 +152,60 @@ TEST(Pieces, RateAndKGTargetsHoldForTheWholeFile)
   EXPECT_GE(kg, 0.5 * 0.98); // the cut points counted once, as the merged file holds them
 }
 
+TEST(Pieces, OneLambdaPutsTheBitsWhereTheMotionIs)
+{
+  // The sheet's lower half moves as before, its upper half ten times less:
+  // one lambda over the file gives the upper piece far fewer bytes, where
+  // pieces coded each at the file's rate would split them evenly.
+  twc::Sequence s = makeSheet(40, 30, 64);
+  s.arrays.clear();
+  for (std::size_t t = 0; t < s.numFrames; ++t)
+    for (std::size_t v = s.numPoints / 2; v < s.numPoints; ++v)
+      for (int c = 0; c < 3; ++c)
+      {
+        float& x = s.points32[(t * s.numPoints + v) * 3 + c];
+        const float x0 = s.points32[v * 3 + c];
+        x = x0 + 0.1f * (x - x0);
+      }
+  twc::EncoderOptions opt;
+  opt.rate = 3;
+  const std::size_t P = 2;
+  const twc::EncodeResult shared = twc::encodePieces(s, rowBands(s, P), P, opt);
+  const double bpvf = twc::bitsPerVertexPerFrame(shared.bytes.size(), s.numPoints, s.numFrames);
+  EXPECT_NEAR(bpvf, 3.0, 0.015);
+  const twc::FileDecoder file(shared.bytes.data(), shared.bytes.size(), 0);
+  const double moving = static_cast<double>(file.piece(0).fileBytes()),
+               still = static_cast<double>(file.piece(1).fileBytes());
+  // Each piece on its own at the file's rate, as before one lambda.
+  const twc::PieceSplit split = twc::splitPieces(s, rowBands(s, P), P);
+  twc::Sequence alone = s;
+  double aloneBytes = 0;
+  for (std::size_t k = 0; k < P; ++k)
+  {
+    twc::EncoderOptions own = opt;
+    own.rate = opt.rate * static_cast<double>(s.numPoints) /
+      static_cast<double>(split.pieces[0].numPoints + split.pieces[1].numPoints);
+    const twc::EncodeResult r = twc::encode(split.pieces[k], own);
+    aloneBytes += static_cast<double>(r.bytes.size());
+    const twc::Sequence back = twc::decode(r.bytes.data(), r.bytes.size()).sequence;
+    for (std::size_t t = 0; t < s.numFrames; ++t)
+      for (std::size_t i = 0; i < back.numPoints; ++i)
+        for (int c = 0; c < 3; ++c)
+          alone.points32[(t * s.numPoints + split.map.points[k][i]) * 3 + c] =
+            back.points32[(t * back.numPoints + i) * 3 + c];
+  }
+  const double kgShared =
+    twc::compareSequences(s, twc::decode(shared.bytes.data(), shared.bytes.size()).sequence).kgError;
+  const double kgAlone = twc::compareSequences(s, alone).kgError;
+  std::printf("moving piece %.0f bytes, still piece %.0f; KG %.4f %% under one lambda, %.4f %% with "
+              "each piece at the rate (%.0f bytes against %zu)\n",
+    moving, still, kgShared, kgAlone, aloneBytes, shared.bytes.size());
+  // (Each piece's cells and headers take the same bytes either way.)
+  EXPECT_GT(moving, 1.4 * still);
+  EXPECT_LT(kgShared, 0.85 * kgAlone);
+  EXPECT_LE(static_cast<double>(shared.bytes.size()), aloneBytes * 1.02);
+}
+
 TEST(Pieces, AShareOfThePiecesOpensAlone)
 {
   const twc::Sequence s = sheetWithCellData(24, 20, 40);

@@ -9,7 +9,9 @@ piece, which the filters pass through without complaint. A file of 4 pieces
 (twc encode --pieces 4): each rank decodes its 2. Checks: 2 ranks, all
 2562 points of the wave example, the KG error of forward -> inverse of the
 decoded file against the original equals `twc compare` (the transform is
-lossless), no error messages, no hang (timeout).
+lossless), no error messages, no hang (timeout). A file written on 2 ranks
+decoded on 1, 3 and 4 ranks, and one of `twc encode --pieces 4` on 2, saved by
+ParaView's parallel writer: the file's KG error each time.
 """
 import argparse
 import json
@@ -54,6 +56,18 @@ def main():
         return json.loads(subprocess.run([args.twc, "compare", original, twc_file, "--json"],
                                          check=True, capture_output=True, text=True).stdout)
 
+    def same_kg(twc_file, rank_counts, kg):
+        """The file decoded on each count of ranks and saved (mpi_script.py
+        save): twc compare of the saved series gives the file's KG error."""
+        for ranks in rank_counts:
+            saved = os.path.join(args.work, "%s_on_%d.pvd" % (os.path.basename(twc_file)[:-4], ranks))
+            if pvbatch(ranks, "mpi_script.py", twc_file, pvd, "save", saved) is None:
+                continue
+            got = compare(pvd, saved)["kg_error_percent"]
+            check(abs(got / kg - 1) < 1e-5,
+                  "%s decoded on %d ranks and saved: KG %.6f %%, the file's %.6f %%"
+                  % (os.path.basename(twc_file), ranks, got, kg))
+
     # A file of one piece: rank 0 decodes it, rank 1 gets an empty piece.
     pvd = os.path.join(args.examples, "wave.pvd")
     twc_file = os.path.join(args.work, "wave_mpi.twc")
@@ -83,6 +97,7 @@ def main():
               "%d points over the ranks, between the input's 2562 and the 4 pieces' %d"
               % (result["points"], stored))
         check(result["time_steps"] == 120, "120 time steps")
+    same_kg(pieced, (2,), compare(pvd, pieced)["kg_error_percent"])
 
     # The parallel writer: a partitioned series (a .pvtu of 2 pieces a step,
     # with global ids) saved on 2 ranks, each writing its piece.
@@ -112,6 +127,11 @@ def main():
             check(got["process_id_range"] == [0, 1] and abs(got["kg_error"] / result["kg_error"] - 1) < 1e-6,
                   "Temporal Error over both ranks: KG %.6f %% = the writer's %.6f %%"
                   % (got["kg_error"], result["kg_error"]))
+        # Decoded on 1, 3 and 4 ranks (the pieces merged on one; one piece on
+        # each of ranks 0 and 1, the others empty) and saved as ParaView's
+        # parallel writer saves it: the same KG error as twc compare of the
+        # file, once the saved pieces are merged by their global ids.
+        same_kg(written, (1, 3, 4), kg)
         # Read back on 1 rank (the pieces merged into the original's 2562
         # points) and on 3 (one piece each on ranks 0 and 1, rank 2 empty).
         for ranks in (1, 3):
