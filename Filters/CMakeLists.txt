@@ -11,6 +11,7 @@ vtk_module_add_module(TWC::Filters
   PRIVATE_CLASSES
     vtkTWCCoefficients
     vtkTWCTemporalGather
+    vtkTWCRanks
     vtkTWCThreads)
 # The core libraries are static: $<BUILD_INTERFACE:...> keeps them out of the
 # installed module's interface, where they would be meaningless.

@@ -2,6 +2,7 @@
 #include "vtkTemporalWaveletQuantizer.h"
 
 #include "vtkTWCCoefficients.h"
+#include "vtkTWCRanks.h"
 #include "vtkTWCTemporalGather.h"
 #include "vtkTWCThreads.h"
 
@@ -10,6 +11,7 @@
 #include "twcFormat.h"
 #include "twcLifting.h"
 #include "twcMetrics.h"
+#include "twcPieces.h"
 #include "twcQuantizer.h"
 #include "twcSequence.h"
 
@@ -114,12 +116,23 @@ struct Quantized
 {
   std::vector<vtkSmartPointer<vtkPointSet>> frames;
   double rate = 0, predictedKG = 0, kg = 0;
+  /// What the ranks of a parallel run add up: the file's bytes, the sums
+  /// behind the errors, the squared error the coefficients predict.
+  double bytes = 0, predictedSquaredError = 0;
+  twc::ErrorSums sums{ 0 };
+};
+
+/// The sequence the coefficients stand for, and whether it is the input's
+/// points exactly (see referenceTyped).
+struct Reference
+{
+  twc::Sequence sequence;
+  bool exact = false;
 };
 
 template <class Real>
-Quantized quantizeTyped(const std::vector<vtkPointSet*>& frames, const std::vector<double>& times,
-  const twc::vtk::CoefficientInfo& info, std::vector<Real>& coefficients,
-  twc::EncoderOptions& options, int arrays)
+Reference referenceTyped(const std::vector<vtkPointSet*>& frames, const std::vector<double>& times,
+  const twc::vtk::CoefficientInfo& info, const std::vector<Real>& coefficients, int arrays)
 {
   const std::size_t T = frames.size();
   const std::size_t V = static_cast<std::size_t>(frames[0]->GetNumberOfPoints());
@@ -152,6 +165,23 @@ Quantized quantizeTyped(const std::vector<vtkPointSet*>& frames, const std::vect
     reference = twc::vtk::sequenceOf(frames, times, std::move(p32), std::move(p64));
   }
   reference.keepArrays(static_cast<twc::ArraySelection>(std::clamp(arrays, 0, 2)));
+  return { std::move(reference), exact };
+}
+
+/// Quantizes the coefficients with the steps the encoder chooses for the
+/// reference; `coders` (null in a serial run) are the ranks that share the
+/// target, as options.shared describes it.
+template <class Real>
+Quantized quantizeTyped(const std::vector<vtkPointSet*>& frames, const twc::vtk::CoefficientInfo& info,
+  std::vector<Real>& coefficients, const Reference& ref, twc::EncoderOptions& options,
+  vtkMultiProcessController* coders)
+{
+  const std::size_t T = frames.size();
+  const std::size_t V = static_cast<std::size_t>(frames[0]->GetNumberOfPoints());
+  const std::size_t fs = 3 * V;
+  const auto scheme = static_cast<twc::WaveletScheme>(info.wavelet);
+  const twc::Sequence& reference = ref.sequence;
+  const bool exact = ref.exact;
   options.scheme = scheme;
   options.levels = info.levels;
   options.autoLevels = false;
@@ -161,7 +191,8 @@ Quantized quantizeTyped(const std::vector<vtkPointSet*>& frames, const std::vect
   // than the input's" on the beam example, whose points are reference +
   // displacement).
   options.rebuildFromDisplacement = false;
-  const twc::EncodeResult encoded = twc::encode(reference, options);
+  const twc::EncodeResult encoded = twc::vtk::encodeAmongRanks(
+    coders, options, [&](const twc::EncoderOptions& o) { return twc::encode(reference, o); });
   const auto& quantizers = encoded.header.quantizers;
   const twc::SubbandLayout layout(T, info.levels);
   if (encoded.header.levels != info.levels ||
@@ -228,6 +259,10 @@ Quantized quantizeTyped(const std::vector<vtkPointSet*>& frames, const std::vect
   out.rate = encoded.bitsPerVertexPerFrame();
   out.kg = stats.kgError;
   out.predictedKG = squaredError > 0 ? stats.kgError * std::sqrt(predictedSquaredError / squaredError) : 0.0;
+  out.bytes = static_cast<double>(encoded.bytes.size());
+  out.predictedSquaredError = predictedSquaredError;
+  out.sums = twc::ErrorSums(T);
+  out.sums.add(reference, lossy);
 
   vtkSmartPointer<vtkFieldData> summary = vtkSmartPointer<vtkFieldData>::New();
   summary->AddArray(doubles("TWCSteps", 3, steps));
@@ -262,6 +297,57 @@ Quantized quantizeTyped(const std::vector<vtkPointSet*>& frames, const std::vect
   return out;
 }
 
+/// The target of the whole dataset for this rank's piece: the points, the
+/// frame means and the deviation added up over the ranks (collective).
+void shareTarget(twc::vtk::Agreement& agree, const twc::Sequence& seq, std::size_t T, bool holds,
+  twc::EncoderOptions& options)
+{
+  std::vector<double> head(1 + 3 * T, 0.0);
+  if (holds)
+  {
+    head[0] = static_cast<double>(seq.numPoints);
+    const std::vector<double> sums = twc::coordinateSums(seq);
+    std::copy(sums.begin(), sums.end(), head.begin() + 1);
+  }
+  head = agree.sum(head);
+  const double V = head[0];
+  std::vector<double> means(head.begin() + 1, head.end());
+  for (double& m : means)
+    m /= std::max(V, 1.0);
+  const double deviation = agree.sum({ holds ? twc::deviationSquared(seq, means) : 0.0 })[0];
+  options.shared.coefficients = 3 * V * static_cast<double>(T);
+  options.shared.bytes = options.rate * V * static_cast<double>(T) / 8; // each rank's file, no table
+  options.shared.kgError = options.kgError;
+  options.shared.deviation = deviation;
+}
+
+/// The whole dataset's rate and errors, on every rank (collective); they
+/// replace this rank's own in its frames' summary.
+void addUpOverRanks(twc::vtk::Agreement& agree, Quantized& q, std::size_t T, bool holds)
+{
+  if (!holds)
+    q.sums = twc::ErrorSums(T);
+  const double V = holds && !q.frames.empty() ? static_cast<double>(q.frames[0]->GetNumberOfPoints()) : 0.0;
+  const std::vector<double> added = agree.sum({ V, q.bytes, q.predictedSquaredError });
+  agree.add(q.sums);
+  const twc::ErrorStats stats = q.sums.stats();
+  const double squaredError = stats.rmse * stats.rmse * added[0] * static_cast<double>(T);
+  q.rate = twc::bitsPerVertexPerFrame(static_cast<std::size_t>(added[1]), static_cast<std::size_t>(added[0]), T);
+  q.kg = stats.kgError;
+  q.predictedKG = squaredError > 0 ? stats.kgError * std::sqrt(added[2] / squaredError) : 0.0;
+  if (q.frames.empty())
+    return;
+  vtkFieldData* summary = q.frames[0]->GetFieldData(); // its arrays are every frame's
+  const auto set = [&](const char* name, double value) {
+    if (vtkDataArray* a = summary->GetArray(name))
+      a->SetTuple1(0, value);
+  };
+  set("TWCRate", q.rate);
+  set("TWCKGError", q.kg);
+  set("TWCPredictedKGError", q.predictedKG);
+  set("TWCMaxError", stats.maxError);
+}
+
 } // namespace
 
 int vtkTemporalWaveletQuantizer::RequestData(
@@ -286,23 +372,57 @@ int vtkTemporalWaveletQuantizer::RequestData(
         objects.push_back(internals.Gather.GetFrame(0, k));
       }
       const std::vector<vtkPointSet*> frames = twc::vtk::pointSets(objects);
-      if (twc::vtk::allEmpty(frames))
+      // In a parallel run the ranks that hold points share one target (one
+      // lambda for all, the rate and KG error those of the whole dataset)
+      // and report the whole dataset's figures.
+      vtkMultiProcessController* peers = twc::vtk::peers();
+      const bool empty = twc::vtk::allEmpty(frames);
+      if (empty && !peers)
       {
         internals.Results = twc::vtk::copiesOf(frames);
         internals.ResultTime.Modified();
         return internals.Gather.OutputStep(outputVector, internals.Results);
       }
-      const twc::vtk::CoefficientInfo info = twc::vtk::readCoefficientInfo(frames);
       twc::EncoderOptions options;
       twc::vtk::setTarget(
         options, this->TargetMode, this->Rate, this->KGError, this->MaxError, this->Step);
       options.progress = [&internals](double f) { internals.Gather.ReportProgress(0.3 + 0.6 * f); };
+      const std::vector<double>& times = internals.Gather.GetTimeSteps();
+      twc::vtk::CoefficientInfo info;
       std::vector<float> c32;
       std::vector<double> c64;
-      twc::vtk::gatherCoefficients(frames, info, c32, c64);
-      const std::vector<double>& times = internals.Gather.GetTimeSteps();
-      Quantized q = info.doublePrecision ? quantizeTyped(frames, times, info, c64, options, this->Arrays)
-                                         : quantizeTyped(frames, times, info, c32, options, this->Arrays);
+      Reference ref;
+      const auto prepare = [&] {
+        if (empty)
+          return;
+        info = twc::vtk::readCoefficientInfo(frames);
+        twc::vtk::gatherCoefficients(frames, info, c32, c64);
+        ref = info.doublePrecision ? referenceTyped(frames, times, info, c64, this->Arrays)
+                                   : referenceTyped(frames, times, info, c32, this->Arrays);
+      };
+      Quantized q;
+      vtkSmartPointer<vtkMultiProcessController> coders;
+      const auto quantize = [&] {
+        if (!empty)
+          q = info.doublePrecision ? quantizeTyped(frames, info, c64, ref, options, coders)
+                                   : quantizeTyped(frames, info, c32, ref, options, coders);
+      };
+      if (!peers)
+      {
+        prepare();
+        quantize();
+      }
+      else
+      {
+        twc::vtk::Agreement agree(peers, "quantize its points");
+        agree.run(prepare);
+        shareTarget(agree, ref.sequence, times.size(), !empty, options);
+        coders = twc::vtk::coders(peers, !empty);
+        agree.run(quantize);
+        addUpOverRanks(agree, q, times.size(), !empty);
+        if (empty)
+          q.frames = twc::vtk::copiesOf(frames);
+      }
       internals.Results = std::move(q.frames);
       this->AchievedRate = q.rate;
       this->PredictedKGError = q.predictedKG;

@@ -12,7 +12,6 @@ add_library(twc_vtkio STATIC
   twcVTKComposite.cxx    # composite datasets <-> one point set and a block table
   twcGLTFInput.cxx       # glTF animations through vtkGLTFReader
   twcVTKPartition.cxx    # spatial pieces through vtkRedistributeDataSetFilter
-  twcVTKParallel.cxx     # one file from the ranks of a parallel run
   twcVTKPieces.cxx)      # a partitioned series read piece by piece
 target_include_directories(twc_vtkio PUBLIC "${CMAKE_CURRENT_SOURCE_DIR}")
 target_link_libraries(twc_vtkio
@@ -36,14 +35,20 @@ target_link_libraries(twc_vtkio
   PRIVATE
     twc_format # twcOutput: outputs that are complete or absent
     VTK::FiltersParallelDIY2 # vtkRedistributeDataSetFilter (twcVTKPartition)
-    VTK::ParallelCore) # vtkMultiProcessController (twcVTKParallel)
+    VTK::ParallelCore) # vtkMultiProcessController (twcVTKPartition)
 target_compile_options(twc_vtkio PRIVATE $<$<CXX_COMPILER_ID:GNU,Clang>:-Wall -Wextra>)
 
 # The VTK module TWC::IO: vtkTWCReader and vtkTWCWriter.
 vtk_module_add_module(TWC::IO
   CLASSES
     vtkTWCReader
-    vtkTWCWriter)
+    vtkTWCWriter
+  # One file from the ranks of a parallel run (the writer's), on the ranks'
+  # helpers of TWC::Filters (vtkTWCRanks).
+  SOURCES
+    twcVTKParallel.cxx
+  PRIVATE_HEADERS
+    twcVTKParallel.h)
 vtk_module_link(TWC::IO
   PRIVATE
     $<BUILD_INTERFACE:twc_format>

@@ -1,12 +1,12 @@
 // SPDX-License-Identifier: BSD-3-Clause
 #include "twcVTKParallel.h"
 
-#include "twcCollective.h"
 #include "twcDecoder.h"
 #include "twcFieldCoder.h"
 #include "twcMemory.h"
 #include "twcOutput.h"
 #include "twcPieces.h"
+#include "vtkTWCRanks.h"
 
 #include "vtkCommunicator.h"
 #include "vtkMultiProcessController.h"
@@ -22,105 +22,13 @@ namespace twc
 
 vtkMultiProcessController* parallelPeers()
 {
-  vtkMultiProcessController* c = vtkMultiProcessController::GetGlobalController();
-  return c && c->GetNumberOfProcesses() > 1 ? c : nullptr;
+  return vtk::peers();
 }
 
 namespace
 {
 
-/// Every step of the write runs on every rank; a failure on one is made
-/// known to all at the next agreement, so that none waits for the others.
-class Agreement
-{
-public:
-  explicit Agreement(vtkMultiProcessController* c)
-    : C(c)
-  {
-  }
-  /// Runs `step`; then all ranks learn whether it worked on every one.
-  template <class F>
-  void run(F&& step)
-  {
-    double failed = 0;
-    try
-    {
-      step();
-    }
-    catch (const std::exception& e) // twc::Error in words; also std::bad_alloc
-    {
-      Message = e.what();
-      failed = 1;
-    }
-    double any = 0;
-    C->AllReduce(&failed, &any, 1, vtkCommunicator::MAX_OP);
-    if (any > 0)
-    {
-      throw Error(failed > 0 ? Message
-                             : std::string("Another rank could not write its piece (its own error "
-                                           "says why); nothing was written."));
-    }
-  }
-  std::vector<double> sum(std::vector<double> v) { return reduce(std::move(v), vtkCommunicator::SUM_OP); }
-  std::vector<double> max(std::vector<double> v) { return reduce(std::move(v), vtkCommunicator::MAX_OP); }
-
-private:
-  std::vector<double> reduce(std::vector<double> v, int op)
-  {
-    std::vector<double> out(v.size());
-    if (!v.empty())
-      C->AllReduce(v.data(), out.data(), static_cast<vtkIdType>(v.size()), op);
-    return out;
-  }
-  vtkMultiProcessController* C;
-  std::string Message;
-};
-
-/// The ranks that code a piece, meeting through their own controller (the
-/// ranks without points do not take part in the search).
-class RanksCollective : public Collective
-{
-public:
-  explicit RanksCollective(vtkMultiProcessController* c)
-    : C(c)
-  {
-  }
-  int size() const override { return C->GetNumberOfProcesses(); }
-  int rank() const override { return C->GetLocalProcessId(); }
-
-protected:
-  std::vector<std::vector<double>> exchange(double status, const std::vector<double>& values) override
-  {
-    // First what each rank brings, then (when all are ready) the values.
-    const int n = size();
-    const double head[2] = { status, static_cast<double>(values.size()) };
-    std::vector<double> heads(2 * static_cast<std::size_t>(n));
-    C->AllGather(head, heads.data(), 2);
-    std::vector<std::vector<double>> out(n);
-    bool all = true;
-    for (int k = 0; k < n; ++k)
-    {
-      out[k] = { heads[2 * k] };
-      all = all && heads[2 * k] == Ready && heads[2 * k + 1] == static_cast<double>(values.size());
-    }
-    if (!all)
-    {
-      for (int k = 0; k < n; ++k)
-        if (heads[2 * k] == Ready)
-          out[k].clear(); // ready, but not alike: gather calls that a disagreement
-      return out;
-    }
-    std::vector<double> everything(values.size() * static_cast<std::size_t>(n));
-    if (!values.empty())
-      C->AllGather(values.data(), everything.data(), static_cast<vtkIdType>(values.size()));
-    for (int k = 0; k < n; ++k)
-      out[k].insert(out[k].end(), everything.begin() + k * values.size(), everything.begin() + (k + 1) * values.size());
-    return out;
-  }
-
-private:
-  vtkMultiProcessController* C;
-};
+using vtk::Agreement;
 
 /// Rank 0 receives each rank's piece in rank order; MPI counts are ints, so
 /// the bytes go in chunks of 1 GiB.
@@ -134,7 +42,7 @@ ParallelWriteResult writeParallel(vtkMultiProcessController* c,
   const EncoderOptions& opt, const std::string& path, bool measureErrors)
 {
   const int rank = c->GetLocalProcessId(), ranks = c->GetNumberOfProcesses();
-  Agreement agree(c);
+  Agreement agree(c, "write its piece, so nothing was written");
   std::optional<Sequence> seq;
   std::vector<std::uint64_t> pointIds, cellIds;
   agree.run([&] {
@@ -258,13 +166,7 @@ ParallelWriteResult writeParallel(vtkMultiProcessController* c,
 
   // Each rank codes its piece; a rate or KG error target is met by one
   // lambda for them all, searched together by the ranks that hold points.
-  vtkSmartPointer<vtkMultiProcessController> coders;
-  if (pieces > 1)
-  {
-    coders.TakeReference(c->PartitionController(seq ? 1 : 0, rank));
-    if (!coders)
-      throw Error("The ranks could not form a group to share the target (the controller cannot be partitioned).");
-  }
+  const vtkSmartPointer<vtkMultiProcessController> coders = vtk::coders(c, seq.has_value());
   EncodeResult coded;
   agree.run([&] {
     if (!seq)
@@ -275,24 +177,7 @@ ParallelWriteResult writeParallel(vtkMultiProcessController* c,
       po.progress = nullptr; // rank 0 speaks for all
       po.phase = nullptr;
     }
-    std::optional<RanksCollective> together;
-    if (coders)
-    {
-      together.emplace(coders);
-      po.shared.collective = &*together;
-    }
-    try
-    {
-      coded = encode(*seq, po);
-      if (together)
-        together->leave();
-    }
-    catch (...)
-    {
-      if (together && !together->heardOfAFailure())
-        together->failed(); // the others must not wait for this rank
-      throw;
-    }
+    coded = vtk::encodeAmongRanks(coders, po, [&](const EncoderOptions& o) { return encode(*seq, o); });
   });
 
   // Rank 0 writes the pieces in rank order, with a piece map when every

@@ -112,6 +112,14 @@ def main():
             major = f.read(10)[8]
         check(result["pieces"] == 2 and major == 4, "one file of 2 pieces (format %d.0)" % major)
         check(abs(result["rate"] / 2 - 1) < 0.01, "rate %.4f within 1 %% of 2" % result["rate"])
+        # The quantizer on the same pieces: one lambda over the ranks too, so
+        # its rate and KG error are the dataset's (the writer's file holds a
+        # table of pieces besides, which the quantizer's files do not).
+        check(abs(result["quantizer_rate"] / 2 - 1) < 0.01,
+              "the quantizer's rate over both ranks %.4f within 1 %% of 2" % result["quantizer_rate"])
+        check(abs(result["quantizer_kg_error"] / result["quantized_error"] - 1) < 1e-5,
+              "the quantizer's KG %.6f %% = Temporal Error's over both ranks %.6f %%"
+              % (result["quantizer_kg_error"], result["quantized_error"]))
         kg = compare(pvd, written)["kg_error_percent"]
         check(kg <= 1.5 * stats["kg_error_percent"],
               "twc compare of the 2-rank file against the original: KG %.4f %% (one piece: %.4f %%)"
