@@ -2,6 +2,7 @@
 #include "vtkTemporalErrorFilter.h"
 
 #include "vtkTWCCoefficients.h"
+#include "vtkTWCRanks.h"
 #include "vtkTWCTemporalGather.h"
 
 #include "twcMetrics.h"
@@ -9,8 +10,6 @@
 #include "twcVTKSequence.h"
 
 #include "vtkAlgorithmOutput.h"
-#include "vtkCommunicator.h"
-#include "vtkMultiProcessController.h"
 #include "vtkDataObject.h"
 #include "vtkDoubleArray.h"
 #include "vtkFieldData.h"
@@ -129,9 +128,7 @@ int vtkTemporalErrorFilter::RequestData(
       // In a parallel run each rank compares the points it holds, and the
       // sums behind the errors are added up over the ranks (twc::ErrorSums),
       // so that every rank reports the whole dataset's errors.
-      vtkMultiProcessController* peers = vtkMultiProcessController::GetGlobalController();
-      if (peers && peers->GetNumberOfProcesses() < 2)
-        peers = nullptr;
+      vtkMultiProcessController* peers = twc::vtk::peers();
       const bool empty = twc::vtk::allEmpty(frames);
       if (empty && !peers)
       {
@@ -141,43 +138,28 @@ int vtkTemporalErrorFilter::RequestData(
       }
       twc::Sequence judged, reference;
       twc::ErrorSums sums(T);
-      std::string failure;
-      try
-      {
-        if (!empty)
+      const auto read = [&] {
+        if (empty)
+          return;
+        vtkDataArray* renumbered = frames[0]->GetFieldData()->GetArray("TWCRenumbered");
+        if (renumbered && renumbered->GetTuple1(0) != 0)
         {
-          vtkDataArray* renumbered = frames[0]->GetFieldData()->GetArray("TWCRenumbered");
-          if (renumbered && renumbered->GetTuple1(0) != 0)
-          {
-            throw twc::Error("the input was read from a .twc file written with its points "
-                             "renumbered, so its point ids do not match the reference's.");
-          }
-          judged = twc::fromVTKDatasets(frames, times);
-          reference = twc::fromVTKDatasets(twc::vtk::pointSets(objects[1]), times);
-          if (peers)
-            sums.add(reference, judged);
+          throw twc::Error("the input was read from a .twc file written with its points "
+                           "renumbered, so its point ids do not match the reference's.");
         }
-      }
-      catch (const std::exception& e)
+        judged = twc::fromVTKDatasets(frames, times);
+        reference = twc::fromVTKDatasets(twc::vtk::pointSets(objects[1]), times);
+        if (peers)
+          sums.add(reference, judged);
+      };
+      if (!peers)
+        read();
+      else
       {
-        if (!peers)
-          throw;
-        failure = e.what(); // said after every rank knows, so that none waits
-      }
-      if (peers)
-      {
-        double failed = failure.empty() ? 0 : 1, any = 0;
-        peers->AllReduce(&failed, &any, 1, vtkCommunicator::MAX_OP);
-        if (any > 0)
-          throw twc::Error(failure.empty() ? "another rank could not compare its points (its error says why)."
-                                           : failure);
-        std::vector<double> added(sums.added.size()), largest(sums.largest.size());
-        peers->AllReduce(sums.added.data(), added.data(), static_cast<vtkIdType>(added.size()),
-          vtkCommunicator::SUM_OP);
-        peers->AllReduce(sums.largest.data(), largest.data(), static_cast<vtkIdType>(largest.size()),
-          vtkCommunicator::MAX_OP);
-        sums.added = std::move(added);
-        sums.largest = std::move(largest);
+        // Said after every rank knows, so that none waits.
+        twc::vtk::Agreement agree(peers, "compare its points");
+        agree.run(read);
+        agree.add(sums);
       }
       // Throws in words if the point counts differ.
       const twc::ErrorStats stats = peers ? sums.stats() : twc::compareSequences(reference, judged);
