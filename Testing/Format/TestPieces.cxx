@@ -6,6 +6,7 @@
 #include "twcDecoder.h"
 #include "twcFormat.h"
 #include "twcMetrics.h"
+#include "twcParallel.h"
 #include "twcPieces.h"
 #include "twcTestSheet.h"
 
@@ -204,6 +205,30 @@ TEST(Pieces, OneLambdaPutsTheBitsWhereTheMotionIs)
   EXPECT_GT(moving, 1.4 * still);
   EXPECT_LT(kgShared, 0.85 * kgAlone);
   EXPECT_LE(static_cast<double>(shared.bytes.size()), aloneBytes * 1.02);
+}
+
+TEST(Pieces, ThreadsDoNotChangeTheBytesOfPiecesCodedSideBySide)
+{
+  // The pieces meet at sums added in piece order, whatever thread reaches
+  // them first: 1, 2 or 3 of them computing at once give the same file.
+  twc::Sequence s = makeSheet(30, 24, 40);
+  s.arrays.clear();
+  for (const twc::RateControl control : { twc::RateControl::Rate, twc::RateControl::KGError })
+  {
+    twc::EncoderOptions opt;
+    opt.control = control;
+    opt.rate = 4;
+    opt.kgError = 0.2;
+    std::vector<std::vector<std::uint8_t>> files;
+    for (int threads : { 1, 2, 3 })
+    {
+      twc::setThreads(threads);
+      files.push_back(twc::encodePieces(s, rowBands(s, 3), 3, opt).bytes);
+    }
+    twc::setThreads(1);
+    EXPECT_EQ(files[0], files[1]);
+    EXPECT_EQ(files[0], files[2]);
+  }
 }
 
 TEST(Pieces, AShareOfThePiecesOpensAlone)
