@@ -32,8 +32,59 @@ using vtk::Agreement;
 
 /// Rank 0 receives each rank's piece in rank order; MPI counts are ints, so
 /// the bytes go in chunks of 1 GiB.
-constexpr int PieceTag = 73170;
+constexpr int PieceTag = 73170, MaskTag = 73171;
 constexpr std::size_t Chunk = std::size_t(1) << 30;
+
+void sendChunked(vtkMultiProcessController* c, const void* data, std::size_t n, int to, int tag)
+{
+  const char* bytes = static_cast<const char*>(data);
+  for (std::size_t at = 0; at < n; at += Chunk)
+    c->Send(bytes + at, static_cast<vtkIdType>(std::min(Chunk, n - at)), to, tag);
+}
+
+void receiveChunked(
+  vtkMultiProcessController* c, void* data, std::size_t n, int from, int tag, const std::string& missing)
+{
+  char* bytes = static_cast<char*>(data);
+  for (std::size_t at = 0; at < n; at += Chunk)
+    if (!c->Receive(bytes + at, static_cast<vtkIdType>(std::min(Chunk, n - at)), from, tag))
+      throw Error(missing);
+}
+
+/// This rank's points that count once in the merged file (countedPoints
+/// over the ranks in order): rank 0 gathers every rank's global ids, works
+/// the masks out and sends each rank its own. Collective.
+std::vector<std::uint8_t> countedOnRanks(
+  vtkMultiProcessController* c, Agreement& agree, const std::vector<std::uint64_t>& ids)
+{
+  const int rank = c->GetLocalProcessId(), ranks = c->GetNumberOfProcesses();
+  std::vector<double> sizes(static_cast<std::size_t>(ranks), 0.0);
+  sizes[rank] = static_cast<double>(ids.size());
+  sizes = agree.sum(sizes);
+  std::vector<std::uint8_t> mine;
+  agree.run([&] {
+    if (rank != 0)
+    {
+      sendChunked(c, ids.data(), 8 * ids.size(), 0, MaskTag);
+      mine.resize(ids.size());
+      receiveChunked(c, mine.data(), mine.size(), 0, MaskTag, "Rank 0 did not send which of this rank's points count.");
+      return;
+    }
+    std::vector<std::vector<std::uint64_t>> all(static_cast<std::size_t>(ranks));
+    all[0] = ids;
+    for (int r = 1; r < ranks; ++r)
+    {
+      all[r].resize(static_cast<std::size_t>(sizes[r]));
+      receiveChunked(c, all[r].data(), 8 * all[r].size(), r, MaskTag,
+        "Rank " + std::to_string(r) + "'s point ids did not arrive.");
+    }
+    std::vector<std::vector<std::uint8_t>> masks = countedPoints(all);
+    for (int r = 1; r < ranks; ++r)
+      sendChunked(c, masks[r].data(), masks[r].size(), r, MaskTag);
+    mine = std::move(masks[0]);
+  });
+  return mine;
+}
 
 } // namespace
 
@@ -161,8 +212,27 @@ ParallelWriteResult writeParallel(vtkMultiProcessController* c,
     mapBytes = agree.sum({ own })[0];
   }
   totals.outsideBytes = pieces > 1 ? outsideBytes(pieces, static_cast<std::size_t>(mapBytes)) : 0;
+  // A KG error target counts each point of the merged file once: a point
+  // on a cut where the merge takes it from, the lowest rank that holds it.
+  std::vector<std::uint8_t> counted;
   if (opt.control == RateControl::KGError)
-    totals.deviation = agree.sum({ seq ? deviationSquared(*seq, means) : 0.0 })[0];
+  {
+    if (mapped)
+    {
+      counted = countedOnRanks(c, agree, pointIds);
+      std::vector<double> h(1 + 3 * frames, 0.0);
+      if (seq)
+      {
+        h[0] = static_cast<double>(std::count(counted.begin(), counted.end(), 1));
+        const std::vector<double> s = coordinateSums(*seq, counted);
+        std::copy(s.begin(), s.end(), h.begin() + 1);
+      }
+      h = agree.sum(h);
+      for (std::size_t i = 0; i < means.size(); ++i)
+        means[i] = h[1 + i] / h[0];
+    }
+    totals.deviation = agree.sum({ seq ? deviationSquared(*seq, means, counted) : 0.0 })[0];
+  }
 
   // Each rank codes its piece; a rate or KG error target is met by one
   // lambda for them all, searched together by the ranks that hold points.
@@ -172,6 +242,7 @@ ParallelWriteResult writeParallel(vtkMultiProcessController* c,
     if (!seq)
       return;
     EncoderOptions po = pieceOptions(absoluteFieldBounds(*seq, opt, ranges), totals);
+    po.shared.counted = std::move(counted);
     if (rank != 0)
     {
       po.progress = nullptr; // rank 0 speaks for all
@@ -194,14 +265,9 @@ ParallelWriteResult writeParallel(vtkMultiProcessController* c,
       total += sizes[4 * r];
     checkPiecesRate(total, opt, totals);
   }
-  const auto send = [&](const std::uint8_t* data, std::size_t n) {
-    for (std::size_t at = 0; at < n; at += Chunk)
-      c->Send(reinterpret_cast<const char*>(data + at), static_cast<vtkIdType>(std::min(Chunk, n - at)), 0, PieceTag);
-  };
+  const auto send = [&](const std::uint8_t* data, std::size_t n) { sendChunked(c, data, n, 0, PieceTag); };
   const auto receive = [&](std::uint8_t* data, std::size_t n, int from) {
-    for (std::size_t at = 0; at < n; at += Chunk)
-      if (!c->Receive(reinterpret_cast<char*>(data + at), static_cast<vtkIdType>(std::min(Chunk, n - at)), from, PieceTag))
-        throw Error("Rank " + std::to_string(from) + "'s piece did not arrive.");
+    receiveChunked(c, data, n, from, PieceTag, "Rank " + std::to_string(from) + "'s piece did not arrive.");
   };
   double written = 0, merged = 0;
   std::string unmerged;

@@ -58,8 +58,12 @@ struct SharedTarget
   Collective* collective = nullptr; ///< null: the target is this encoder's own
   double bytes = 0;        ///< Rate: what the pieces' files may take together
   double kgError = 0;      ///< KGError: the target of the whole dataset, percent
-  double deviation = 0;    ///< KGError: every piece's points' squared deviation from the dataset's frame means
+  double deviation = 0;    ///< KGError: the dataset's squared deviation from its frame means, over the counted points
   double coefficients = 0; ///< 3 T times the points of every piece added up
+  /// KGError, this piece's own: 1 for each of its points whose error counts
+  /// in the dataset's (0 where the merged file takes the point from another
+  /// piece); empty: every point counts.
+  std::vector<std::uint8_t> counted;
 };
 
 /// The codec settings, apart from the data (twc::Sequence).

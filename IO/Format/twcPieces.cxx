@@ -596,17 +596,18 @@ double outsideBytes(std::size_t numPieces, std::size_t mapBytes)
     16 * numPieces + 8 + format::SectionHeaderSize + format::EndPayloadSize);
 }
 
-std::vector<double> coordinateSums(const Sequence& seq)
+std::vector<double> coordinateSums(const Sequence& seq, const std::vector<std::uint8_t>& counted)
 {
   std::vector<double> sums(3 * seq.numFrames, 0.0);
   for (std::size_t t = 0; t < seq.numFrames; ++t)
     for (std::size_t v = 0; v < seq.numPoints; ++v)
-      for (int c = 0; c < 3; ++c)
-        sums[3 * t + c] += seq.coordinate(t, v, c);
+      if (counted.empty() || counted[v])
+        for (int c = 0; c < 3; ++c)
+          sums[3 * t + c] += seq.coordinate(t, v, c);
   return sums;
 }
 
-double deviationSquared(const Sequence& seq, const std::vector<double>& means)
+double deviationSquared(const Sequence& seq, const std::vector<double>& means, const std::vector<std::uint8_t>& counted)
 {
   std::vector<double> m = means;
   if (m.empty())
@@ -618,12 +619,34 @@ double deviationSquared(const Sequence& seq, const std::vector<double>& means)
   double sum = 0;
   for (std::size_t t = 0; t < seq.numFrames; ++t)
     for (std::size_t v = 0; v < seq.numPoints; ++v)
-      for (int c = 0; c < 3; ++c)
-      {
-        const double d = seq.coordinate(t, v, c) - m[3 * t + c];
-        sum += d * d;
-      }
+      if (counted.empty() || counted[v])
+        for (int c = 0; c < 3; ++c)
+        {
+          const double d = seq.coordinate(t, v, c) - m[3 * t + c];
+          sum += d * d;
+        }
   return sum;
+}
+
+std::vector<std::vector<std::uint8_t>> countedPoints(const std::vector<std::vector<std::uint64_t>>& pointIds)
+{
+  std::uint64_t n = 0;
+  for (const auto& ids : pointIds)
+    for (std::uint64_t g : ids)
+      n = std::max(n, g + 1);
+  std::vector<std::uint8_t> seen(static_cast<std::size_t>(n), 0);
+  std::vector<std::vector<std::uint8_t>> counted(pointIds.size());
+  for (std::size_t k = 0; k < pointIds.size(); ++k)
+  {
+    counted[k].resize(pointIds[k].size());
+    for (std::size_t i = 0; i < pointIds[k].size(); ++i)
+    {
+      std::uint8_t& s = seen[static_cast<std::size_t>(pointIds[k][i])];
+      counted[k][i] = s ? 0 : 1;
+      s = 1;
+    }
+  }
+  return counted;
 }
 
 EncoderOptions absoluteFieldBounds(const Sequence& seq, const EncoderOptions& opt,
@@ -709,7 +732,8 @@ struct PiecesResult : EncodeResult
 {
   std::vector<std::vector<std::uint8_t>> pieceFiles;
 };
-PiecesResult encodeEach(std::vector<Sequence>& pieces, const EncoderOptions& po, const EncoderOptions& opt)
+PiecesResult encodeEach(std::vector<Sequence>& pieces, const EncoderOptions& po, const EncoderOptions& opt,
+  std::vector<std::vector<std::uint8_t>> counted)
 {
   const std::size_t numPieces = pieces.size();
   std::vector<EncodeResult> coded(numPieces);
@@ -719,6 +743,8 @@ PiecesResult encodeEach(std::vector<Sequence>& pieces, const EncoderOptions& po,
     runTogether(numPieces, threads(), [&](std::size_t p, Collective& together) {
       EncoderOptions mine = po;
       mine.shared.collective = &together;
+      if (po.control == RateControl::KGError && p < counted.size())
+        mine.shared.counted = std::move(counted[p]);
       if (p == 0)
       {
         // The first piece speaks for all (one thread calls the callbacks).
@@ -908,20 +934,36 @@ EncodeResult encodeGivenPieces(std::vector<GivenPiece> pieces, const EncoderOpti
     writePieceMap(map, mapBytes);
   totals.datasetPoints = map.empty() ? totals.piecePoints : static_cast<double>(map.numPoints);
   totals.outsideBytes = pieces.size() > 1 ? outsideBytes(pieces.size(), mapBytes.size()) : 0;
+  // A KG error target counts each point of the merged file once: a point on
+  // a cut where the merge takes it from (its first piece), in its errors and
+  // in the deviation alike.
+  std::vector<std::vector<std::uint8_t>> counted;
   if (opt.control == RateControl::KGError)
   {
-    std::vector<double> means = sums;
+    if (!map.empty())
+      counted = countedPoints(map.points);
+    std::vector<double> means(3 * totals.frames, 0.0);
+    double n = 0;
+    for (std::size_t k = 0; k < pieces.size(); ++k)
+    {
+      const std::vector<std::uint8_t>& mask = counted.empty() ? std::vector<std::uint8_t>{} : counted[k];
+      const std::vector<double> s = coordinateSums(pieces[k].sequence, mask);
+      for (std::size_t i = 0; i < s.size(); ++i)
+        means[i] += s[i];
+      n += mask.empty() ? static_cast<double>(pieces[k].sequence.numPoints)
+                        : static_cast<double>(std::count(mask.begin(), mask.end(), 1));
+    }
     for (double& m : means)
-      m /= totals.piecePoints;
-    for (const GivenPiece& p : pieces)
-      totals.deviation += deviationSquared(p.sequence, means);
+      m /= n;
+    for (std::size_t k = 0; k < pieces.size(); ++k)
+      totals.deviation += deviationSquared(pieces[k].sequence, means, counted.empty() ? std::vector<std::uint8_t>{} : counted[k]);
   }
   std::vector<Sequence> sequences;
   for (GivenPiece& p : pieces)
     sequences.push_back(std::move(p.sequence));
   EncoderOptions po = pieceOptions(absoluteFieldBounds(sequences[0], opt, ranges), totals);
   po.progress = nullptr; // reported piece by piece
-  PiecesResult out = encodeEach(sequences, po, opt);
+  PiecesResult out = encodeEach(sequences, po, opt, std::move(counted));
   out.header.numPoints = static_cast<std::size_t>(totals.datasetPoints);
   out.bytes = out.pieceFiles.size() == 1 ? std::move(out.pieceFiles[0]) : assemblePieces(out.pieceFiles, map);
   checkPiecesRate(static_cast<double>(out.bytes.size()), opt, totals);

@@ -126,7 +126,7 @@ struct PieceTotals
   double datasetPoints = 0; ///< V, what the rate is counted over
   double piecePoints = 0;   ///< the pieces' points added up (shared points each time)
   double outsideBytes = 0;  ///< what the file spends outside the pieces
-  double deviation = 0;     ///< every piece's squared deviation from the dataset's frame means
+  double deviation = 0;     ///< the dataset's squared deviation from its frame means (each point once)
 };
 /// The options each piece is encoded with so that `opt`'s target holds for
 /// the whole file (see encodePieces): its shared target (SharedTarget, for a
@@ -141,11 +141,18 @@ void checkPiecesRate(double fileBytes, const EncoderOptions& opt, const PieceTot
 /// What the file of `numPieces` pieces spends outside them (preamble, PIEC
 /// headers, PTAB, the end marker), plus `mapBytes` of PMAP if not 0.
 double outsideBytes(std::size_t numPieces, std::size_t mapBytes);
-/// Per frame, the sum of each coordinate over the points (3 T values).
-std::vector<double> coordinateSums(const Sequence& seq);
+/// Per frame, the sum of each coordinate over the points (3 T values); only
+/// over the points where `counted` is 1, if given.
+std::vector<double> coordinateSums(const Sequence& seq, const std::vector<std::uint8_t>& counted = {});
 /// The squared deviation of the coordinates from `means` (3 T values: the
-/// frame means), or from the sequence's own frame means when empty.
-double deviationSquared(const Sequence& seq, const std::vector<double>& means = {});
+/// frame means), or from the sequence's own frame means when empty; only
+/// over the points where `counted` is 1, if given.
+double deviationSquared(const Sequence& seq, const std::vector<double>& means = {},
+  const std::vector<std::uint8_t>& counted = {});
+/// For pieces numbered by global ids, each piece's points that count once
+/// in the merged dataset: 1 where no piece before holds the point (the
+/// merge takes a shared point from its first piece), else 0.
+std::vector<std::vector<std::uint8_t>> countedPoints(const std::vector<std::vector<std::uint64_t>>& pointIds);
 /// `opt` with every relative field bound made absolute from `ranges`
 /// (per array of `seq`, as componentRanges gives them: of the whole dataset).
 EncoderOptions absoluteFieldBounds(const Sequence& seq, const EncoderOptions& opt,

@@ -266,7 +266,7 @@ public:
 
   /// The reconstruction of the quantized bands, exactly as the decoder
   /// computes it, compared with the original: squared error and maximum error.
-  void measureError(double& squaredError, double& maxError)
+  void measureError(double& squaredError, double& maxError, const std::vector<std::uint8_t>& counted = {})
   {
     // One buffer for every pass of a search (a new one would be paged in each time).
     std::vector<Real>& r = Reconstruction;
@@ -288,12 +288,22 @@ public:
     });
     const std::vector<Real>& x = pointsOf<Real>(Seq);
     double sse = 0, mx = 0;
-    for (std::size_t i = 0; i < r.size(); ++i)
-    {
-      const double e = static_cast<double>(x[i]) - static_cast<double>(r[i]);
-      sse += e * e;
-      mx = std::max(mx, std::abs(e));
-    }
+    if (counted.empty())
+      for (std::size_t i = 0; i < r.size(); ++i)
+      {
+        const double e = static_cast<double>(x[i]) - static_cast<double>(r[i]);
+        sse += e * e;
+        mx = std::max(mx, std::abs(e));
+      }
+    else
+      // Only the points that count (of a piece: those the merged file takes
+      // from it); the largest error is still over all.
+      for (std::size_t i = 0; i < r.size(); ++i)
+      {
+        const double e = static_cast<double>(x[i]) - static_cast<double>(r[i]);
+        sse += counted[(i % FrameSize) / 3] ? e * e : 0.0;
+        mx = std::max(mx, std::abs(e));
+      }
     squaredError = sse;
     maxError = mx;
   }
@@ -522,6 +532,8 @@ public:
       {
         Target = opt.shared.kgError;
         Deviation = opt.shared.deviation;
+        if (!opt.shared.counted.empty() && opt.shared.counted.size() != bands.Seq.numPoints)
+          throw Error("The points that count in the pieces' error do not match this piece's (an internal error).");
         if (!(Target > 0) || !(Deviation > 0))
           throw Error("The KG error target must be a positive percentage of a dataset that moves.");
       }
@@ -598,7 +610,7 @@ public:
       if (Opt.control == RateControl::Rate)
         local = static_cast<double>(Fixed + B.codeAll());
       else
-        B.measureError(local, mx);
+        B.measureError(local, mx, Shared ? Opt.shared.counted : NoMask);
     }
     if (Shared)
       local = Shared->sum(local);
@@ -650,6 +662,7 @@ private:
   double Target = 0, Deviation = 0, NumCoefficients = 0;
   Collective* Shared = nullptr;
   double AllCoefficients = 0, AllFixed = 0; ///< over the pieces of a shared target
+  const std::vector<std::uint8_t> NoMask;
 };
 
 /// Seconds since `t0`.

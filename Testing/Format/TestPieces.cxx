@@ -150,7 +150,7 @@ TEST(Pieces, RateAndKGTargetsHoldForTheWholeFile)
   const double kg = twc::compareSequences(s, twc::decode(r.bytes.data(), r.bytes.size()).sequence).kgError;
   std::printf("3 pieces at KG 0.5 %%: KG %.4f %%\n", kg);
   EXPECT_LE(kg, 0.5 * 1.01);
-  EXPECT_GE(kg, 0.5 * 0.98); // the cut points counted once, as the merged file holds them
+  EXPECT_GE(kg, 0.5 * 0.99); // the cut points counted once, as the merged file holds them
 }
 
 TEST(Pieces, OneLambdaPutsTheBitsWhereTheMotionIs)
