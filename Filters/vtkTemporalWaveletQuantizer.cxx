@@ -314,11 +314,11 @@ void shareTarget(twc::vtk::Agreement& agree, const twc::Sequence& seq, std::size
   std::vector<double> means(head.begin() + 1, head.end());
   for (double& m : means)
     m /= std::max(V, 1.0);
-  const double deviation = agree.sum({ holds ? twc::deviationSquared(seq, means) : 0.0 })[0];
   options.shared.coefficients = 3 * V * static_cast<double>(T);
   options.shared.bytes = options.rate * V * static_cast<double>(T) / 8; // each rank's file, no table
   options.shared.kgError = options.kgError;
-  options.shared.deviation = deviation;
+  if (options.control == twc::RateControl::KGError) // the same on every rank
+    options.shared.deviation = agree.sum({ holds ? twc::deviationSquared(seq, means) : 0.0 })[0];
 }
 
 /// The whole dataset's rate and errors, on every rank (collective); they

@@ -894,7 +894,6 @@ EncodeResult encodeGivenPieces(std::vector<GivenPiece> pieces, const EncoderOpti
   PieceTotals totals;
   totals.pieces = pieces.size();
   totals.frames = pieces[0].sequence.numFrames;
-  std::vector<double> sums(3 * totals.frames, 0.0);
   std::vector<std::vector<double>> ranges;
   for (GivenPiece& p : pieces)
   {
@@ -909,9 +908,6 @@ EncodeResult encodeGivenPieces(std::vector<GivenPiece> pieces, const EncoderOpti
     cellIds.push_back(p.cellIds);
     cellCounts.push_back(p.sequence.cells.numCells());
     totals.piecePoints += static_cast<double>(p.sequence.numPoints);
-    const std::vector<double> s = coordinateSums(p.sequence);
-    for (std::size_t i = 0; i < s.size(); ++i)
-      sums[i] += s[i];
     // The data arrays' ranges over every piece (lo, hi per component).
     for (std::size_t i = 0; i < p.sequence.arrays.size(); ++i)
     {

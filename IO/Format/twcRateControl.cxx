@@ -523,9 +523,10 @@ public:
         AllFixed = Shared->sum(static_cast<double>(fixedBytes));
         if (Target <= AllFixed)
         {
-          throw Error("A rate of " + formatNumber(opt.rate) +
-            " bits per vertex per frame cannot be met: the pieces' headers, time values, connectivity and "
-            "data arrays alone take " + formatNumber(8.0 * AllFixed / (AllCoefficients / 3)) + ".");
+          // (opt.rate is a lone piece's share here, not the rate asked.)
+          throw Error("The rate asked cannot be met in these pieces: their headers, time values, "
+            "connectivity and data arrays alone take " + formatNumber(8.0 * AllFixed / (AllCoefficients / 3)) +
+            " bits per stored vertex per frame.");
         }
       }
       else
