@@ -20,9 +20,10 @@ from make_long_sequence.py, e.g. --tiles 4 --frames 700 (40k points, 700 frames)
    the relative difference of rate and KG error against the serial file at the
    same target. Single runs, default threads.
 2. Wall time on the long sequence: writes at --rate R on K = 1 and 2 ranks with
-   NumberofThreads=1 per rank and with the default (0: every core); reads of the
-   2-piece file (the K = 2 write) on K = 1 and 2 ranks stepping through every time
-   step, NumberofThreads=1 and default. Median of --repeat (default 2) runs each
+   NumberofThreads=1 per rank and with the default (0: every core), both ranks counts
+   reading the same 2-piece series (1 rank reads it whole), and 1 rank from the
+   original .pvd beside them; reads of the 2-piece file (the K = 2 write) on K = 1
+   and 2 ranks stepping through every time step, NumberofThreads=1 and default. Median of --repeat (default 2) runs each
    (the first default-thread write of part 1 counts as one of them); the ratio of
    2 ranks over 1 rank. pvbatch's start-up is a trivial script (LoadPlugin, no
    data) on 1 and 2 ranks, timed the same way.
@@ -170,7 +171,7 @@ class Bench:
 
     # -- inputs -----------------------------------------------------------------
     def series(self, pvd, k):
-        """The .pvd read on k ranks: the original for k = 1, else k pieces."""
+        """The .pvd of k pieces: the original for k = 1, else a partitioned series."""
         if k == 1:
             return pathlib.Path(pvd)
         return self.work / "series" / ("%s_p%d.pvd" % (pathlib.Path(pvd).stem, k))
@@ -214,21 +215,24 @@ class Bench:
             self.cache[key] = [rec]
         return self.cache[key][0]
 
-    def write(self, pvd, target, value, k, threads, runs=1):
-        """At least `runs` pvbatch writes of this configuration; returns them all."""
+    def write(self, pvd, target, value, k, threads, runs=1, pieces=None):
+        """At least `runs` pvbatch writes of this configuration, on k ranks from the
+        series of `pieces` pieces (default k); returns them all."""
         name = pathlib.Path(pvd).stem
-        key = ("write", name, target, value, k, threads)
+        pieces = k if pieces is None else pieces
+        key = ("write", name, target, value, k, threads, pieces)
         done = self.cache.setdefault(key, [])
         while len(done) < runs:
-            out = self.work / "out" / ("%s_%s_k%d_t%d_r%d.twc" % (name, target, k, threads, len(done)))
+            out = self.work / "out" / ("%s_%s_k%d_t%d_p%d_r%d.twc" % (name, target, k, threads, pieces,
+                                                                    len(done)))
             if out.exists():
                 out.unlink()
-            rec = self.execute(self.mpirun(k) + [self.scripts["write"], self.a.plugin, self.series(pvd, k),
+            rec = self.execute(self.mpirun(k) + [self.scripts["write"], self.a.plugin, self.series(pvd, pieces),
                                                  out, target, "%.9g" % value, threads],
-                               "write %s %s %.6g K=%d threads=%d run %d" % (name, target, value, k, threads,
-                                                                           len(done) + 1))
+                               "write %s %s %.6g K=%d threads=%d from %d pieces run %d" % (
+                                   name, target, value, k, threads, pieces, len(done) + 1))
             rec.update(kind="write", sequence=name, target=target, value=value, ranks=k, threads=threads,
-                       file=str(out))
+                       pieces=pieces, file=str(out))
             # Only the first run of a configuration is compared (the file is the same).
             if rec["returncode"] == 0 and out.exists() and not done:
                 rec["compare"] = self.compare(pvd, out)
@@ -361,32 +365,42 @@ def main():
         start = {k: b.trivial(k, n) for k in (1, 2)}
         out.append("pvbatch start-up (LoadPlugin, no data): K=1 %.2f s, K=2 %.2f s\n" % (
             median(start[1]), median(start[2])))
-        out.append("| what | threads per rank | K=1 s (in) | K=2 s (in) | 2 ranks / 1 rank | peak MB K=1, K=2 |")
+        out.append("Both ranks counts of a row read the same input: the 2-piece series (the pieces of "
+                   "a parallel solver, which 1 rank reads whole), or the original one-piece .pvd on 1 "
+                   "rank against the series on 2. Ratios: of the wall times, of the scripts' own time "
+                   "(\"in\"), and of the wall times less the start-up (\"work\").\n")
+        out.append("| what | threads per rank | K=1 s (in) | K=2 s (in) | 2 ranks / 1 rank: wall, in, work "
+                   "| peak MB K=1, K=2 |")
         out.append("|---|---|---|---|---|---|")
         writes = {}
         for threads in (1, 0):
-            for k in (1, 2):
-                writes[threads, k] = b.write(pvd, "rate", R, k, threads, runs=n)
+            writes["write, both from the 2-piece series", threads] = (
+                b.write(pvd, "rate", R, 1, threads, runs=n, pieces=2), b.write(pvd, "rate", R, 2, threads, runs=n))
+            writes["write, K=1 from the original", threads] = (
+                b.write(pvd, "rate", R, 1, threads, runs=n), writes["write, both from the 2-piece series", threads][1])
+        two_piece = writes["write, both from the 2-piece series", 0][1][0]["file"]
         reads = {}
-        two_piece = writes[0, 2][0]["file"]
         for threads in (1, 0):
-            for k in (1, 2):
-                reads[threads, k] = b.read(two_piece, k, threads, n)
-        for what, table in (("write", writes), ("read 2-piece file, every step", reads)):
-            for threads in (1, 0):
-                one, two = table[threads, 1], table[threads, 2]
+            reads["read the 2-piece file, every step", threads] = (
+                b.read(two_piece, 1, threads, n), b.read(two_piece, 2, threads, n))
+        s1, s2 = median(start[1]), median(start[2])
+        for table in (writes, reads):
+            for (what, threads), (one, two) in table.items():
                 m1, m2 = median(one), median(two)
                 i1, i2 = median(one, "seconds_in"), median(two, "seconds_in")
                 p1 = max([r["peak_mb"] or 0 for r in one]) or None
                 p2 = max([r["peak_mb"] or 0 for r in two]) or None
-                ratio = "%.2f (in %.2f)" % (m2 / m1, i2 / i1) if m1 and m2 and i1 and i2 else "—"
+                ratio = "%.2f, %.2f, %.2f" % (m2 / m1, i2 / i1, (m2 - s2) / (m1 - s1)) \
+                    if m1 and m2 and i1 and i2 and s1 and s2 else "—"
                 out.append("| %s | %s | %s (%s) | %s (%s) | %s | %s, %s |" % (
                     what, "1" if threads == 1 else "0 (all cores)", fmt(m1, "%.1f"), fmt(i1, "%.1f"),
                     fmt(m2, "%.1f"), fmt(i2, "%.1f"), ratio, fmt(p1, "%.0f"), fmt(p2, "%.0f")))
-        for (threads, k), recs in sorted(reads.items()):
-            res = recs[0].get("result") or {}
-            out.append("\nread K=%d threads=%d: %s time steps, %s points, %s decodes (rank 0), %s file pieces" % (
-                k, threads, res.get("time_steps"), res.get("points"), res.get("decodes"), res.get("file_pieces")))
+        for (what, threads), pair in reads.items():
+            for k, recs in zip((1, 2), pair):
+                res = recs[0].get("result") or {}
+                out.append("\nread K=%d threads=%d: %s time steps, %s points, %s decodes (rank 0), %s file "
+                           "pieces" % (k, threads, res.get("time_steps"), res.get("points"), res.get("decodes"),
+                                       res.get("file_pieces")))
         out.append("\nAll runs (s): " + "; ".join(
             "%s %s" % (r["label"], "%.1f" % r["seconds"]) for r in b.raw["runs"]
             if r.get("kind") in ("write", "read", "startup") and "K=" in r["label"] and

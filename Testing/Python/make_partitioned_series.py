@@ -1,5 +1,5 @@
 """Writes a partitioned series from a PVD, as a parallel solver leaves its
-output: a .pvtu per time step whose P pieces (.vtu) split the cells in P runs
+output: a .pvtu per time step (its pieces zlib-compressed when the source is) whose P pieces (.vtu) split the cells in P runs
 of their order, the same at every step, each point and cell carrying its
 index in the original as VTK's GlobalIds. A .pvd lists the .pvtu files.
 
@@ -11,7 +11,9 @@ import os
 import sys
 import xml.etree.ElementTree as ET
 
-from vtkmodules.vtkCommonCore import vtkIdList, vtkIdTypeArray
+import numpy
+from vtkmodules.util.numpy_support import ID_TYPE_CODE as ID_TYPE, numpy_to_vtkIdTypeArray
+from vtkmodules.vtkCommonCore import vtkIdList
 from vtkmodules.vtkFiltersCore import vtkExtractCells
 from vtkmodules.vtkIOXML import vtkXMLGenericDataObjectReader, vtkXMLUnstructuredGridWriter
 
@@ -23,17 +25,19 @@ def main():
     entries = []
     steps = [(float(e.get("timestep")), e.get("file")) for e in ET.parse(src).getroot().iter("DataSet")]
     for k, (t, name) in enumerate(sorted(steps)):
+        path = os.path.join(os.path.dirname(src), name)
+        # The pieces are stored as the source is: zlib-compressed only when it is,
+        # so that reading them costs what reading the original does.
+        with open(path, "rb") as f:
+            compressed = b"compressor=" in f.read(512)
         reader = vtkXMLGenericDataObjectReader()
-        reader.SetFileName(os.path.join(os.path.dirname(src), name))
+        reader.SetFileName(path)
         reader.Update()
         data = reader.GetOutput()
         for attributes, n in ((data.GetPointData(), data.GetNumberOfPoints()),
                               (data.GetCellData(), data.GetNumberOfCells())):
-            ids = vtkIdTypeArray()
+            ids = numpy_to_vtkIdTypeArray(numpy.arange(n, dtype=ID_TYPE), deep=1)
             ids.SetName("GlobalIds")
-            ids.SetNumberOfTuples(n)
-            for i in range(n):
-                ids.SetValue(i, i)
             attributes.SetGlobalIds(ids)
         C = data.GetNumberOfCells()
         pieces = []
@@ -49,6 +53,9 @@ def main():
             piece.GetCellData().RemoveArray("vtkOriginalCellIds")
             name = "s%04d_p%d.vtu" % (k, p)
             writer = vtkXMLUnstructuredGridWriter()
+            writer.EncodeAppendedDataOff()  # raw bytes, as ParaView's writers leave them
+            if not compressed:
+                writer.SetCompressorTypeToNone()
             writer.SetInputData(piece)
             writer.SetFileName(os.path.join(folder, name))
             writer.Write()
