@@ -98,6 +98,13 @@ ParallelWriteResult writeParallel(vtkMultiProcessController* c,
   std::vector<std::uint64_t> pointIds, cellIds;
   agree.run([&] {
     std::optional<LocalPiece> piece = local();
+    if (piece && !piece->sequence.blocks.empty())
+    {
+      // A composite dataset's leaves merge piece after piece, not by global
+      // ids (Exodus' node ids repeat in every block that shares a node).
+      piece->pointIds.clear();
+      piece->cellIds.clear();
+    }
     if (piece)
     {
       pointIds = std::move(piece->pointIds);
@@ -108,10 +115,8 @@ ParallelWriteResult writeParallel(vtkMultiProcessController* c,
     if (seq && seq->numFrames != frames)
       throw Error("This rank's piece has " + std::to_string(seq->numFrames) + " time steps where the pipeline has " +
         std::to_string(frames) + ".");
-    if (seq && !seq->blocks.empty())
-      throw Error("Writing a composite dataset from several ranks is not supported yet: apply Merge Blocks "
-                  "first.");
   });
+  const double composites = agree.sum({ seq && !seq->blocks.empty() ? 1.0 : 0.0 })[0];
 
   // What the target needs of the whole dataset: the points, each frame's
   // coordinate sums (the KG error's means), and the data arrays' ranges (a
@@ -130,6 +135,11 @@ ParallelWriteResult writeParallel(vtkMultiProcessController* c,
   const double points = head[1];
   if (pieces == 0)
     throw Error("No rank holds any point: there is nothing to write.");
+  agree.run([&] {
+    if (composites > 0 && composites != static_cast<double>(pieces))
+      throw Error("Some ranks hold composite datasets and others do not: every rank's piece must be the same kind "
+                  "of dataset.");
+  });
   std::vector<double> means(head.begin() + 3, head.end());
   for (double& m : means)
     m /= points;
@@ -309,6 +319,8 @@ ParallelWriteResult writeParallel(vtkMultiProcessController* c,
     }
     if (files.size() > 1)
       map = mapFromIds(std::move(map.points), std::move(map.cells), cellCounts, unmerged);
+    if (composites > 0)
+      unmerged = "the pieces are composite datasets, whose leaves are joined piece after piece";
     // One piece in all (the others empty): the file a serial write gives.
     const std::vector<std::uint8_t> file = files.size() == 1 ? files[0] : assemblePieces(files, map);
     writeFileAtomically(path, file);

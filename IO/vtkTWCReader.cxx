@@ -415,6 +415,17 @@ int vtkTWCReader::RequestData(
     if (output)
     {
       output->Initialize();
+      const std::vector<twc::Block>& blocks = file.blocks();
+      if (!blocks.empty())
+      {
+        // A composite file: the tree every rank has, its leaves empty.
+        std::vector<vtkSmartPointer<vtkPointSet>> leaves;
+        for (const twc::Block& b : blocks)
+          leaves.push_back(b.kind == twc::DatasetKind::PolyData
+              ? vtkSmartPointer<vtkPointSet>(vtkSmartPointer<vtkPolyData>::New())
+              : vtkSmartPointer<vtkPointSet>(vtkSmartPointer<vtkUnstructuredGrid>::New()));
+        output->ShallowCopy(twc::assembleBlocks(leaves, blocks));
+      }
       output->GetInformation()->Set(vtkDataObject::DATA_TIME_STEP(), step.Time);
     }
     return 1;

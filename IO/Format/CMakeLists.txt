@@ -16,6 +16,7 @@ add_library(twc_format STATIC
   twcInfo.cxx
   twcMemory.cxx
   twcOutput.cxx
+  twcPieceBlocks.cxx
   twcPieces.cxx
   twcRateControl.cxx
   twcSegment.cxx

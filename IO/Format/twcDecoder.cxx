@@ -603,18 +603,16 @@ void FileDecoder::Internal::openPieces(PieceRange range)
   Opened.count = std::min(range.count, FilePieces - range.first);
   std::vector<std::size_t> indices, points;
   std::vector<const CellArray*> cells;
+  std::vector<const std::vector<Block>*> blocks;
   const auto openOne = [&](std::size_t k) {
     const PieceEntry& e = table.pieces[k];
     auto part = std::unique_ptr<FileDecoder>(new FileDecoder(*this, e.offset, e.size));
     const FileDecoder& f = *part;
     if (f.numPieces() != 1 || f.versionMajor() == format::PiecesMajor)
       throw Error("Piece " + std::to_string(k) + " of the file is itself a file of pieces: the file is corrupt.");
-    if (!f.blocks().empty() || f.renumbered())
-    {
-      throw Error("Piece " + std::to_string(k) + " of the file holds " +
-        (f.renumbered() ? std::string("renumbered points") : std::string("a block table")) +
-        ", which this reader cannot merge with other pieces.");
-    }
+    if (f.renumbered())
+      throw Error("Piece " + std::to_string(k) + " of the file holds renumbered points, which this reader cannot "
+                  "merge with other pieces.");
     if (!table.map.empty() &&
       (f.header().numPoints != table.map.points[k].size() || f.cells().numCells() != table.map.cells[k].size()))
     {
@@ -629,6 +627,7 @@ void FileDecoder::Internal::openPieces(PieceRange range)
     indices.push_back(k);
     points.push_back(Parts.back()->header().numPoints);
     cells.push_back(&Parts.back()->cells());
+    blocks.push_back(&Parts.back()->blocks());
   }
   if (Parts.empty())
     MetaOnly = openOne(0);
@@ -650,7 +649,16 @@ void FileDecoder::Internal::openPieces(PieceRange range)
                   "the file is corrupt.");
     }
   }
-  Merger = std::make_unique<PieceMerger>(table.map, indices, points, cells);
+  Merger = std::make_unique<PieceMerger>(table.map, indices, points, cells, blocks);
+  Blocks = Merger->blocks();
+  if (Parts.empty())
+  {
+    // No piece opened (a rank of more ranks than pieces): the leaves of the
+    // first piece, each empty, so that every rank has the same tree.
+    Blocks = m.blocks();
+    for (Block& b : Blocks)
+      b.firstPoint = b.numPoints = b.firstCell = b.numCells = 0;
+  }
   // Without a map the pieces' points simply add up; those not opened are
   // counted from their headers.
   DatasetPoints = table.map.numPoints;
@@ -740,6 +748,7 @@ DecodeResult FileDecoder::Internal::decodePieces(
   seq.arrays = Static;
   for (const DataArray& a : VaryingDescriptions)
     seq.arrays.push_back(a);
+  seq.blocks = Blocks;
   return result;
 }
 

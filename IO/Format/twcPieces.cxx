@@ -14,6 +14,7 @@
 #include <cmath>
 #include <functional>
 #include <numeric>
+#include <optional>
 
 namespace twc
 {
@@ -88,12 +89,6 @@ PieceSplit splitPieces(const Sequence& seq, const std::vector<std::uint32_t>& ce
   const std::size_t V = seq.numPoints, C = seq.cells.numCells();
   if (numPieces == 0)
     throw Error("The number of pieces must be 1 or more.");
-  if (!seq.blocks.empty())
-  {
-    throw Error("The input has " + std::to_string(seq.blocks.size()) +
-      " blocks: splitting a composite dataset into pieces is not supported yet (apply Merge "
-      "Blocks first, or leave out --pieces).");
-  }
   if (cellPiece.size() != C)
   {
     throw Error("The partition gives a piece to " + std::to_string(cellPiece.size()) + " cells of " +
@@ -143,8 +138,15 @@ PieceSplit splitPieces(const Sequence& seq, const std::vector<std::uint32_t>& ce
 
   // Each piece as a sequence of its own, its points and cells in the order
   // of the whole one.
+  // (A composite's leaves each keep their share of the piece's points and
+  // cells: a leaf's points and cells are runs of the whole's, and the
+  // piece's are in increasing order.)
   for (std::size_t p = 0; p < numPieces; ++p)
+  {
     split.pieces.push_back(subsetSequence(seq, map.points[p], map.cells[p]));
+    if (!seq.blocks.empty())
+      split.pieces.back().blocks = subsetBlocks(seq.blocks, map.points[p], map.cells[p]);
+  }
   return split;
 }
 
@@ -234,11 +236,24 @@ Sequence orderedByIds(const Sequence& seq, std::vector<std::uint64_t>& pointIds,
 
 // ------------------------------------------------------------------ merge
 PieceMerger::PieceMerger(const PieceMap& map, const std::vector<std::size_t>& pieces,
-  const std::vector<std::size_t>& numPoints, const std::vector<const CellArray*>& cells)
+  const std::vector<std::size_t>& numPoints, const std::vector<const CellArray*>& cells,
+  const std::vector<const std::vector<Block>*>& blocks)
 {
   const std::size_t n = pieces.size();
   std::vector<std::vector<std::uint64_t>> pointTo(n);
-  if (map.empty())
+  const bool composite = std::any_of(blocks.begin(), blocks.end(), [](const auto* b) { return !b->empty(); });
+  std::optional<LeafUnion> leaves;
+  if (composite)
+    leaves.emplace(blocks);
+  if (map.empty() && composite)
+  {
+    leaves->concatenate(PointSource, CellSource);
+    for (std::size_t k = 0; k < n; ++k)
+      pointTo[k].resize(numPoints[k]);
+    for (std::size_t i = 0; i < PointSource.size(); ++i)
+      pointTo[PointSource[i].piece][PointSource[i].index] = i;
+  }
+  else if (map.empty())
   {
     // The pieces came as pieces: they follow each other.
     for (std::size_t k = 0; k < n; ++k)
@@ -288,7 +303,11 @@ PieceMerger::PieceMerger(const PieceMap& map, const std::vector<std::size_t>& pi
       GlobalCells.push_back(c.first);
       CellSource.push_back(c.second);
     }
+    if (composite)
+      leaves->measure(PointSource, CellSource); // the map's order keeps each leaf together
   }
+  if (composite)
+    Blocks = leaves->leaves();
   Cells.types.reserve(CellSource.size());
   for (const Source& s : CellSource)
   {
@@ -395,6 +414,7 @@ Sequence PieceMerger::merge(const std::vector<Sequence>& parts) const
       one.push_back(&p.arrays[i]);
     out.arrays.push_back(mergeArray(one, first.arrays[i].timeVarying ? out.numFrames : 1));
   }
+  out.blocks = Blocks;
   return out;
 }
 
@@ -855,6 +875,21 @@ bool inIdOrder(const GivenPiece& p)
     (p.pointIds.size() == p.sequence.numPoints && increasing(p.pointIds) &&
       (p.cellIds.empty() || (p.cellIds.size() == p.sequence.cells.numCells() && increasing(p.cellIds))));
 }
+
+/// Pieces of a composite dataset are merged leaf by leaf, not by global ids:
+/// ids such as Exodus' node ids repeat across the blocks that share a node,
+/// and ordering by them would mix the leaves. Returns why there is no map.
+std::string withoutIdsIfComposite(std::vector<GivenPiece>& pieces)
+{
+  if (std::none_of(pieces.begin(), pieces.end(), [](const GivenPiece& p) { return !p.sequence.blocks.empty(); }))
+    return {};
+  for (GivenPiece& p : pieces)
+  {
+    p.pointIds.clear();
+    p.cellIds.clear();
+  }
+  return "the pieces are composite datasets, whose leaves are joined piece after piece";
+}
 } // namespace
 
 Sequence mergeGivenPieces(std::vector<GivenPiece> pieces)
@@ -862,6 +897,8 @@ Sequence mergeGivenPieces(std::vector<GivenPiece> pieces)
   std::vector<std::vector<std::uint64_t>> pointIds, cellIds;
   std::vector<std::size_t> counts, points, indices;
   std::vector<const CellArray*> cells;
+  std::vector<const std::vector<Block>*> blocks;
+  withoutIdsIfComposite(pieces);
   for (GivenPiece& p : pieces)
   {
     if (!inIdOrder(p))
@@ -880,12 +917,21 @@ Sequence mergeGivenPieces(std::vector<GivenPiece> pieces)
     sequences.push_back(std::move(pieces[k].sequence));
   }
   for (const Sequence& s : sequences)
+  {
     cells.push_back(&s.cells);
-  const PieceMerger merger(map, indices, points, cells);
+    blocks.push_back(&s.blocks);
+  }
+  const PieceMerger merger(map, indices, points, cells, blocks);
   return merger.merge(sequences);
 }
 
-EncodeResult encodeGivenPieces(std::vector<GivenPiece> pieces, const EncoderOptions& opt, std::string& why)
+namespace
+{
+/// encodeGivenPieces; `composite` says why composite pieces have no map
+/// (empty for pieces that are not composite, or whose ids are the places a
+/// split gave them, which keep each leaf together).
+EncodeResult encodeNumberedPieces(
+  std::vector<GivenPiece> pieces, const EncoderOptions& opt, std::string& why, const std::string& composite)
 {
   if (pieces.empty())
     throw Error("There is no piece to encode.");
@@ -900,8 +946,9 @@ EncodeResult encodeGivenPieces(std::vector<GivenPiece> pieces, const EncoderOpti
     p.sequence.validate();
     if (p.sequence.numFrames != totals.frames || p.sequence.times != pieces[0].sequence.times)
       throw Error("The pieces have different time steps: every piece needs the same.");
-    if (!p.sequence.blocks.empty())
-      throw Error("A piece is a composite dataset: pieces of composite datasets are not supported yet.");
+    if (!composite.empty() && p.sequence.blocks.empty())
+      throw Error("Some pieces are composite datasets and others are not: every piece must be the same kind of "
+                  "dataset.");
     if (!inIdOrder(p))
       p.sequence = orderedByIds(p.sequence, p.pointIds, p.cellIds);
     pointIds.push_back(p.pointIds);
@@ -925,6 +972,8 @@ EncodeResult encodeGivenPieces(std::vector<GivenPiece> pieces, const EncoderOpti
     }
   }
   const PieceMap map = pieces.size() > 1 ? mapFromIds(pointIds, cellIds, cellCounts, why) : PieceMap{};
+  if (!composite.empty())
+    why = composite;
   std::vector<std::uint8_t> mapBytes;
   if (!map.empty())
     writePieceMap(map, mapBytes);
@@ -965,6 +1014,13 @@ EncodeResult encodeGivenPieces(std::vector<GivenPiece> pieces, const EncoderOpti
   checkPiecesRate(static_cast<double>(out.bytes.size()), opt, totals);
   return std::move(static_cast<EncodeResult&>(out));
 }
+} // namespace
+
+EncodeResult encodeGivenPieces(std::vector<GivenPiece> pieces, const EncoderOptions& opt, std::string& why)
+{
+  const std::string composite = withoutIdsIfComposite(pieces);
+  return encodeNumberedPieces(std::move(pieces), opt, why, composite);
+}
 
 EncodeResult encodePieces(const Sequence& seq, const std::vector<std::uint32_t>& cellPiece,
   std::size_t numPieces, const EncoderOptions& opt)
@@ -980,7 +1036,7 @@ EncodeResult encodePieces(const Sequence& seq, const std::vector<std::uint32_t>&
     pieces[p].cellIds = std::move(split.map.cells[p]);
   }
   std::string why;
-  return encodeGivenPieces(std::move(pieces), opt, why);
+  return encodeNumberedPieces(std::move(pieces), opt, why, {});
 }
 
 } // namespace twc

@@ -14,6 +14,7 @@
 #define twcPieces_h
 
 #include "twcCodec.h"
+#include "twcPieceBlocks.h"
 
 #include <cstdint>
 #include <functional>
@@ -63,11 +64,17 @@ class PieceMerger
 {
 public:
   /// `map` is the file's (or empty); `pieces` the indices in it of the pieces
-  /// merged, with their point counts and cells.
+  /// merged, with their point counts, cells and, for pieces of a composite
+  /// dataset, block tables (none: empty, or one empty table each). Without a
+  /// map, composite pieces merge leaf by leaf (twcPieceBlocks.h), so that each
+  /// leaf of the merge is one run of points and cells again.
   PieceMerger(const PieceMap& map, const std::vector<std::size_t>& pieces,
-    const std::vector<std::size_t>& numPoints, const std::vector<const CellArray*>& cells);
+    const std::vector<std::size_t>& numPoints, const std::vector<const CellArray*>& cells,
+    const std::vector<const std::vector<Block>*>& blocks = {});
   std::size_t numPoints() const { return PointSource.size(); }
   const CellArray& cells() const { return Cells; }
+  /// The merge's block table (empty unless the pieces are composite).
+  const std::vector<Block>& blocks() const { return Blocks; }
   /// The merged points' indices in the whole dataset (a map's), or empty.
   const std::vector<std::uint64_t>& globalPointIds() const { return GlobalPoints; }
   const std::vector<std::uint64_t>& globalCellIds() const { return GlobalCells; }
@@ -78,16 +85,13 @@ public:
   std::vector<DataArray> mergeArrays(const std::vector<std::vector<DataArray>>& parts) const;
 
 private:
-  struct Source
-  {
-    std::uint32_t piece;
-    std::uint64_t index;
-  };
+  using Source = MergeSource;
   DataArray mergeArray(const std::vector<const DataArray*>& parts, std::size_t frames) const;
   std::vector<Source> PointSource, CellSource;
   std::vector<std::uint64_t> GlobalPoints, GlobalCells;
   std::vector<std::pair<std::size_t, std::size_t>> PieceTuples; ///< each piece's points and cells
   CellArray Cells;
+  std::vector<Block> Blocks;
 };
 
 /// The PMAP payload (docs/FORMAT.md, "Pieces").

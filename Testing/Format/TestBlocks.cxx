@@ -6,6 +6,7 @@
 #include "twcContainer.h"
 #include "twcDecoder.h"
 #include "twcFormat.h"
+#include "twcPieces.h"
 #include "twcStreamEncoder.h"
 
 #include <array>
@@ -250,4 +251,141 @@ TEST(Blocks, AFileWithItsTableDamagedIsRefused)
   std::vector<std::uint8_t> bad = r.bytes;
   bad[offset + size / 2] ^= 0x55; // the CRC catches it
   EXPECT_THROW(twc::decode(bad.data(), bad.size()), twc::Error);
+}
+
+// ------------------------------------------------- composite datasets in pieces
+
+namespace
+{
+twc::EncoderOptions maxErrorOptions(double bound)
+{
+  twc::EncoderOptions opt;
+  opt.control = twc::RateControl::MaxError;
+  opt.maxError = bound;
+  return opt;
+}
+
+const twc::DataArray& arrayNamed(const twc::Sequence& s, const std::string& name)
+{
+  for (const twc::DataArray& a : s.arrays)
+    if (a.name == name)
+      return a;
+  throw twc::Error("no array " + name);
+}
+
+double largestDifference(const twc::Sequence& a, std::size_t va, const twc::Sequence& b, std::size_t vb,
+  std::size_t count)
+{
+  double m = 0;
+  for (std::size_t t = 0; t < a.numFrames; ++t)
+    for (std::size_t i = 0; i < count; ++i)
+      for (int c = 0; c < 3; ++c)
+        m = std::max(m, std::abs(a.coordinate(t, va + i, c) - b.coordinate(t, vb + i, c)));
+  return m;
+}
+} // namespace
+
+TEST(Blocks, SplitIntoPiecesEachLeafKeepsItsShareAndTheMergeIsTheDataset)
+{
+  // Three pieces in cell order (the skin's 50 triangles, then the core's 25
+  // quads): the middle one holds cells of both leaves.
+  const twc::Sequence s = twoBlocks(24);
+  const std::size_t C = s.cells.numCells(), P = 3;
+  ASSERT_EQ(C, 75u);
+  std::vector<std::uint32_t> cellPiece(C);
+  for (std::size_t c = 0; c < C; ++c)
+    cellPiece[c] = c < 20 ? 0 : c < 60 ? 1 : 2;
+  const twc::PieceSplit split = twc::splitPieces(s, cellPiece, P);
+  ASSERT_EQ(split.pieces[1].blocks.size(), 2u);
+  EXPECT_GT(split.pieces[1].blocks[0].numCells, 0u);
+  EXPECT_GT(split.pieces[1].blocks[1].numCells, 0u);
+  EXPECT_EQ(split.pieces[0].blocks[1].numPoints, 0u); // the first piece holds none of the core
+  for (const twc::Sequence& p : split.pieces)
+    EXPECT_NO_THROW(p.validate());
+
+  const twc::EncoderOptions opt = maxErrorOptions(1e-3);
+  const twc::EncodeResult r = twc::encodePieces(s, cellPiece, P, opt);
+  EXPECT_EQ(r.bytes[8], twc::format::PiecesMajor);
+  const twc::DecodeResult d = twc::decode(r.bytes.data(), r.bytes.size());
+  // The piece map gives back the dataset: its table, cells, exact arrays.
+  EXPECT_EQ(d.sequence.blocks, s.blocks);
+  EXPECT_TRUE(d.sequence.cells == s.cells);
+  ASSERT_EQ(d.sequence.arrays.size(), s.arrays.size());
+  EXPECT_EQ(arrayNamed(d.sequence, "ids").values, arrayNamed(s, "ids").values);
+  EXPECT_LE(largestDifference(d.sequence, 0, s, 0, s.numPoints), opt.maxError);
+
+  // A share of the pieces: each leaf holds what those pieces have of it.
+  const twc::FileDecoder share(r.bytes.data(), r.bytes.size(), 0, twc::PieceRange{ 1, 2 });
+  const std::vector<twc::Block>& b = share.blocks();
+  ASSERT_EQ(b.size(), 2u);
+  EXPECT_EQ(b[0].path, s.blocks[0].path);
+  const twc::DecodeResult part = share.decodeFrames(0, s.numFrames);
+  EXPECT_NO_THROW(part.sequence.validate());
+  EXPECT_EQ(b[1].numPoints, s.blocks[1].numPoints); // the core lies in pieces 1 and 2 only
+  EXPECT_LT(b[0].numPoints, s.blocks[0].numPoints);
+  EXPECT_EQ(part.sequence.blocks, b);
+  // A rank past the pieces: the same tree, every leaf empty.
+  const twc::FileDecoder none(r.bytes.data(), r.bytes.size(), 0, twc::PieceRange{ 3, 1 });
+  ASSERT_EQ(none.blocks().size(), 2u);
+  EXPECT_EQ(none.blocks()[1].path, s.blocks[1].path);
+  EXPECT_EQ(none.blocks()[1].numPoints + none.blocks()[1].numCells, 0u);
+  EXPECT_EQ(none.decodeFrames(0, s.numFrames).sequence.blocks, none.blocks());
+}
+
+TEST(Blocks, CompositePiecesThatCameAsPiecesJoinLeafByLeaf)
+{
+  // Two ranks' composites (as Exodus gives them on 2 ranks): each the two
+  // leaves, the second rank's with fewer frames' worth of motion. Their
+  // global ids repeat across leaves (a node shared by two blocks) and are
+  // not used: the leaves are joined piece after piece.
+  const twc::Sequence s = twoBlocks(24);
+  const std::size_t C = s.cells.numCells();
+  std::vector<std::uint32_t> cellPiece(C);
+  for (std::size_t c = 0; c < C; ++c)
+    cellPiece[c] = (c % 7) < 3 ? 0 : 1; // both pieces hold cells of both leaves
+  twc::PieceSplit split = twc::splitPieces(s, cellPiece, 2);
+  std::vector<twc::GivenPiece> given(2);
+  for (std::size_t k = 0; k < 2; ++k)
+  {
+    given[k].sequence = split.pieces[k];
+    for (std::size_t i = 0; i < given[k].sequence.numPoints; ++i)
+      given[k].pointIds.push_back(i % 5); // repeated: would be refused as ids
+  }
+  const twc::EncoderOptions opt = maxErrorOptions(1e-3);
+  std::string why;
+  const twc::EncodeResult r = twc::encodeGivenPieces(given, opt, why);
+  EXPECT_NE(why.find("composite"), std::string::npos) << why;
+  const twc::FileDecoder file(r.bytes.data(), r.bytes.size());
+  EXPECT_TRUE(file.globalPointIds().empty());
+  const std::vector<twc::Block>& b = file.blocks();
+  ASSERT_EQ(b.size(), 2u);
+  const twc::Sequence& p0 = split.pieces[0];
+  const twc::Sequence& p1 = split.pieces[1];
+  EXPECT_EQ(b[0].numPoints, p0.blocks[0].numPoints + p1.blocks[0].numPoints);
+  EXPECT_EQ(b[1].firstPoint, b[0].numPoints);
+  EXPECT_EQ(b[1].numCells, p0.blocks[1].numCells + p1.blocks[1].numCells);
+  const twc::DecodeResult d = file.decodeFrames(0, s.numFrames);
+  EXPECT_NO_THROW(d.sequence.validate());
+  EXPECT_EQ(d.sequence.blocks, b);
+  // The core of piece 1 follows the core of piece 0, as each decodes alone.
+  const twc::Sequence a = file.piece(0).decodeFrames(0, s.numFrames).sequence;
+  const twc::Sequence c = file.piece(1).decodeFrames(0, s.numFrames).sequence;
+  EXPECT_EQ(largestDifference(d.sequence, b[1].firstPoint, a, p0.blocks[1].firstPoint, p0.blocks[1].numPoints), 0.0);
+  EXPECT_EQ(largestDifference(d.sequence, b[1].firstPoint + p0.blocks[1].numPoints, c, p1.blocks[1].firstPoint,
+              p1.blocks[1].numPoints), 0.0);
+  EXPECT_LE(largestDifference(c, 0, p1, 0, p1.numPoints), opt.maxError);
+  // The exact cell array, leaf by leaf.
+  std::vector<std::uint8_t> ids;
+  for (std::size_t leaf = 0; leaf < 2; ++leaf)
+    for (const twc::Sequence* p : { &p0, &p1 })
+    {
+      const twc::Block& k = p->blocks[leaf];
+      const std::vector<std::uint8_t>& from = arrayNamed(*p, "ids").values;
+      ids.insert(ids.end(), from.begin() + 4 * k.firstCell, from.begin() + 4 * (k.firstCell + k.numCells));
+    }
+  EXPECT_EQ(arrayNamed(d.sequence, "ids").values, ids);
+
+  // Composite pieces beside a plain one are refused in words.
+  given[1].sequence.blocks.clear();
+  EXPECT_THROW(twc::encodeGivenPieces(given, opt, why), twc::Error);
 }

@@ -113,6 +113,13 @@ if(TWC_PVBATCH AND TWC_MPIRUN AND TWC_EXAMPLES_AVAILABLE)
       --pvbatch "${TWC_PVBATCH}" --plugin ${_plugin} --twc $<TARGET_FILE:twc>
       --examples "${TWC_EXAMPLES_DIR}" --work "${_work}/mpi")
   set_tests_properties(twc_paraview_mpi PROPERTIES TIMEOUT 600 PROCESSORS 2)
+  # A composite dataset in pieces: mug.e through IOSS and Redistribute DataSet
+  # on 2 ranks saved at a KG target, read back on 1, 2 and 3 ranks (about 20 s).
+  add_test(NAME twc_paraview_mpi_composite
+    COMMAND "${TWC_PYTHON3}" "${_here}/mpi_composite_test.py" --mpirun "${TWC_MPIRUN}"
+      --pvbatch "${TWC_PVBATCH}" --plugin ${_plugin} --twc $<TARGET_FILE:twc>
+      --shared "${TWC_SHARED_DATA_DIR}" --work "${_work}/mpi_composite")
+  set_tests_properties(twc_paraview_mpi_composite PROPERTIES TIMEOUT 600 PROCESSORS 2 SKIP_RETURN_CODE 77)
 else()
   message(STATUS "Testing/Python: no pvbatch or mpirun, twc_paraview_mpi not added")
 endif()
