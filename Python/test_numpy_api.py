@@ -287,12 +287,13 @@ def test_frames_and_levels():
 
 
 def test_segments():
-    """Time segments: a 2.0 file whose frames decode alone, as `twc encode --segment`."""
+    """Time segments: a 5.0 file (2.0 layout, grouped bands) whose frames decode alone, as
+    `twc encode --segment`."""
     positions, hexes, times, point_data, _ = hex_grid(frames=90)
     data = twc.compress(positions, hexes, times, cell_type="hexahedron", max_error=1e-4,
                         point_data=point_data, segment=32)
     info = twc.info(data)
-    assert info["format"] == "2.0" and info["segments"] == 3 and info["segment_frames"] == 32
+    assert info["format"] == "5.0" and info["segments"] == 3 and info["segment_frames"] == 32
     full = twc.decompress(data)
     assert np.abs(full.positions - positions).max() <= 1e-4
     part = twc.decompress(data, frames=(40, 47))   # from the second segment only
@@ -303,23 +304,23 @@ def test_segments():
     np.testing.assert_array_equal(across.positions, full.positions[30:34])
     empty = twc.decompress(data, frames=(50, 50))
     assert empty.positions.shape == (0,) + positions.shape[1:]
-    # The default: 128 frames a segment, as the command line; 90 frames are one (1.0).
+    # The default: 128 frames a segment, as the command line; 90 frames are one.
     assert twc.numpy_api.DEFAULT_SEGMENT == 128
     assert twc.info(twc.compress(positions, hexes, times, cell_type="hexahedron",
-                                 max_error=1e-4))["format"] == "1.0"
+                                 max_error=1e-4))["segments"] == 1
     with pytest.raises(ValueError, match="segment"):
         twc.compress(positions, hexes, times, cell_type="hexahedron", segment=-1)
 
 
 def test_lossy_fields():
-    """fields=: the time-varying float arrays within their bounds (a 3.0 file), the
+    """fields=: the time-varying float arrays within their bounds (a 5.0 file), the
     static int32 material exact, what each got in decompress().coding."""
     positions, hexes, times, point_data, cell_data = hex_grid(frames=40)
     exact = twc.compress(positions, hexes, times, cell_type="hexahedron", kg_error=1,
                          point_data=point_data, cell_data=cell_data)
     data = twc.compress(positions, hexes, times, cell_type="hexahedron", kg_error=1,
                         point_data=point_data, cell_data=cell_data, fields="rel:1e-3")
-    assert twc.info(data)["format"] == "3.0" and len(data) < len(exact)
+    assert twc.info(data)["format"] == "5.0" and len(data) < len(exact)
     d = twc.decompress(data)
     for name, original in point_data.items():
         coding = d.coding[("point", name)]

@@ -48,7 +48,7 @@ usage:
   twc encode INPUT -o OUT.twc [--rate BPVF | --kg-error PCT | --max-error ABS | --step Q]
              [--wavelet 4,2] [--levels N|auto] [--allocation model|uniform|operational]
              [--arrays all|static|none] [--field NAME=BOUND]... [--fields BOUND]
-             [--no-displacement] [--renumber] [--paper-weights] [--paper]
+             [--no-displacement] [--renumber] [--paper-weights] [--paper] [--band-coder grouped|binary]
              [--animation NAME|INDEX] [--fps F] [--segment L] [--stream]
              [--pieces P] [--threads N] [--max-memory SIZE]
   twc decode IN.twc -o OUT.pvd [--level K] [--frames A:B] [--keep-pieces] [--threads N] [--max-memory SIZE]
@@ -79,7 +79,7 @@ const CommandHelp Commands[] = {
     "twc encode INPUT -o OUT.twc [--rate BPVF | --kg-error PCT | --max-error ABS | --step Q]\n"
     "           [--wavelet 4,2] [--levels N|auto] [--allocation model|uniform|operational]\n"
     "           [--arrays all|static|none] [--field NAME=BOUND]... [--fields BOUND]\n"
-    "           [--no-displacement] [--renumber] [--paper-weights] [--paper]\n"
+    "           [--no-displacement] [--renumber] [--paper-weights] [--paper] [--band-coder grouped|binary]\n"
     "           [--animation NAME|INDEX] [--fps F] [--segment L] [--stream]\n"
     "           [--pieces P] [--threads N] [--max-memory SIZE]",
     R"(compress INPUT into OUT.twc; prints the rate, the KG error and the maximum error reached
@@ -112,13 +112,16 @@ const CommandHelp Commands[] = {
   --paper         code the subbands as the paper does (points in file order, the
                   approximation as differences along it) instead of predicting each
                   point from its mesh neighbours; reproduces the paper's results
+  --band-coder C  the entropy coder of the geometry: 'grouped' (default; a format
+                  5.0 file) or 'binary', the coder of formats 1.0-3.0, which older
+                  TWC releases read (slower, the same size within about 1 %)
   --animation A   glTF input (.glb, .gltf): the animation, by name or index (default 0)
   --fps F         glTF input: sample the animation at F frames per second (default:
                   at the animation's own keyframe times)
   --segment L     code the time steps in segments of L (default 128), each
                   decodable on its own: a reader seeks to any step, and long inputs
-                  are encoded with memory for a few segments; 0: one segment (a
-                  format 1.0 file, as before segments)
+                  are encoded with memory for a few segments; 0: one segment (with
+                  --band-coder binary, a format 1.0 file, as before segments)
   --stream        read the input a segment at a time even if it fits in memory
                   (a .pvd, .series or file pattern; done anyway when holding it
                   would take more than --max-memory): the target then holds for
@@ -717,7 +720,7 @@ int encodeCommand(int argc, char** argv)
   const Args a = parseArgs(argc, argv,
     { "-o", "--rate", "--step", "--kg-error", "--max-error", "--wavelet", "--levels",
       "--allocation", "--arrays", "--animation", "--fps", "--segment", "--threads", "--max-memory",
-      "--field", "--fields", "--pieces" });
+      "--field", "--fields", "--pieces", "--band-coder" });
   if (a.positional.size() != 1 || !a.options.count("-o"))
   {
     throw UsageError(std::string("usage: ") + findCommand("encode")->usage);
@@ -762,6 +765,16 @@ int encodeCommand(int argc, char** argv)
   }
   opt.paperWeights = a.flags.count("--paper-weights") > 0;
   opt.paperCoding = a.flags.count("--paper") > 0;
+  if (a.options.count("--band-coder"))
+  {
+    const std::string& s = a.options.at("--band-coder");
+    if (s == "grouped")
+      opt.bandCoder = twc::BandCoder::Grouped;
+    else if (s == "binary")
+      opt.bandCoder = twc::BandCoder::Binary;
+    else
+      throw UsageError("Unknown band coder '" + s + "': choose grouped or binary.");
+  }
   opt.renumberPoints = a.flags.count("--renumber") > 0;
   opt.rebuildFromDisplacement = a.flags.count("--no-displacement") == 0;
   if (a.options.count("--wavelet"))

@@ -12,6 +12,7 @@ add_library(twc_format STATIC
   twcDecoder.cxx
   twcDisplacement.cxx
   twcFieldCoder.cxx
+  twcGroupCoder.cxx
   twcMeshPrediction.cxx
   twcHeader.cxx
   twcInfo.cxx

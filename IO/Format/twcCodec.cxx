@@ -138,7 +138,10 @@ EncodeResult encodeWithLevels(const Sequence& seq, const EncoderOptions& opt, in
   }
   // A block table (a composite input) makes a 3.x file too.
   const bool hasBlocks = !seq.blocks.empty();
-  const bool segmented = segments.size() > 1 || lossy || displacement || hasBlocks;
+  // The grouped band coder makes a 5.x file (with the 2.x layout, even for
+  // one segment).
+  const bool grouped = !opt.paperCoding && opt.bandCoder == BandCoder::Grouped;
+  const bool segmented = segments.size() > 1 || lossy || displacement || hasBlocks || grouped;
   if (segments.size() == 1)
     segments = splitSegments(seq.numFrames, 0, levels);
   h.segmentFrames = !segmented ? 0
@@ -334,7 +337,7 @@ EncodeResult encodeWithLevels(const Sequence& seq, const EncoderOptions& opt, in
     opt.reportProgress(1.0);
     return result;
   }
-  writePreamble(out, lossy || displacement || hasBlocks ? 3 : 2, 0);
+  writePreamble(out, grouped ? format::GroupedMajor : lossy || displacement || hasBlocks ? 3 : 2, 0);
   appendSection(out, format::TagHeader, head.data(), head.size());
   appendSection(out, format::TagConnectivity, conn.data(), conn.size());
   if (hasBlocks)
@@ -365,6 +368,11 @@ EncodeResult encodeWithLevels(const Sequence& seq, const EncoderOptions& opt, in
     index.segments.push_back(SegmentEntry{ out.size(), payload.size(), g.first, g.frames });
     appendSection(out, format::TagSegment, payload.data(), payload.size());
   }
+  // A file of one segment: its steps in the result's header too, as a 1.0
+  // file's header holds them (the quantizer filter and twc_bench use them;
+  // the header written has none).
+  if (segments.size() == 1)
+    h.quantizers = bands.quantizers;
   index.timeOffset = out.size();
   appendSection(out, format::TagTimes, times.data(), times.size());
   const std::uint64_t indexOffset = out.size();

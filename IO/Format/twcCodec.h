@@ -67,6 +67,13 @@ struct SharedTarget
 };
 
 /// The codec settings, apart from the data (twc::Sequence).
+/// The entropy coder of the geometry's bands (EncoderOptions::bandCoder).
+enum class BandCoder
+{
+  Grouped, ///< format 5.0: groups of 16, multi-symbol models (twcGroupCoder.h)
+  Binary,  ///< formats 1.0-3.0: binarized, context-modelled (twcBandCoder.h)
+};
+
 struct EncoderOptions
 {
   WaveletScheme scheme = WaveletScheme::W42;
@@ -80,6 +87,11 @@ struct EncoderOptions
   /// approximation as differences along it) instead of with the mesh:
   /// predictions and contexts from each point's mesh neighbours.
   bool paperCoding = false;
+  /// The coder of the geometry's mesh-coded bands: Grouped (format 5.0,
+  /// the default) codes the residuals in groups of 16 with multi-symbol
+  /// models, faster to decode and encode than the Binary context coder of
+  /// the 1.0-3.0 formats, which older readers read (`--band-coder binary`).
+  BandCoder bandCoder = BandCoder::Grouped;
   /// Keep the mesh and its motion but not the point ids (nor, when there
   /// are no cell arrays, the cell order): the decoder numbers the points in
   /// the valence coder's traversal order. Saves the permutation's bits
@@ -88,7 +100,8 @@ struct EncoderOptions
   /// Frames per time segment: the sequence is coded in runs of this many
   /// frames, each decodable on its own (random access, bounded memory); the
   /// last run takes what is left. 0, or a length of at least T, keeps one
-  /// segment and writes a format 1.0 file, exactly as before segments.
+  /// segment: a format 1.0 file, exactly as before segments, with the
+  /// binary band coder (a 5.0 file of one segment with the grouped one).
   std::size_t segmentFrames = 0;
   /// The bound of each data array named here (`--field NAME=...`; a point
   /// and a cell array of one name both), and of every other one
@@ -180,7 +193,7 @@ struct EncodeResult
   std::vector<std::uint8_t> bytes;
   std::vector<ArrayReport> arrays; ///< in the sequence's order
   std::string pointsFrom;          ///< the displacement array the points are rebuilt from, if any
-  Header header;
+  Header header; ///< as written, but with a single segment's steps in `quantizers` whatever the format
   double step = 0;    ///< the search parameter finally used: global step, or lambda
   int iterations = 0; ///< coding (or reconstruction) passes the rate control made
   /// With renumberPoints: decoded point i is original point pointOrder[i]

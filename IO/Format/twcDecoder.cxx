@@ -4,6 +4,7 @@
 #include "twcArrayCoder.h"
 #include "twcBandCoder.h"
 #include "twcBlocks.h"
+#include "twcGroupCoder.h"
 #include "twcByteIO.h"
 #include "twcCodingOrder.h"
 #include "twcConnectivityCoder.h"
@@ -53,11 +54,16 @@ void decodeBands(const Header& file, const SegmentSpan& span,
     {
       const std::size_t b = order[k];
       const Piece& s = bands[b];
-      const bool meshCoded = (s.data[1] & format::BandCodingMeshBit) != 0;
-      const bool counted = (s.data[1] & format::BandCodingCountedBit) != 0;
       const std::size_t first = layout.begin[b] * fs;
-      decodeBand(s.data + 2, s.size - 2, BandView{ layout.count[b], file.numPoints }, b == 0,
-        q.data() + first, meshCoded ? mesh : nullptr, counted);
+      const BandView view{ layout.count[b], file.numPoints };
+      if (s.data[1] == static_cast<std::uint8_t>(format::BandCoding::Grouped))
+        decodeGroupedBand(s.data + 2, s.size - 2, view, *mesh, q.data() + first);
+      else
+      {
+        const bool meshCoded = (s.data[1] & format::BandCodingMeshBit) != 0;
+        const bool counted = (s.data[1] & format::BandCodingCountedBit) != 0;
+        decodeBand(s.data + 2, s.size - 2, view, b == 0, q.data() + first, meshCoded ? mesh : nullptr, counted);
+      }
       dequantize(q.data() + first, layout.count[b] * fs, quantizers[b].data(), out.data() + first);
     }
   });
@@ -76,22 +82,35 @@ void decodeBands(const Header& file, const SegmentSpan& span,
   }
 }
 
-/// Checks that band b's payload names its index and a known coding, and that
-/// its bytes can hold the values it declares, before anything is allocated.
-void checkBands(const Header& file, const SegmentSpan& span, const std::vector<Piece>& bands, int keptBands)
+/// Checks that band b's payload names its index and a coding the file's
+/// version `major` has, and that its bytes can hold the values it declares,
+/// before anything is allocated.
+void checkBands(
+  const Header& file, int major, const SegmentSpan& span, const std::vector<Piece>& bands, int keptBands)
 {
   const SubbandLayout layout(span.frames, span.levels);
+  const auto newest = major >= format::GroupedMajor ? format::BandCoding::Grouped : format::BandCoding::MeshCounted;
   for (int b = 0; b < keptBands; ++b)
   {
     const Piece& s = bands[b];
-    if (s.size < format::BandPreambleSize || s.data[0] != b ||
-      s.data[1] > static_cast<std::uint8_t>(format::BandCoding::MeshCounted))
+    if (s.size < format::BandPreambleSize || s.data[0] != b || s.data[1] > static_cast<std::uint8_t>(newest))
     {
       throw Error("Subband section " + std::to_string(b) +
         " is out of order or uses an unknown coding: the file is corrupt.");
     }
-    checkBandStream(s.data + 2, s.size - 2, BandView{ layout.count[b], file.numPoints });
+    const BandView view{ layout.count[b], file.numPoints };
+    if (s.data[1] == static_cast<std::uint8_t>(format::BandCoding::Grouped))
+      checkGroupedBandStream(s.data + 2, s.size - 2, view);
+    else
+      checkBandStream(s.data + 2, s.size - 2, view);
   }
+}
+
+/// Whether band payload `b` codes its points in the mesh coding order.
+bool meshCodedBand(const Piece& b)
+{
+  return (b.data[1] & format::BandCodingMeshBit) != 0 ||
+    b.data[1] == static_cast<std::uint8_t>(format::BandCoding::Grouped);
 }
 
 /// The coding order of the mesh coding: the valence coder's traversal when
@@ -508,9 +527,8 @@ void FileDecoder::Internal::decodeSegment(
   const int dropped = detailLevels < 0 ? 0 : Head.levels - detailLevels;
   const int kept = std::max(0, span.levels - dropped);
   const int skipped = span.levels - kept;
-  checkBands(Head, span, d.bands, kept + 1);
-  const bool meshCoded = std::any_of(d.bands.begin(), d.bands.begin() + kept + 1,
-    [](const Piece& b) { return (b.data[1] & format::BandCodingMeshBit) != 0; });
+  checkBands(Head, Major, span, d.bands, kept + 1);
+  const bool meshCoded = std::any_of(d.bands.begin(), d.bands.begin() + kept + 1, meshCodedBand);
   decodeBands<Real>(Head, span, d.quantizers, d.bands, meshCoded ? &mesh() : nullptr, kept + 1,
     pointsOf<Real>(seq));
   seq.numFrames = pointsOf<Real>(seq).size() / (3 * Head.numPoints);

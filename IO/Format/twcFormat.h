@@ -18,7 +18,7 @@ constexpr std::uint8_t Magic[8] = { 0x89, 'T', 'W', 'C', 0x0D, 0x0A, 0x1A, 0x0A 
 /// The newest version this code writes and reads. Files of one time segment
 /// are written as 1.0, byte for byte as before segments existed, so that
 /// older readers keep reading them; files of several segments are 2.0.
-constexpr std::uint16_t VersionMajor = 4; ///< a reader refuses majors it does not know; 3: lossy arrays, 4: pieces
+constexpr std::uint16_t VersionMajor = 5; ///< a reader refuses majors it does not know; 3: lossy arrays, 4: pieces, 5: grouped bands
 constexpr std::uint16_t VersionMinor = 0; ///< additions a 2.x reader may skip
 constexpr std::uint16_t OldestMajor = 1;  ///< still read: one segment, quantizers in HEAD
 
@@ -86,7 +86,14 @@ enum class BandCoding : std::uint8_t
   /// 2.x: as 0 and 1, every model learning as a count at first (BitModel::warm)
   ContextualCounted = 2,
   MeshCounted = 3,
+  /// 5.x: mesh coding order and predictors, the residuals coded in groups
+  /// with multi-symbol models, a stream per coordinate (twcGroupCoder.h)
+  Grouped = 4,
 };
+/// 5.x, a file of the 2.x/3.x layout whose geometry bands may use
+/// BandCoding::Grouped (written for every mesh-coded geometry, however many
+/// segments: a one-segment file is a 5.0 file of one segment).
+constexpr std::uint16_t GroupedMajor = 5;
 /// The coding's bits: 1 mesh, 2 counted models.
 constexpr std::uint8_t BandCodingMeshBit = 1;
 constexpr std::uint8_t BandCodingCountedBit = 2;

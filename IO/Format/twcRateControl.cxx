@@ -5,6 +5,7 @@
 
 #include "twcAllocator.h"
 #include "twcBandCoder.h"
+#include "twcGroupCoder.h"
 #include "twcCodingOrder.h"
 #include "twcFormat.h"
 #include "twcParallel.h"
@@ -237,11 +238,17 @@ public:
         std::vector<std::uint8_t>& out = Payloads[b];
         out.clear();
         out.push_back(static_cast<std::uint8_t>(Refs[b].local));
+        const std::size_t first = Refs[b].begin * FrameSize;
+        const BandView view{ Refs[b].count, FrameSize / 3 };
+        if (Mesh && Opt.bandCoder == BandCoder::Grouped)
+        {
+          out.push_back(static_cast<std::uint8_t>(format::BandCoding::Grouped));
+          encodeGroupedBand(Indices.data() + first, view, *Mesh, out);
+          continue;
+        }
         out.push_back(static_cast<std::uint8_t>((Mesh ? format::BandCodingMeshBit : 0) |
           (Counted ? format::BandCodingCountedBit : 0)));
-        const std::size_t first = Refs[b].begin * FrameSize;
-        encodeBand(Indices.data() + first, BandView{ Refs[b].count, FrameSize / 3 },
-          Refs[b].local == 0, out, Mesh, Counted);
+        encodeBand(Indices.data() + first, view, Refs[b].local == 0, out, Mesh, Counted);
       }
     });
     for (int b = 0; b < numBands(); ++b)

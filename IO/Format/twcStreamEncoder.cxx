@@ -354,8 +354,13 @@ struct Stream
     h.numFrames = Frames;
     h.segmentFrames = SegmentFrames;
     std::vector<std::uint8_t> out, head;
-    // Lossy arrays or a block table (a composite input) make a 3.x file.
-    writePreamble(out, anyLossy() || !Layout.blocks.empty() ? 3 : 2, 0);
+    // The grouped band coder makes a 5.x file; else lossy arrays or a block
+    // table (a composite input) make a 3.x file.
+    writePreamble(out,
+      mesh() && Opt.bandCoder == BandCoder::Grouped ? format::GroupedMajor
+        : anyLossy() || !Layout.blocks.empty()      ? 3
+                                                    : 2,
+      0);
     writeHeader(h, head);
     appendSection(out, format::TagHeader, head.data(), head.size());
     appendSection(out, format::TagConnectivity, Conn.data(), Conn.size());

@@ -232,7 +232,7 @@ def compress(positions, cells=None, times=None, *, rate=None, kg_error=None, max
     segment    code the frames in time segments of this many frames (default 128,
                as `twc encode --segment`), each decodable on its own, so that
                decompress(frames=...) decodes only the segments it needs; 0 keeps
-               one segment (a format 1.0 file). The target holds for the whole.
+               one segment. The target holds for the whole.
 
     Raises ValueError for bad arguments and shapes, and twc.Error (a ValueError)
     with the codec's own sentence for data it cannot code: NaN or infinite

@@ -6,6 +6,7 @@
 // The stages (transform, quantization, entropy coding of the bands) are also
 // timed alone, on one thread, and the transform on two.
 #include "twcBandCoder.h"
+#include "twcGroupCoder.h"
 #include "twcCodec.h"
 #include "twcConnectivityCoder.h"
 #include "twcFormat.h"
@@ -148,17 +149,20 @@ int main(int argc, char** argv)
 {
   if (argc < 2)
   {
-    std::fprintf(stderr, "usage: twc_bench INPUT [--rate BPVF] [--repeat N]\n");
+    std::fprintf(stderr, "usage: twc_bench INPUT [--rate BPVF] [--repeat N] [--segment L]\n");
     return 2;
   }
   double rate = 2;
   int repeat = 5;
+  long segment = -1; // the codec's default
   for (int i = 2; i + 1 < argc; i += 2)
   {
     if (!std::strcmp(argv[i], "--rate"))
       rate = std::atof(argv[i + 1]);
     else if (!std::strcmp(argv[i], "--repeat"))
       repeat = std::max(1, std::atoi(argv[i + 1]));
+    else if (!std::strcmp(argv[i], "--segment"))
+      segment = std::atol(argv[i + 1]);
   }
   try
   {
@@ -171,19 +175,33 @@ int main(int argc, char** argv)
     twc::setThreads(1);
     twc::EncoderOptions opt;
     opt.rate = rate;
+    if (segment >= 0)
+      opt.segmentFrames = static_cast<std::size_t>(segment);
     twc::EncodeResult enc;
     const double tEnc = best(repeat, [&] { enc = twc::encode(seq, opt); });
     twc::DecodeResult dec;
     const double tDec = best(repeat, [&] { dec = twc::decode(enc.bytes.data(), enc.bytes.size()); });
     const twc::ErrorStats e = twc::compareSequences(seq, dec.sequence);
+    // The same with the binary band coder of formats 1.0-3.0, in one segment
+    // (a 1.0 file: its BAND sections and steps are what the stage figures
+    // and the coders' comparison below work on).
+    twc::EncoderOptions binaryOpt = opt;
+    binaryOpt.bandCoder = twc::BandCoder::Binary;
+    binaryOpt.segmentFrames = 0;
+    twc::EncodeResult binary;
+    const double tEncB = best(repeat, [&] { binary = twc::encode(seq, binaryOpt); });
+    const double tDecB = best(repeat, [&] { dec = twc::decode(binary.bytes.data(), binary.bytes.size()); });
+    const twc::ErrorStats eB = twc::compareSequences(seq, dec.sequence);
 
     std::printf("input            %s: V=%zu T=%zu, %.2f MB raw float32 (computed in %s)\n", argv[1],
       seq.numPoints, seq.numFrames, rawMB,
       seq.scalar == twc::ScalarKind::Float32 ? "float32" : "float64");
     std::printf("rate             %.4f bpvf (target %.2f), KG %.4f %%, %d coding passes\n",
       enc.bitsPerVertexPerFrame(), rate, e.kgError, enc.iterations);
+    std::printf("binary coder     %.4f bpvf, KG %.4f %%, %d coding passes (one segment, format 1.0)\n",
+      binary.bitsPerVertexPerFrame(), eB.kgError, binary.iterations);
     std::printf("memcpy           %9.1f MB/s\n", rawMB / tCopy);
-    const StageTimes st = stageTimes(seq, enc, repeat);
+    const StageTimes st = stageTimes(seq, binary, repeat);
     const double tLift = st.forward;
     std::printf("forward [4,2]    %9.1f MB/s  (%.3f of memcpy)\n", rawMB / tLift, tCopy / tLift);
     const auto stage = [&](const char* name, double t) {
@@ -199,12 +217,15 @@ int main(int argc, char** argv)
     std::printf("encode           %9.1f MB/s  (%.4f of memcpy; %.1f MB/s per coding pass)\n",
       rawMB / tEnc, tCopy / tEnc, rawMB * enc.iterations / tEnc);
     std::printf("decode           %9.1f MB/s  (%.4f of memcpy)\n", rawMB / tDec, tCopy / tDec);
+    std::printf("encode (binary)  %9.1f MB/s  (%.4f of memcpy; %.1f MB/s per coding pass)\n",
+      rawMB / tEncB, tCopy / tEncB, rawMB * binary.iterations / tEncB);
+    std::printf("decode (binary)  %9.1f MB/s  (%.4f of memcpy)\n", rawMB / tDecB, tCopy / tDecB);
     std::printf("allocation       %.4f s of %.4f s encoding (%.1f %%; transform %.4f s)\n",
       enc.allocationSeconds, tEnc, 100 * enc.allocationSeconds / tEnc, enc.transformSeconds);
 
     // Coder bits against the zeroth-order entropy of the same indices.
-    const std::vector<twc::Section> sections = twc::parseContainer(enc.bytes.data(), enc.bytes.size());
-    const twc::SubbandLayout layout(seq.numFrames, enc.header.levels);
+    const std::vector<twc::Section> sections = twc::parseContainer(binary.bytes.data(), binary.bytes.size());
+    const twc::SubbandLayout layout(seq.numFrames, binary.header.levels);
     // The coding order the decoder uses: the valence coder's traversal when
     // it coded the cells, else breadth first.
     std::vector<std::int64_t> traversal;
@@ -216,6 +237,11 @@ int main(int argc, char** argv)
       : twc::makeCodingOrder(seq.cells, seq.numPoints, traversal);
     double coded[2] = { 0, 0 }, entropy[2] = { 0, 0 };
     int band = 0;
+    // The mesh-coded bands of the file (one segment: BAND sections), for the
+    // grouped coder's comparison below.
+    std::vector<std::vector<std::int32_t>> meshBands;
+    std::vector<twc::BandView> meshViews;
+    std::vector<std::vector<std::uint8_t>> meshPayloads;
     for (const twc::Section& s : sections)
     {
       if (s.tag != twc::format::TagBand)
@@ -224,6 +250,12 @@ int main(int argc, char** argv)
       std::vector<std::int32_t> q(view.size());
       const bool mesh = (s.data[1] & twc::format::BandCodingMeshBit) != 0;
       twc::decodeBand(s.data + 2, s.size - 2, view, band == 0, q.data(), mesh ? &order : nullptr);
+      if (mesh && !(s.data[1] & twc::format::BandCodingCountedBit))
+      {
+        meshBands.push_back(q);
+        meshViews.push_back(view);
+        meshPayloads.emplace_back(s.data + 2, s.data + s.size);
+      }
       const int cls = band == 0 ? 0 : 1;
       coded[cls] += 8.0 * (s.size - 2);
       entropy[cls] += twc::zerothOrderEntropyBits(q.data(), view, band == 0, mesh ? &order : nullptr);
@@ -238,6 +270,60 @@ int main(int argc, char** argv)
       std::printf("%-16s coder %.4f bpvf, zeroth-order entropy %.4f bpvf (coder/entropy %.3f)\n",
         names[c], coded[c] / vt, entropy[c] / vt, entropy[c] > 0 ? coded[c] / entropy[c] : 0.0);
     }
+
+    // The grouped coder (twcGroupCoder.h, not yet a coding of the format)
+    // beside the binary coder on the same bands, in the same mesh order.
+    if (meshBands.empty())
+    {
+      std::printf("grouped coder    (no mesh-coded band to compare: --paper input?)\n");
+      return 0;
+    }
+    std::size_t binaryBytes = 0, groupedBytes = 0;
+    std::vector<std::vector<std::uint8_t>> grouped(meshBands.size());
+    std::vector<std::int32_t> back;
+    const auto binaryDecode = best(repeat, [&] {
+      for (std::size_t k = 0; k < meshBands.size(); ++k)
+      {
+        back.resize(meshViews[k].size());
+        twc::decodeBand(meshPayloads[k].data(), meshPayloads[k].size(), meshViews[k], false, back.data(), &order);
+      }
+    });
+    const auto binaryEncode = best(repeat, [&] {
+      for (std::size_t k = 0; k < meshBands.size(); ++k)
+      {
+        std::vector<std::uint8_t> out;
+        twc::encodeBand(meshBands[k].data(), meshViews[k], false, out, &order);
+      }
+    });
+    const auto groupedEncode = best(repeat, [&] {
+      for (std::size_t k = 0; k < meshBands.size(); ++k)
+      {
+        grouped[k].clear();
+        twc::encodeGroupedBand(meshBands[k].data(), meshViews[k], order, grouped[k]);
+      }
+    });
+    const auto groupedDecode = best(repeat, [&] {
+      for (std::size_t k = 0; k < meshBands.size(); ++k)
+      {
+        back.resize(meshViews[k].size());
+        twc::decodeGroupedBand(grouped[k].data(), grouped[k].size(), meshViews[k], order, back.data());
+      }
+    });
+    for (std::size_t k = 0; k < meshBands.size(); ++k)
+    {
+      back.resize(meshViews[k].size());
+      twc::decodeGroupedBand(grouped[k].data(), grouped[k].size(), meshViews[k], order, back.data());
+      if (back != meshBands[k])
+        throw twc::Error("twc_bench: the grouped coder decodes other indices than were coded");
+      binaryBytes += meshPayloads[k].size();
+      groupedBytes += grouped[k].size();
+    }
+    std::printf("binary bands     %zu bytes of mesh bands; encode %.1f MB/s, decode %.1f MB/s\n", binaryBytes,
+      rawMB / binaryEncode, rawMB / binaryDecode);
+    std::printf("grouped bands    %zu bytes (%+.2f %%); encode %.1f MB/s, decode %.1f MB/s (%.2f and %.2f "
+                "times the binary coder)\n",
+      groupedBytes, 100.0 * (double(groupedBytes) / double(binaryBytes) - 1), rawMB / groupedEncode,
+      rawMB / groupedDecode, binaryEncode / groupedEncode, binaryDecode / groupedDecode);
   }
   catch (const std::exception& ex)
   {

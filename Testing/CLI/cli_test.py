@@ -388,12 +388,17 @@ def case_segments(cli, a):
     cli.run("encode", source, "-o", one, "--segment", "0")
     check(open(default, "rb").read() == open(one, "rb").read(),
           "120 frames with the default segment length should be the one-segment file")
-    check(cli.json("info", one)["format"] == "1.0", "a one-segment file should be format 1.0")
+    check(cli.json("info", one)["format"] == "5.0", "a one-segment file should be format 5.0 (grouped bands)")
+    binary = cli.path("binary.twc")
+    cli.run("encode", source, "-o", binary, "--segment", "0", "--band-coder", "binary")
+    check(cli.json("info", binary)["format"] == "1.0",
+          "a one-segment file with --band-coder binary should be format 1.0")
+    check(abs(cli.json("compare", source, binary)["bpvf"] - 2) <= 0.02, "the binary coder's rate is not 2")
 
     seg = cli.path("seg.twc")
     cli.run("encode", source, "-o", seg, "--segment", "32")
     info = cli.json("info", seg)
-    check(info["format"] == "2.0" and info["segments"] == 4 and info["segment_frames"] == 32,
+    check(info["format"] == "5.0" and info["segments"] == 4 and info["segment_frames"] == 32,
           f"--segment 32 of 120 frames: format {info['format']}, {info['segments']} segments")
     check(abs(info["bpvf"] - 2) <= 0.02, f"the rate {info['bpvf']} is not 2 within 1 %")
     check(sum(1 for s in info["sections"] if s["name"].startswith("SEGM")) == 4, "SEGM rows")
@@ -473,7 +478,7 @@ def case_fields(cli, a):
         cli.run("encode", source, "-o", twc, "--kg-error", "0.5", "--field", "U=rel:1e-3",
                 "--fields", "abs:0.5", *extra)
         info = cli.json("info", twc)
-        check(info["format"] == "3.0", f"a file with lossy fields is format {info['format']}")
+        check(info["format"] == "5.0", f"a file with lossy fields is format {info['format']} (5.0 expected)")
         arrays = {x["name"]: x for x in info["arrays"]}
         u, s = arrays["U"], arrays["S"]
         check(u["coding"] == "lossy" and s["coding"] == "lossy", "the arrays are not lossy")
@@ -548,7 +553,9 @@ def case_pieces(cli, a):
         check(f"{stored} points stored" in out, "encode and info disagree on the points stored")
         direct = cli.json("compare", source, twc)
         print(f"{pieces} pieces at 2 bpvf: KG {direct['kg_error_percent']:.4f} % (one piece {kg_one:.4f} %)")
-        check(direct["kg_error_percent"] < 1.6 * kg_one, "pieces cost more than 60 % of KG error at equal rate")
+        # (The grouped band coder's one-piece file is 21 % better than the
+        # binary coder's here, its pieces 4-6 %: the ratio grew from 1.1-1.5.)
+        check(direct["kg_error_percent"] < 1.8 * kg_one, "pieces cost more than 80 % of KG error at equal rate")
         # Decoded, the pieces merge into the input's points: the same errors.
         pvd = cli.path(f"p{pieces}.pvd")
         cli.run("decode", twc, "-o", pvd)

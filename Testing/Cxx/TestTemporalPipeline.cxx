@@ -33,6 +33,7 @@
 
 #include "twcCodec.h"
 #include "twcDecoder.h"
+#include "twcFormat.h"
 #include "twcMetrics.h"
 #include "twcVTKSequence.h"
 
@@ -881,7 +882,7 @@ int TestStream(const std::string& work)
     std::ifstream in(file, std::ios::binary | std::ios::ate);
     CHECK(writer->GetFileBytes() == static_cast<long long>(in.tellg()));
     const twc::FileDecoder decoder(file);
-    CHECK(decoder.versionMajor() == 2);
+    CHECK(decoder.versionMajor() == twc::format::GroupedMajor);
     CHECK(static_cast<int>(decoder.numSegments()) == writer->GetWrittenSegments());
     CHECK(decoder.numSegments() == static_cast<std::size_t>(segments) && segments == 5);
     CHECK(decoder.header().numFrames == static_cast<std::uint64_t>(T));
@@ -1079,7 +1080,8 @@ int TestStream(const std::string& work)
   CHECK(writer->GetWrittenSegments() == 1 && writer->GetInputPasses() == 1 && EachStep(source, 1));
   {
     const twc::FileDecoder decoder(file);
-    CHECK(decoder.versionMajor() == 1 && decoder.header().numFrames == 40);
+    CHECK(decoder.versionMajor() == twc::format::GroupedMajor && decoder.numSegments() == 1 &&
+      decoder.header().numFrames == 40);
   }
   // Automatic gathers what fits in memory: several segments, in one pass.
   source->NumberOfSteps = T;
@@ -1090,7 +1092,7 @@ int TestStream(const std::string& work)
   CHECK(writer->GetWrittenSegments() == 5 && writer->GetInputPasses() == 1 && EachStep(source, 1));
   {
     const twc::FileDecoder decoder(file);
-    CHECK(decoder.versionMajor() == 2 && decoder.numSegments() == 5);
+    CHECK(decoder.versionMajor() == twc::format::GroupedMajor && decoder.numSegments() == 5);
   }
   writer->SetSegmentLength(0);
   writer->SetTargetMode(vtkTWCWriter::TARGET_RATE);
@@ -1098,7 +1100,7 @@ int TestStream(const std::string& work)
   CHECK(writer->GetWrittenSegments() == 1 && writer->GetInputPasses() == 1);
   {
     const twc::FileDecoder decoder(file);
-    CHECK(decoder.versionMajor() == 1);
+    CHECK(decoder.versionMajor() == twc::format::GroupedMajor && decoder.numSegments() == 1);
   }
   return 0;
 }

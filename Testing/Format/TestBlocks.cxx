@@ -136,9 +136,13 @@ TEST(Blocks, RoundTripThroughEncodeAndDecode)
 {
   const twc::Sequence s = twoBlocks(16);
   s.validate();
+  twc::EncoderOptions binary = kgOptions();
+  binary.bandCoder = twc::BandCoder::Binary;
+  // A block table makes a 3.0 file even for one segment (5.0 with the
+  // grouped band coder, the default).
+  EXPECT_EQ(twc::encode(s, binary).bytes[8], 3);
   const twc::EncodeResult r = twc::encode(s, kgOptions());
-  // A block table makes a 3.0 file even for one segment.
-  EXPECT_EQ(r.bytes[8], 3);
+  EXPECT_EQ(r.bytes[8], twc::format::GroupedMajor);
   EXPECT_EQ(r.bytes[10], 0);
   EXPECT_NE(blocksSection(r.bytes).second, 0u);
   const twc::DecodeResult d = twc::decode(r.bytes.data(), r.bytes.size());
@@ -151,7 +155,9 @@ TEST(Blocks, WithoutATableFilesStayAsBefore)
 {
   twc::Sequence s = twoBlocks(16);
   s.blocks.clear();
-  const twc::EncodeResult r = twc::encode(s, kgOptions());
+  twc::EncoderOptions opt = kgOptions();
+  opt.bandCoder = twc::BandCoder::Binary;
+  const twc::EncodeResult r = twc::encode(s, opt);
   EXPECT_EQ(r.bytes[8], 1); // one segment, no lossy array: 1.0
   EXPECT_EQ(blocksSection(r.bytes).second, 0u);
 }
@@ -187,7 +193,7 @@ TEST(Blocks, TheStreamEncoderWritesTheTable)
     encoder.finish();
   }
   const twc::FileDecoder file(path);
-  EXPECT_EQ(file.versionMajor(), 3);
+  EXPECT_EQ(file.versionMajor(), twc::format::GroupedMajor);
   EXPECT_EQ(file.blocks(), s.blocks);
   EXPECT_EQ(file.numSegments(), 3u);
   std::filesystem::remove(path);

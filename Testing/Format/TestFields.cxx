@@ -9,6 +9,7 @@
 #include "twcContainer.h"
 #include "twcDecoder.h"
 #include "twcFieldCoder.h"
+#include "twcFormat.h"
 #include "twcMetrics.h"
 
 #include <gtest/gtest.h>
@@ -151,7 +152,7 @@ TEST_P(FieldBounds, EveryValueWithinItsBound)
     const twc::EncodeResult r = twc::encode(s, opt);
     ASSERT_EQ(r.arrays.size(), 1u);
     EXPECT_TRUE(r.arrays[0].lossy);
-    EXPECT_EQ(r.bytes[8], 3) << "a lossy field makes a 3.0 file";
+    EXPECT_EQ(r.bytes[8], twc::format::GroupedMajor) << "a lossy field makes a 3.0 file (5.0 with grouped bands)";
     const std::vector<double> bounds = twc::absoluteBounds(s.arrays[0], tuples, bound);
     const twc::DecodeResult d = twc::decode(r.bytes.data(), r.bytes.size());
     const twc::DataArray& out = arrayNamed(d.sequence, "f");
@@ -273,6 +274,7 @@ TEST(Fields, WithoutBoundsTheFileIsUnchanged)
   s.arrays.push_back(makeField("w", twc::DataArray::Association::Point, 10, 1, s.numPoints, 10, 8, 2));
   twc::EncoderOptions opt;
   opt.control = twc::RateControl::KGError;
+  opt.bandCoder = twc::BandCoder::Binary;
   const twc::EncodeResult r = twc::encode(s, opt);
   EXPECT_EQ(r.bytes[8], 1);
   const twc::DecodeResult d = twc::decode(r.bytes.data(), r.bytes.size());
@@ -391,7 +393,7 @@ TEST(Displacement, PointsAreRebuiltFromTheArrayThatIsTheirMotion)
     const twc::EncodeResult a = twc::encode(s, twice), b = twc::encode(s, once);
     EXPECT_TRUE(a.pointsFrom.empty());
     EXPECT_EQ(b.pointsFrom, "disp") << bound;
-    EXPECT_EQ(b.bytes[8], 3);
+    EXPECT_EQ(b.bytes[8], twc::format::GroupedMajor); // DISP: 3.0, with grouped bands 5.0
     EXPECT_LT(b.bytes.size(), a.bytes.size()) << bound;
     const twc::DecodeResult d = twc::decode(b.bytes.data(), b.bytes.size());
     EXPECT_LE(twc::compareSequences(s, d.sequence).kgError, opt.kgError * 1.01) << bound;

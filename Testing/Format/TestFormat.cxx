@@ -498,6 +498,7 @@ TEST(Codec, MeshCodingBeatsThePapersCodingAndBothRoundTrip)
     twc::EncoderOptions opt;
     opt.rate = 2;
     opt.paperCoding = paper == 1;
+    opt.bandCoder = twc::BandCoder::Binary; // a 1.0 file: its bands are top-level sections
     const twc::EncodeResult r = twc::encode(s, opt);
     const twc::Section band0 = twc::parseContainer(r.bytes.data(), r.bytes.size())[3];
     EXPECT_EQ(band0.data[1], paper ? 0 : 1); // the coding named in the band
@@ -787,7 +788,7 @@ TEST(Container, RejectsOtherFilesAndVersions)
   EXPECT_THROW(twc::parseContainer(text, sizeof text), twc::Error);
   std::vector<std::uint8_t> b;
   twc::writePreamble(b);
-  b[8] = 5; // major version 5 (4.0 is read since pieces), with a valid checksum
+  b[8] = 6; // major version 6 (5.0 is read since the grouped band coder), with a valid checksum
   const std::uint32_t crc = static_cast<std::uint32_t>(crc32(0, b.data(), 12));
   for (int i = 0; i < 4; ++i)
     b[12 + i] = static_cast<std::uint8_t>(crc >> (8 * i));
@@ -795,10 +796,10 @@ TEST(Container, RejectsOtherFilesAndVersions)
   try
   {
     twc::parseContainer(b.data(), b.size());
-    FAIL() << "version 5 accepted";
+    FAIL() << "version 6 accepted";
   }
   catch (const twc::Error& e)
   {
-    EXPECT_NE(std::string(e.what()).find("version 5"), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find("version 6"), std::string::npos) << e.what();
   }
 }

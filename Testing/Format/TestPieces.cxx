@@ -115,10 +115,16 @@ TEST(Pieces, MaxErrorHoldsInEveryPieceAndTheMergeIsTheDataset)
   const double err = maxAbsDifference(s, d.sequence);
   EXPECT_LE(err, opt.maxError);
   EXPECT_GT(err, 0.3 * opt.maxError); // the bound is used, not wasted
-  // Exact arrays come back exactly, in the dataset's numbering.
+  // Exact arrays come back exactly, in the dataset's numbering (a segmented
+  // file lists its static arrays first).
   ASSERT_EQ(d.sequence.arrays.size(), s.arrays.size());
-  for (std::size_t i = 0; i < s.arrays.size(); ++i)
-    EXPECT_EQ(d.sequence.arrays[i].values, s.arrays[i].values) << s.arrays[i].name;
+  for (const twc::DataArray& a : s.arrays)
+  {
+    const auto back = std::find_if(d.sequence.arrays.begin(), d.sequence.arrays.end(),
+      [&a](const twc::DataArray& b) { return b.name == a.name && b.association == a.association; });
+    ASSERT_NE(back, d.sequence.arrays.end()) << a.name;
+    EXPECT_EQ(back->values, a.values) << a.name;
+  }
   // Deterministic.
   EXPECT_EQ(twc::encodePieces(s, rowBands(s, 4), 4, opt).bytes, r.bytes);
 }
@@ -201,8 +207,9 @@ TEST(Pieces, OneLambdaPutsTheBitsWhereTheMotionIs)
   std::printf("moving piece %.0f bytes, still piece %.0f; KG %.4f %% under one lambda, %.4f %% with "
               "each piece at the rate (%.0f bytes against %zu)\n",
     moving, still, kgShared, kgAlone, aloneBytes, shared.bytes.size());
-  // (Each piece's cells and headers take the same bytes either way.)
-  EXPECT_GT(moving, 1.4 * still);
+  // (Each piece's cells and headers take the same bytes either way; the
+  // binary band coder gave 1.5 times, the grouped one 1.36.)
+  EXPECT_GT(moving, 1.25 * still);
   EXPECT_LT(kgShared, 0.85 * kgAlone);
   EXPECT_LE(static_cast<double>(shared.bytes.size()), aloneBytes * 1.02);
 }

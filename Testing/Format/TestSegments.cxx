@@ -72,12 +72,35 @@ TEST(Segments, SplitKeepsFullSegmentsAndJoinsAShortRemainder)
   EXPECT_EQ(twc::splitSegments(120, 32, 5).back().levels, 4); // 24 frames allow 4
 }
 
+TEST(Segments, TheGroupedCoderMakesVersion5Files)
+{
+  const twc::Sequence s = makeSheet(12, 10, 100);
+  twc::EncoderOptions opt;
+  opt.control = twc::RateControl::MaxError;
+  opt.maxError = 0.002;
+  for (std::size_t L : { std::size_t(0), std::size_t(32) })
+  {
+    opt.segmentFrames = L;
+    const twc::EncodeResult r = twc::encode(s, opt);
+    EXPECT_EQ(r.bytes[8], twc::format::GroupedMajor);
+    const twc::FileInfo info = twc::inspect(r.bytes.data(), r.bytes.size());
+    EXPECT_EQ(info.segments.size(), L ? 3u : 1u);
+    // The steps of one segment are in the result's header as for a 1.0 file.
+    EXPECT_EQ(r.header.quantizers.size(), L ? 0u : static_cast<std::size_t>(r.header.levels + 1));
+    const twc::DecodeResult d = twc::decode(r.bytes.data(), r.bytes.size());
+    EXPECT_LE(twc::compareSequences(s, d.sequence).maxError, 0.002);
+  }
+}
+
 TEST(Segments, OneSegmentIsAVersion1FileAndSeveralAreVersion2)
 {
+  // With the binary band coder; the grouped one makes 5.0 files of any
+  // number of segments (Segments.TheGroupedCoderMakesVersion5Files).
   const twc::Sequence s = makeSheet(12, 10, 100);
   twc::EncoderOptions opt;
   opt.control = twc::RateControl::Step;
   opt.step = 0.002;
+  opt.bandCoder = twc::BandCoder::Binary;
   const twc::EncodeResult one = twc::encode(s, opt);
   EXPECT_EQ(one.bytes[8], 1);
   opt.segmentFrames = 100; // as long as the sequence: one segment, the same bytes

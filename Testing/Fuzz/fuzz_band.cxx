@@ -1,17 +1,20 @@
 // SPDX-License-Identifier: BSD-3-Clause
-// One BAND stream alone (decodeBand), both codings. The input is
+// One BAND stream alone (decodeBand, decodeGroupedBand), every coding. The
+// input is
 //   frames u8 | width u8 | height u8 | flags u8 | payload
 // frames = 1 + frames % 32; the points are a width x height grid (1 to 16
 // each) of triangles, which gives the mesh coding its CodingOrder; flags:
 // bit 0 the mesh coding, bit 1 differential (the approximation band of the
 // paper's coding), bit 2 the valence coder's traversal order instead of
-// breadth first (as when the CONN section uses the valence coder). The
-// payload is what decodeBand reads: 3 flags, then the range-coded stream.
+// breadth first (as when the CONN section uses the valence coder), bit 3
+// the grouped coder (format 5.0; mesh order). The payload is what the
+// decoder reads: 3 flags, then the stream(s).
 // make_corpus.py writes the same grids, encoded, as seeds.
 #include "twcFuzz.h"
 
 #include "twcBandCoder.h"
 #include "twcCodingOrder.h"
+#include "twcGroupCoder.h"
 #include "twcQuantizer.h"
 #include "twcValenceCoder.h"
 
@@ -73,10 +76,37 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
     return 0;
   }
   const std::size_t frames = 1 + data[0] % 32, w = 1 + data[1] % 16, h = 1 + data[2] % 16;
-  const bool mesh = data[3] & 1, differential = data[3] & 2, traversal = data[3] & 4;
+  const bool grouped = data[3] & 8;
+  const bool mesh = (data[3] & 1) || grouped, differential = data[3] & 2, traversal = data[3] & 4;
   const twc::BandView band{ frames, w * h };
   const twc::CodingOrder* order = mesh ? &codingOrder(w, h, traversal) : nullptr;
   std::vector<std::int32_t> q(band.size(), 0x5a5a5a5a);
+  if (grouped)
+  {
+    if (!twcfuzz::attempt("grouped band ok", "grouped band refused",
+          [&] { twc::decodeGroupedBand(data + 4, size - 4, band, *order, q.data()); }))
+      return 0;
+    for (std::int32_t v : q)
+      if (v > twc::MaxQuantizedMagnitude || v < -twc::MaxQuantizedMagnitude)
+        twcfuzz::fail("decodeGroupedBand: returned an index out of range");
+    if (band.size() > MaxReencodedValues)
+      return 0;
+    std::vector<std::uint8_t> again;
+    twc::encodeGroupedBand(q.data(), band, *order, again);
+    std::vector<std::int32_t> q2(band.size(), 0);
+    try
+    {
+      twc::decodeGroupedBand(again.data(), again.size(), band, *order, q2.data());
+    }
+    catch (const twc::Error&)
+    {
+      twcfuzz::fail("decodeGroupedBand: refuses what encodeGroupedBand wrote");
+    }
+    if (q2 != q)
+      twcfuzz::fail("decodeGroupedBand: encodeGroupedBand then decodeGroupedBand changes the indices");
+    twcfuzz::count("grouped band re-encoded");
+    return 0;
+  }
   const bool ok = twcfuzz::attempt(mesh ? "mesh band ok" : "paper band ok",
     mesh ? "mesh band refused" : "paper band refused",
     [&] { twc::decodeBand(data + 4, size - 4, band, differential, q.data(), order); });

@@ -325,10 +325,12 @@ void check(const twc::Sequence& s, const twc::EncoderOptions& opt, const twc::En
   if (info.header.levels != h.levels || info.header.scheme != h.scheme || info.numCells != s.cells.numCells() ||
     info.header.numPoints != V || info.header.numFrames != T || info.arrays.size() != s.arrays.size())
     fail("roundtrip: inspect disagrees with the encoder");
-  for (int b = 0; b < h.numBands(); ++b)
-    for (int c = 0; c < 3; ++c)
-      if (info.header.quantizers[b][c].step != h.quantizers[b][c].step)
-        fail("roundtrip: inspect reads other steps than the encoder wrote");
+  // (A 1.0 file's header holds the steps; a segmented one's segments do.)
+  if (info.versionMajor == 1)
+    for (int b = 0; b < h.numBands(); ++b)
+      for (int c = 0; c < 3; ++c)
+        if (info.header.quantizers[b][c].step != h.quantizers[b][c].step)
+          fail("roundtrip: inspect reads other steps than the encoder wrote");
   twcfuzz::count(opt.control == twc::RateControl::Step ? "checked step"
       : opt.control == twc::RateControl::Rate          ? "checked rate"
       : opt.control == twc::RateControl::KGError       ? "checked kg-error"
@@ -376,6 +378,7 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
   }
   opt.paperWeights = in.ConsumeBool();
   opt.paperCoding = in.ConsumeBool();
+  opt.bandCoder = in.ConsumeBool() ? twc::BandCoder::Binary : twc::BandCoder::Grouped;
   opt.renumberPoints = in.ConsumeBool();
   static constexpr double Roundings[] = { 0.5, 0.45, 0.375, 0.25, 0.1 };
   opt.rounding = Roundings[in.ConsumeIntegralInRange(0, 4)];

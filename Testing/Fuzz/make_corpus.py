@@ -411,7 +411,9 @@ def main():
             kept = 0
             for suffix, extra in options:
                 out = os.path.join(work, "%s-%s.twc" % (name, suffix))
-                if encode(args.twc, source, out, extra) and cut(args.twc, out, "%s-%s" % (name, suffix), meta, put):
+                # The binary band coder's 1.0 files, whose sections are cut apart.
+                if encode(args.twc, source, out, extra + ["--band-coder", "binary"]) and \
+                        cut(args.twc, out, "%s-%s" % (name, suffix), meta, put):
                     kept += 1
             print("make_corpus.py: %-16s %d of %d encodings kept" % (name, kept, len(options)))
             if small:
@@ -419,12 +421,22 @@ def main():
                 # files for the decoders (their sections are not cut apart:
                 # SEGM holds the bands).
                 out = os.path.join(work, "%s-seg8.twc" % name)
-                if encode(args.twc, source, out, ["--kg-error", "5", "--segment", "8"]):
+                if encode(args.twc, source, out, ["--kg-error", "5", "--segment", "8", "--band-coder", "binary"]):
                     with open(out, "rb") as f:
                         data = f.read()
                     if data[8] == 2:
                         for target in ("fuzz_decode", "fuzz_inspect", "fuzz_decode_crcfix"):
                             put(target, "%s-seg8" % name, data)
+            if small:
+                # Format 5.0 (grouped bands): one segment and segments of 8.
+                for suffix, extra in (("grouped", []), ("grouped-seg8", ["--segment", "8"])):
+                    out = os.path.join(work, "%s-%s.twc" % (name, suffix))
+                    if encode(args.twc, source, out, ["--kg-error", "5"] + extra):
+                        with open(out, "rb") as f:
+                            data = f.read()
+                        if data[8] == 5:
+                            for target in ("fuzz_decode", "fuzz_inspect", "fuzz_decode_crcfix"):
+                                put(target, "%s-%s" % (name, suffix), data)
             if small:
                 # Format 4.0: the small sources in 2 spatial pieces (whole
                 # files; each PIEC holds a file the other seeds cover).
@@ -439,7 +451,8 @@ def main():
                 # Format 3.0: lossy arrays (and, for the blow molding, the
                 # points rebuilt from its displacement), whole files.
                 out = os.path.join(work, "%s-fields.twc" % name)
-                if encode(args.twc, source, out, ["--kg-error", "5", "--fields", "rel:1e-2", "--segment", "8"]):
+                if encode(args.twc, source, out, ["--kg-error", "5", "--fields", "rel:1e-2", "--segment", "8",
+                                                  "--band-coder", "binary"]):
                     with open(out, "rb") as f:
                         data = f.read()
                     if data[8] == 3:
@@ -452,7 +465,7 @@ def main():
                    for b in range(2)] for t in range(8)]
         out = os.path.join(work, "blocks-kg5.twc")
         if encode(args.twc, write_blocks(os.path.join(work, "blocks"), frames, tris), out,
-                  ["--kg-error", "5"]):
+                  ["--kg-error", "5", "--band-coder", "binary"]):
             with open(out, "rb") as f:
                 data = f.read()
             if data[8] == 3:

@@ -224,7 +224,7 @@ def main():
     print("        CLI %d bytes sha256 %s; ParaView %d bytes sha256 %s" % (len(a), ha[:16],
                                                                          len(b), hb[:16]))
     check(a == b, "the CLI's and ParaView's files of mug.e are the same bytes (%d)" % len(a))
-    check(a[8:10] == b"\x03\x00", "a file with blocks is format 3.0")
+    check(a[8:10] == b"\x05\x00", "a file with blocks is format 5.0 (3.0 with the binary band coder)")
     figures = []
     for path in (cli, gui):
         r = twc(args, "compare", mug, path)

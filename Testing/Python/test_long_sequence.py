@@ -230,7 +230,7 @@ def main():
     with open(path, "rb") as f:
         preamble = f.read(16)
     major = preamble[8] | (preamble[9] << 8)
-    check(major == 2, "the file is format %d.x (2 expected)" % major)
+    check(major == 5, "the file is format %d.x (5 expected: segments, grouped bands)" % major)
     reader = OpenDataFile(path)
     reader.UpdatePipelineInformation()
     segments = reader.GetPropertyValue("SegmentsInFile")

@@ -1,0 +1,408 @@
+// SPDX-License-Identifier: BSD-3-Clause
+#include "twcGroupCoder.h"
+
+#include "twcByteIO.h"
+#include "twcMeshPrediction.h"
+#include "twcSequence.h" // twc::Error
+#include "twcSymbolCoder.h"
+
+#include <algorithm>
+#include <array>
+#include <memory>
+
+namespace twc
+{
+
+namespace
+{
+
+using namespace prediction;
+
+constexpr std::size_t GroupSize = 16;
+constexpr int Classes = 32;     ///< bit lengths 0..31 of |residual| < 2^31
+constexpr int ModelledBits = 5; ///< of a magnitude above class 5, the top bits modelled
+
+/// The models of one coordinate of one band.
+struct GroupModels
+{
+  SymbolModel<Classes> cls[25];
+  SymbolModel<2> mag1[4];
+  SymbolModel<4> mag2[4];
+  SymbolModel<8> mag3[4];
+  SymbolModel<16> mag4[4];
+  SymbolModel<32> mag5[4];
+  SymbolModel<32> magHigh[Classes - 6][4]; ///< classes 6..31: the top 5 bits
+  SymbolModel<2> sign[9];
+  SymbolModel<2> predicted, motion; ///< the frame's predictor
+};
+
+inline std::uint32_t magnitudeOf(std::int64_t r)
+{
+  return static_cast<std::uint32_t>(r < 0 ? -r : r);
+}
+
+inline int bitLength(std::uint32_t a)
+{
+  return a == 0 ? 0 : 32 - __builtin_clz(a);
+}
+
+/// 0, 1 or 2 for a residual of 0, > 0 or < 0.
+inline int signOf(std::int64_t r)
+{
+  return r == 0 ? 0 : (r > 0 ? 1 : 2);
+}
+
+/// The two directions share the symbol traversal, so that encoder and
+/// decoder cannot drift apart: Io::symbol(model, s) codes s (encoder) or
+/// returns the decoded symbol (decoder, s ignored).
+struct EncodeIo
+{
+  static constexpr bool Encoding = true;
+  SymbolEncoder rc;
+  template <int N>
+  int symbol(SymbolModel<N>& m, int s)
+  {
+    rc.encode(m, s);
+    return s;
+  }
+  std::uint32_t bits(std::uint32_t v, int n)
+  {
+    rc.encodeBits(v, n);
+    return v;
+  }
+};
+
+struct DecodeIo
+{
+  static constexpr bool Encoding = false;
+  SymbolDecoder rc;
+  template <int N>
+  int symbol(SymbolModel<N>& m, int)
+  {
+    return rc.decode(m);
+  }
+  std::uint32_t bits(std::uint32_t, int n) { return rc.decodeBits(n); }
+};
+
+/// Magnitude a (< 2^k) of a residual in a group of class k > 0.
+template <class Io>
+std::uint32_t codeMagnitude(Io& io, GroupModels& m, int k, int state, std::uint32_t a)
+{
+  switch (k)
+  {
+    case 1:
+      return static_cast<std::uint32_t>(io.symbol(m.mag1[state], static_cast<int>(a)));
+    case 2:
+      return static_cast<std::uint32_t>(io.symbol(m.mag2[state], static_cast<int>(a)));
+    case 3:
+      return static_cast<std::uint32_t>(io.symbol(m.mag3[state], static_cast<int>(a)));
+    case 4:
+      return static_cast<std::uint32_t>(io.symbol(m.mag4[state], static_cast<int>(a)));
+    case 5:
+      return static_cast<std::uint32_t>(io.symbol(m.mag5[state], static_cast<int>(a)));
+    default:
+    {
+      const int low = k - ModelledBits;
+      std::uint32_t v = static_cast<std::uint32_t>(io.symbol(m.magHigh[k - 6][state], static_cast<int>(a >> low)));
+      // The low bits raw, at most 16 at a time.
+      for (int done = 0; done < low;)
+      {
+        const int n = std::min(16, low - done);
+        const int shift = low - done - n;
+        v = (v << n) | io.bits((a >> shift) & ((1u << n) - 1), n);
+        done += n;
+      }
+      return v;
+    }
+  }
+}
+
+/// The coding of one coordinate of a band, a frame at a time: its models,
+/// and what the contexts keep of the previous frame (its residuals and its
+/// groups' classes). Io codes into (or from) this coordinate's own stream.
+template <class Io>
+class CoordinateCoder
+{
+public:
+  CoordinateCoder(Io io, std::size_t points)
+    : IO(std::move(io))
+    , Models(std::make_unique<GroupModels>())
+    , V(points)
+    , Groups((points + GroupSize - 1) / GroupSize)
+    , Classes(2 * Groups, 0)
+    , Previous(points, 0)
+  {
+  }
+  Io& io() { return IO; }
+  /// The classes of the groups of the frame just coded.
+  const std::uint8_t* classes() const { return Classes.data() + (Frame + 1) % 2 * Groups; }
+
+  /// Codes frame f's predictor and the residuals r of its points in the
+  /// coding order (encoder: input; decoder: output, all zero on entry).
+  void frame(std::size_t f, std::uint8_t& mode, std::int32_t* r)
+  {
+    GroupModels& m = *Models;
+    if (IO.symbol(m.predicted, mode != NoPrediction))
+      mode = f > 0 && IO.symbol(m.motion, mode == Motion) ? Motion : Spatial;
+    else
+      mode = NoPrediction;
+    const std::int32_t* rPrev = f > 0 ? Previous.data() : nullptr;
+    std::uint8_t* cls = Classes.data() + Frame % 2 * Groups;
+    const std::uint8_t* clsPrev = Classes.data() + (Frame + 1) % 2 * Groups;
+    for (std::size_t g = 0; g < Groups; ++g)
+    {
+      const std::size_t i0 = g * GroupSize, i1 = std::min(V, i0 + GroupSize);
+      std::uint32_t largest = 0;
+      if (Io::Encoding)
+        for (std::size_t i = i0; i < i1; ++i)
+          largest = std::max(largest, magnitudeOf(r[i]));
+      const int a = f == 0 ? 4 : std::min<int>(clsPrev[g], 3);
+      const int b = g == 0 ? 4 : std::min<int>(cls[g - 1], 3);
+      const int k = IO.symbol(m.cls[5 * a + b], bitLength(largest));
+      cls[g] = static_cast<std::uint8_t>(k);
+      if (k == 0)
+        continue;
+      for (std::size_t i = i0; i < i1; ++i)
+      {
+        const int state = rPrev ? static_cast<int>(std::min<std::uint32_t>(magnitudeOf(rPrev[i]), 3)) : 0;
+        const std::uint32_t mag = codeMagnitude(IO, m, k, state, magnitudeOf(r[i])) & 0x7FFFFFFFu;
+        if (mag == 0)
+        {
+          r[i] = 0;
+          continue;
+        }
+        const int ctx = 3 * (rPrev ? signOf(rPrev[i]) : 0) + (i > 0 ? signOf(r[i - 1]) : 0);
+        const int negative = IO.symbol(m.sign[ctx], r[i] < 0);
+        // (|r| < 2^31: class 31 at most; the caller checks the value it rebuilds)
+        r[i] = negative ? -static_cast<std::int32_t>(mag) : static_cast<std::int32_t>(mag);
+      }
+    }
+    std::copy(r, r + V, Previous.begin());
+    ++Frame;
+  }
+
+private:
+  Io IO;
+  std::unique_ptr<GroupModels> Models;
+  std::size_t V, Groups;
+  std::vector<std::uint8_t> Classes; ///< this frame's and the previous one's
+  std::vector<std::int32_t> Previous;
+  std::size_t Frame = 0;
+};
+
+/// The predictions of the i-th point coded in frame cur, its three
+/// coordinates at once (one walk over its prior neighbours), as
+/// prediction::predict gives them; 0 where the mode is NoPrediction.
+inline void predictPoint(const std::uint8_t* mode, const std::int32_t* cur, const std::int32_t* prev,
+  const CodingOrder& order, std::size_t i, std::int64_t* pred)
+{
+  std::int64_t value[3] = { 0, 0, 0 }, change[3] = { 0, 0, 0 }, n = 0;
+  const auto add = [&](std::uint32_t point) {
+    const std::int32_t* at = cur + 3 * std::size_t(point);
+    const std::int32_t* was = prev ? prev + 3 * std::size_t(point) : nullptr;
+    for (int c = 0; c < 3; ++c)
+    {
+      value[c] += at[c];
+      change[c] += was ? std::int64_t(at[c]) - was[c] : 0;
+    }
+    ++n;
+  };
+  for (std::uint32_t j = order.priorBegin[i]; j < order.priorBegin[i + 1]; ++j)
+    add(order.prior[j]);
+  if (n == 0 && i > 0)
+    add(order.order[i - 1]);
+  const std::size_t k = 3 * std::size_t(order.order[i]);
+  for (int c = 0; c < 3; ++c)
+  {
+    std::int64_t p = 0;
+    if (mode[c] == Spatial && n > 0)
+      p = roundedMean(value[c], n);
+    else if (mode[c] == Motion)
+      p = prev[k + c] + (n > 0 ? roundedMean(change[c], n) : 0);
+    pred[c] = std::clamp<std::int64_t>(p, -MaxQuantizedMagnitude, MaxQuantizedMagnitude);
+  }
+}
+
+std::array<bool, 3> codedCoordinates(const std::int32_t* q, const BandView& band)
+{
+  std::array<bool, 3> coded{ false, false, false };
+  for (std::size_t i = 0; i < band.size(); ++i)
+    coded[i % 3] = coded[i % 3] || q[i] != 0;
+  return coded;
+}
+
+} // namespace
+
+void encodeGroupedBand(
+  const std::int32_t* q, const BandView& band, const CodingOrder& order, std::vector<std::uint8_t>& out)
+{
+  const std::size_t V = band.points, F = band.frames, fs = 3 * V;
+  const std::array<bool, 3> coded = codedCoordinates(q, band);
+  for (int c = 0; c < 3; ++c)
+    out.push_back(coded[c] ? 1 : 0);
+  const std::vector<std::uint8_t> chosen = choosePredictors(q, band, order);
+  std::vector<std::vector<std::uint8_t>> streams(3);
+  std::vector<std::unique_ptr<CoordinateCoder<EncodeIo>>> coders(3);
+  for (int c = 0; c < 3; ++c)
+    if (coded[c])
+      coders[c] = std::make_unique<CoordinateCoder<EncodeIo>>(EncodeIo{ SymbolEncoder(streams[c]) }, V);
+  std::vector<std::int32_t> res(3 * V);
+  for (std::size_t f = 0; f < F; ++f)
+  {
+    const std::int32_t* cur = q + f * fs;
+    const std::int32_t* prev = f > 0 ? cur - fs : nullptr;
+    std::uint8_t mode[3];
+    for (int c = 0; c < 3; ++c)
+      mode[c] = coded[c] ? chosen[3 * f + c] : std::uint8_t(NoPrediction);
+    const bool predicted = mode[0] != NoPrediction || mode[1] != NoPrediction || mode[2] != NoPrediction;
+    std::int64_t pred[3] = { 0, 0, 0 };
+    for (std::size_t i = 0; i < V; ++i)
+    {
+      if (predicted)
+        predictPoint(mode, cur, prev, order, i, pred);
+      const std::size_t k = 3 * std::size_t(order.order[i]);
+      for (int c = 0; c < 3; ++c)
+        res[c * V + i] = static_cast<std::int32_t>(cur[k + c] - pred[c]);
+    }
+    for (int c = 0; c < 3; ++c)
+      if (coded[c])
+        coders[c]->frame(f, mode[c], res.data() + c * V);
+  }
+  for (int c = 0; c < 3; ++c)
+    if (coded[c])
+      coders[c]->io().rc.finish();
+  int last = 2;
+  while (last >= 0 && !coded[last])
+    --last;
+  ByteWriter w(out);
+  for (int c = 0; c < last; ++c)
+    if (coded[c])
+      w.varint(streams[c].size());
+  for (int c = 0; c < 3; ++c)
+    out.insert(out.end(), streams[c].begin(), streams[c].end());
+}
+
+namespace
+{
+/// The streams of a grouped band: which coordinates are coded, where each
+/// stream starts and how long it is; checked against the bytes.
+struct GroupedStreams
+{
+  std::array<bool, 3> coded{};
+  std::array<std::size_t, 3> offset{}, length{};
+};
+
+GroupedStreams groupedStreams(const std::uint8_t* data, std::size_t size, const BandView& band)
+{
+  const std::size_t V = band.points, F = band.frames;
+  if (size < 3)
+    throw Error("A subband section is too short: the file is truncated or corrupt.");
+  std::array<bool, 3> coded{};
+  for (int c = 0; c < 3; ++c)
+  {
+    if (data[c] > 1)
+      throw Error("A subband section has an invalid coordinate flag: the file is corrupt.");
+    coded[c] = data[c] == 1;
+  }
+  int last = 2;
+  while (last >= 0 && !coded[last])
+    --last;
+  ByteReader r(data + 3, size - 3, "subband section");
+  std::array<std::size_t, 3> length{ 0, 0, 0 };
+  for (int c = 0; c < last; ++c)
+    if (coded[c])
+      length[c] = static_cast<std::size_t>(r.varint());
+  std::size_t at = 3 + r.position();
+  if (last < 0 && size != 3)
+    throw Error("A subband section holds bytes after its values: the file is corrupt.");
+  for (int c = 0; c < 3; ++c)
+  {
+    if (!coded[c])
+      continue;
+    if (c == last)
+      length[c] = size >= at ? size - at : 0;
+    // Each group's class is one symbol, and a symbol costs at least
+    // MinBitsPerSymbol: a short stream cannot hold a large band.
+    const double symbols = static_cast<double>(F) * static_cast<double>((V + GroupSize - 1) / GroupSize);
+    if (length[c] > size - std::min(size, at) || symbols * MinBitsPerSymbol > 8.0 * (static_cast<double>(length[c]) + 2))
+      throw Error("A subband section is far too short for the values it should hold: the file is truncated or "
+                  "corrupt.");
+    at += length[c];
+  }
+  GroupedStreams out;
+  out.coded = coded;
+  out.length = length;
+  at = 3 + r.position();
+  for (int c = 0; c < 3; ++c)
+  {
+    out.offset[c] = at;
+    at += coded[c] ? length[c] : 0;
+  }
+  return out;
+}
+} // namespace
+
+void checkGroupedBandStream(const std::uint8_t* data, std::size_t size, const BandView& band)
+{
+  groupedStreams(data, size, band);
+}
+
+void decodeGroupedBand(
+  const std::uint8_t* data, std::size_t size, const BandView& band, const CodingOrder& order, std::int32_t* q)
+{
+  const std::size_t V = band.points, F = band.frames, fs = 3 * V;
+  if (order.size() != V)
+    throw Error("The coding order does not match the band.");
+  const GroupedStreams streams = groupedStreams(data, size, band);
+  std::fill(q, q + band.size(), 0);
+  std::vector<std::unique_ptr<CoordinateCoder<DecodeIo>>> coders(3);
+  for (int c = 0; c < 3; ++c)
+    if (streams.coded[c])
+      coders[c] = std::make_unique<CoordinateCoder<DecodeIo>>(
+        DecodeIo{ SymbolDecoder(data + streams.offset[c], streams.length[c]) }, V);
+  std::vector<std::int32_t> res(3 * V);
+  const std::size_t groups = (V + GroupSize - 1) / GroupSize;
+  for (std::size_t f = 0; f < F; ++f)
+  {
+    std::int32_t* cur = q + f * fs;
+    const std::int32_t* prev = f > 0 ? cur - fs : nullptr;
+    std::uint8_t mode[3] = { NoPrediction, NoPrediction, NoPrediction };
+    std::fill(res.begin(), res.end(), 0);
+    for (int c = 0; c < 3; ++c)
+      if (streams.coded[c])
+        coders[c]->frame(f, mode[c], res.data() + c * V);
+    const auto store = [&](std::size_t i, int c, std::int64_t value) {
+      if (value > MaxQuantizedMagnitude || value < -MaxQuantizedMagnitude)
+        throw Error("A coefficient stream holds an impossible value: the file is corrupt.");
+      cur[3 * std::size_t(order.order[i]) + c] = static_cast<std::int32_t>(value);
+    };
+    if (mode[0] == NoPrediction && mode[1] == NoPrediction && mode[2] == NoPrediction)
+    {
+      // The indices are the residuals: only the nonzero groups to store.
+      for (int c = 0; c < 3; ++c)
+      {
+        if (!streams.coded[c])
+          continue;
+        const std::uint8_t* cls = coders[c]->classes();
+        const std::int32_t* r = res.data() + c * V;
+        for (std::size_t g = 0; g < groups; ++g)
+          if (cls[g] != 0)
+            for (std::size_t i = g * GroupSize; i < std::min(V, (g + 1) * GroupSize); ++i)
+              store(i, c, r[i]);
+      }
+      continue;
+    }
+    std::int64_t pred[3];
+    for (std::size_t i = 0; i < V; ++i)
+    {
+      predictPoint(mode, cur, prev, order, i, pred);
+      for (int c = 0; c < 3; ++c)
+        store(i, c, pred[c] + res[c * V + i]);
+    }
+  }
+  for (int c = 0; c < 3; ++c)
+    if (streams.coded[c] && (coders[c]->io().rc.overrun() || coders[c]->io().rc.damaged()))
+      throw Error("A subband section ends before its values: the file is truncated or corrupt.");
+}
+
+} // namespace twc
