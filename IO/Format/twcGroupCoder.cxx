@@ -34,6 +34,19 @@ struct GroupModels
   SymbolModel<32> magHigh[Classes - 6][4]; ///< classes 6..31: the top 5 bits
   SymbolModel<2> sign[9];
   SymbolModel<2> predicted, motion; ///< the frame's predictor
+
+  GroupModels()
+  {
+    // Most groups are zero or hold ones: the classes start there rather
+    // than spread evenly over 32 (a band's first groups cost less).
+    for (SymbolModel<Classes>& m : cls)
+    {
+      m.freq[0] = 8;
+      m.freq[1] = 4;
+      m.freq[2] = 2;
+      m.total += 7 + 3 + 1;
+    }
+  }
 };
 
 inline std::uint32_t magnitudeOf(std::int64_t r)

@@ -76,39 +76,14 @@ struct BitModel
 /// At least this many bits per binary decision, whatever the data.
 constexpr double MinBitsPerDecision = 0.0031;
 
-class RangeEncoder
+/// The byte side of a range encoder, shared by the binary coder below and
+/// the multi-symbol one (twcSymbolCoder.h): a 32-bit range, a 64-bit low
+/// whose carry propagates through a cached byte and a count of pending 0xFF
+/// bytes (LZMA's scheme), renormalised a byte at a time below 2^24.
+class RangeEncoderBase
 {
 public:
-  explicit RangeEncoder(std::vector<std::uint8_t>& out)
-    : Out(out)
-  {
-  }
-
-  void encode(BitModel& m, int bit)
-  {
-    const std::uint32_t bound = (Range >> BitModel::Bits) * m.p0();
-    if (bit)
-    {
-      Low += bound;
-      Range -= bound;
-    }
-    else
-    {
-      Range = bound;
-    }
-    m.update(bit);
-    normalize();
-  }
-  /// A bit with probability 1/2 and no model (sign bits, low mantissa bits).
-  void encodeDirect(int bit)
-  {
-    Range >>= 1;
-    if (bit)
-    {
-      Low += Range;
-    }
-    normalize();
-  }
+  /// Writes the 5 bytes that end the stream.
   void finish()
   {
     for (int i = 0; i < 5; ++i)
@@ -117,7 +92,11 @@ public:
     }
   }
 
-private:
+protected:
+  explicit RangeEncoderBase(std::vector<std::uint8_t>& out)
+    : Out(out)
+  {
+  }
   void normalize()
   {
     while (Range < (1u << 24))
@@ -150,13 +129,53 @@ private:
   std::uint64_t CacheSize = 1;
 };
 
-/// Decodes what RangeEncoder wrote. Reading past the end of the stream yields
-/// zero bytes rather than undefined behaviour; overrun() tells the caller
-/// that the stream was too short for what was decoded (a corrupt file).
-class RangeDecoder
+class RangeEncoder : public RangeEncoderBase
 {
 public:
-  RangeDecoder(const std::uint8_t* data, std::size_t size)
+  explicit RangeEncoder(std::vector<std::uint8_t>& out)
+    : RangeEncoderBase(out)
+  {
+  }
+
+  void encode(BitModel& m, int bit)
+  {
+    const std::uint32_t bound = (Range >> BitModel::Bits) * m.p0();
+    if (bit)
+    {
+      Low += bound;
+      Range -= bound;
+    }
+    else
+    {
+      Range = bound;
+    }
+    m.update(bit);
+    normalize();
+  }
+  /// A bit with probability 1/2 and no model (sign bits, low mantissa bits).
+  void encodeDirect(int bit)
+  {
+    Range >>= 1;
+    if (bit)
+    {
+      Low += Range;
+    }
+    normalize();
+  }
+};
+
+/// The byte side of a range decoder (RangeEncoderBase's inverse). Reading
+/// past the end of the stream yields zero bytes rather than undefined
+/// behaviour; overrun() tells the caller that the stream was too short for
+/// what was decoded (a corrupt file).
+class RangeDecoderBase
+{
+public:
+  /// True if decoding needed more bytes than the stream has.
+  bool overrun() const { return Pos > Size; }
+
+protected:
+  RangeDecoderBase(const std::uint8_t* data, std::size_t size)
     : Data(data)
     , Size(size)
   {
@@ -164,6 +183,31 @@ public:
     {
       Code = (Code << 8) | next();
     }
+  }
+  std::uint32_t next() { return Pos < Size ? Data[Pos++] : (++Pos, 0u); }
+  void normalize()
+  {
+    while (Range < (1u << 24))
+    {
+      Range <<= 8;
+      Code = (Code << 8) | next();
+    }
+  }
+
+  const std::uint8_t* Data;
+  std::size_t Size;
+  std::size_t Pos = 0;
+  std::uint32_t Code = 0;
+  std::uint32_t Range = 0xFFFFFFFFu;
+};
+
+/// Decodes what RangeEncoder wrote.
+class RangeDecoder : public RangeDecoderBase
+{
+public:
+  RangeDecoder(const std::uint8_t* data, std::size_t size)
+    : RangeDecoderBase(data, size)
+  {
   }
 
   int decode(BitModel& m)
@@ -196,25 +240,6 @@ public:
     normalize();
     return bit;
   }
-  /// True if decoding needed more bytes than the stream has.
-  bool overrun() const { return Pos > Size; }
-
-private:
-  std::uint32_t next() { return Pos < Size ? Data[Pos++] : (++Pos, 0u); }
-  void normalize()
-  {
-    while (Range < (1u << 24))
-    {
-      Range <<= 8;
-      Code = (Code << 8) | next();
-    }
-  }
-
-  const std::uint8_t* Data;
-  std::size_t Size;
-  std::size_t Pos = 0;
-  std::uint32_t Code = 0;
-  std::uint32_t Range = 0xFFFFFFFFu;
 };
 
 } // namespace twc

@@ -4,10 +4,12 @@
 // a binarization. The models are frequency counts that adapt fast (+24 a use,
 // halved past a total of 2048): the grouped band coder's study
 // (docs/BENCHMARKS.md) measured that halving later loses 1.8 % of the bytes,
-// as the statistics along a band drift. The carry handling is LZMA's, as in
-// the binary coder.
+// as the statistics along a band drift. The bytes are the binary coder's
+// (RangeEncoderBase: LZMA's carry handling).
 #ifndef twcSymbolCoder_h
 #define twcSymbolCoder_h
+
+#include "twcRangeCoder.h" // the byte side, shared
 
 #include <cstddef>
 #include <cstdint>
@@ -76,11 +78,11 @@ inline std::uint32_t share(std::uint32_t range, std::uint32_t total)
 /// symbols n bytes can hold (a decoder's check of a header's sizes).
 constexpr double MinBitsPerSymbol = 0.0007;
 
-class SymbolEncoder
+class SymbolEncoder : public RangeEncoderBase
 {
 public:
   explicit SymbolEncoder(std::vector<std::uint8_t>& out)
-    : Out(out)
+    : RangeEncoderBase(out)
   {
   }
   template <int N>
@@ -102,57 +104,17 @@ public:
     Low += static_cast<std::uint64_t>(Range) * (value & ((1u << bits) - 1));
     normalize();
   }
-  void finish()
-  {
-    for (int i = 0; i < 5; ++i)
-      shiftLow();
-  }
-
-private:
-  void normalize()
-  {
-    while (Range < (1u << 24))
-    {
-      Range <<= 8;
-      shiftLow();
-    }
-  }
-  void shiftLow()
-  {
-    if (static_cast<std::uint32_t>(Low) < 0xFF000000u || (Low >> 32) != 0)
-    {
-      const std::uint8_t carry = static_cast<std::uint8_t>(Low >> 32);
-      std::uint8_t byte = Cache;
-      do
-      {
-        Out.push_back(static_cast<std::uint8_t>(byte + carry));
-        byte = 0xFF;
-      } while (--CacheSize != 0);
-      Cache = static_cast<std::uint8_t>(Low >> 24);
-    }
-    ++CacheSize;
-    Low = (Low & 0x00FFFFFFu) << 8;
-  }
-
-  std::vector<std::uint8_t>& Out;
-  std::uint64_t Low = 0;
-  std::uint32_t Range = 0xFFFFFFFFu;
-  std::uint8_t Cache = 0;
-  std::uint64_t CacheSize = 1;
 };
 
-/// Decodes what SymbolEncoder wrote. Reading past the end yields zero bytes;
-/// a stream no encoder wrote decodes to some symbols, never out of bounds:
-/// overrun() and damaged() tell the caller the file is corrupt.
-class SymbolDecoder
+/// Decodes what SymbolEncoder wrote. A stream no encoder wrote decodes to
+/// some symbols, never out of bounds: overrun() and damaged() tell the
+/// caller the file is corrupt.
+class SymbolDecoder : public RangeDecoderBase
 {
 public:
   SymbolDecoder(const std::uint8_t* data, std::size_t size)
-    : Data(data)
-    , Size(size)
+    : RangeDecoderBase(data, size)
   {
-    for (int i = 0; i < 5; ++i)
-      Code = (Code << 8) | next();
   }
   template <int N>
   int decode(SymbolModel<N>& m)
@@ -185,26 +147,9 @@ public:
     normalize();
     return v;
   }
-  /// True if decoding needed more bytes than the stream has.
-  bool overrun() const { return Pos > Size; }
   bool damaged() const { return Damaged; }
 
 private:
-  std::uint32_t next() { return Pos < Size ? Data[Pos++] : (++Pos, 0u); }
-  void normalize()
-  {
-    while (Range < (1u << 24))
-    {
-      Range <<= 8;
-      Code = (Code << 8) | next();
-    }
-  }
-
-  const std::uint8_t* Data;
-  std::size_t Size;
-  std::size_t Pos = 0;
-  std::uint32_t Code = 0;
-  std::uint32_t Range = 0xFFFFFFFFu;
   bool Damaged = false;
 };
 

@@ -13,7 +13,7 @@ coder's repairs, data arrays of several types), the examples of the build
 option sets (wavelets, levels, the paper's coding, --renumber, targets).
 Then cuts the files into the inputs of each target, one folder per target:
 
-  fuzz_decode, fuzz_inspect, fuzz_decode_crcfix   whole .twc files (1.0 to 4.0)
+  fuzz_decode, fuzz_inspect, fuzz_decode_crcfix   whole .twc files (1.0 to 5.0)
   fuzz_header         HEAD and TIME payloads
   fuzz_connectivity   numPoints u32 | CONN payload
   fuzz_valence        numPoints u32 | CONN payload after coder byte 1

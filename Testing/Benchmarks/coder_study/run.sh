@@ -21,8 +21,11 @@ mkdir -p "$OUT" "$DUMP"
 # 1. This commit with the dump (TWC_DUMP_BANDS=prefix: one file per band,
 #    rewritten by every encodeBand call, so that the last call, the file's
 #    bytes, remains).
+# The study ran at d3f99ab, the last commit before the grouped coder, whose
+# default band coder is the binary one the dump instruments.
 rm -rf "$work/src"
 git clone -q "$repo" "$work/src"
+git -C "$work/src" checkout -q d3f99ab
 git -C "$work/src" apply "$here/dump.patch"
 cmake -S "$work/src" -B "$work/build" -G Ninja -DCMAKE_BUILD_TYPE=Release > "$work/cmake.log"
 nice -n 10 ninja -C "$work/build" twc > "$work/build.log"
