@@ -121,6 +121,16 @@ FileIndex readIndex(const std::uint8_t* data, std::size_t size, const Header& h,
 {
   ByteReader r(data, size, "segment index");
   const std::uint64_t n = r.varint();
+  // The count the header implies, checked against the index's bytes before
+  // the spans are made: a forged header could ask for 2^24 segments of one
+  // step, and listing them would take seconds for a file of a few bytes.
+  const std::uint64_t length = h.segmentFrames == 0 ? h.numFrames : h.segmentFrames;
+  if (r.remaining() != n * format::IndexEntrySize + 8 || (length > 0 && h.numFrames / length > n + 1))
+  {
+    throw Error("The segment index lists " + std::to_string(n) + " segments where " +
+      std::to_string(h.numFrames) + " time steps in segments of " + std::to_string(h.segmentFrames) +
+      " make about " + std::to_string(length > 0 ? h.numFrames / length : 0) + ": the file is corrupt.");
+  }
   const std::vector<SegmentSpan> spans = splitSegments(
     static_cast<std::size_t>(h.numFrames), static_cast<std::size_t>(h.segmentFrames), h.levels);
   const std::uint64_t expected = spans.size();

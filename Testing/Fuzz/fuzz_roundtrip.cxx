@@ -238,9 +238,20 @@ void check(const twc::Sequence& s, const twc::EncoderOptions& opt, const twc::En
     fail("roundtrip: the cells differ");
   if (r.arrays.size() != s.arrays.size())
     fail("roundtrip: the data arrays differ in number");
+  // (A file of the 2.x layout, every 5.0 file, lists its static arrays
+  // before the time-varying ones: matched by name and association, in the
+  // order the decoder gives, one each.)
+  std::vector<bool> matched(r.arrays.size(), false);
   for (std::size_t i = 0; i < s.arrays.size(); ++i)
   {
-    const twc::DataArray &a = s.arrays[i], &b = r.arrays[i];
+    const twc::DataArray& a = s.arrays[i];
+    std::size_t j = 0;
+    while (j < r.arrays.size() && (matched[j] || r.arrays[j].name != a.name || r.arrays[j].association != a.association))
+      ++j;
+    if (j == r.arrays.size())
+      fail("roundtrip: a data array is missing");
+    matched[j] = true;
+    const twc::DataArray& b = r.arrays[j];
     if (a.name != b.name || a.association != b.association || a.vtkType != b.vtkType ||
       a.components != b.components || a.timeVarying != b.timeVarying || a.values.size() != b.values.size())
       fail("roundtrip: a data array's description differs");
