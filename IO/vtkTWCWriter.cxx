@@ -382,10 +382,12 @@ int vtkTWCWriter::RequestData(
 namespace
 {
 twc::EncoderOptions encoderOptions(int wavelet, int levels, int mode, double rate, double kgError,
-  double maxError, double step)
+  double maxError, double step, int bandCoder)
 {
   twc::EncoderOptions options;
   options.scheme = static_cast<twc::WaveletScheme>(wavelet);
+  options.bandCoder =
+    bandCoder == vtkTWCWriter::BAND_CODER_BINARY ? twc::BandCoder::Binary : twc::BandCoder::Grouped;
   options.levels = levels < 0 ? -1 : levels;
   options.autoLevels = levels == vtkTWCWriter::LEVELS_AUTO;
   twc::vtk::setTarget(options, mode, rate, kgError, maxError, step);
@@ -437,7 +439,7 @@ int vtkTWCWriter::WriteGathered(vtkInformation* request, vtkInformationVector** 
       vtkWarningMacro(<< outliers.describe());
     }
     twc::EncoderOptions options = encoderOptions(this->Wavelet, this->Levels, this->TargetMode,
-      this->Rate, this->KGError, this->MaxError, this->Step);
+      this->Rate, this->KGError, this->MaxError, this->Step, this->BandCoder);
     options.segmentFrames = static_cast<std::size_t>(this->SegmentLength);
     setFieldOptions(options, this->Internals->FieldBounds, this->DefaultFieldBound);
     // Reading the steps is the first half; encoding most of the rest, and
@@ -482,7 +484,7 @@ int vtkTWCWriter::WriteParallel(vtkMultiProcessController* peers)
 {
   vtkTWCTemporalGather& gather = this->Internals->Gather;
   twc::EncoderOptions options = encoderOptions(this->Wavelet, this->Levels, this->TargetMode,
-    this->Rate, this->KGError, this->MaxError, this->Step);
+    this->Rate, this->KGError, this->MaxError, this->Step, this->BandCoder);
   options.segmentFrames = static_cast<std::size_t>(this->SegmentLength);
   setFieldOptions(options, this->Internals->FieldBounds, this->DefaultFieldBound);
   options.progress = [&gather](double f) { gather.ReportProgress(0.5 + 0.45 * f); };
@@ -570,7 +572,7 @@ int vtkTWCWriter::WriteStreamed(vtkInformation* request, vtkInformationVector** 
       s.Selection = static_cast<twc::ArraySelection>(std::clamp(this->Arrays, 0, 2));
       s.KeepArrays = s.Selection != twc::ArraySelection::None;
       s.Options = encoderOptions(this->Wavelet, this->Levels, this->TargetMode, this->Rate,
-        this->KGError, this->MaxError, this->Step);
+        this->KGError, this->MaxError, this->Step, this->BandCoder);
       s.Options.segmentFrames = static_cast<std::size_t>(this->SegmentLength);
       setFieldOptions(s.Options, this->Internals->FieldBounds, this->DefaultFieldBound);
     }
@@ -813,6 +815,7 @@ void vtkTWCWriter::PrintSelf(ostream& os, vtkIndent indent)
   os << indent << "MaxError: " << this->MaxError << "\n";
   os << indent << "Step: " << this->Step << "\n";
   os << indent << "Wavelet: " << this->Wavelet << "\n";
+  os << indent << "BandCoder: " << (this->BandCoder == BAND_CODER_BINARY ? "binary" : "grouped") << "\n";
   os << indent << "Levels: " << this->Levels << "\n";
   os << indent << "SegmentLength: " << this->SegmentLength << "\n";
   os << indent << "WrittenRate: " << this->WrittenRate << "\n";

@@ -136,6 +136,17 @@ public:
   vtkGetMacro(Wavelet, int);
   ///@}
 
+  enum BandCoders
+  {
+    BAND_CODER_GROUPED = 0, ///< format 5.0 (the default): faster, the same size
+    BAND_CODER_BINARY = 1,  ///< formats 1.0-3.0, which earlier TWC releases read
+  };
+  ///@{
+  /** The entropy coder of the geometry's bands (twc::EncoderOptions::bandCoder). */
+  vtkSetClampMacro(BandCoder, int, BAND_CODER_GROUPED, BAND_CODER_BINARY);
+  vtkGetMacro(BandCoder, int);
+  ///@}
+
   enum LevelsModes
   {
     LEVELS_DEFAULT = -1, ///< 4, or 7 from 1024 time steps (the paper's choice)
@@ -267,6 +278,7 @@ protected:
   double MaxError = 0.001;
   double Step = 0.001;
   int Wavelet = 2;
+  int BandCoder = BAND_CODER_GROUPED;
   int Levels = -1;
   vtkTypeBool MeasureErrors = 1;
   int SegmentLength = 64; // the codec's default, set by the constructor

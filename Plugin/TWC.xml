@@ -332,6 +332,21 @@
           The lifting scheme (predict taps, update taps); [4,2] is the paper's best.
         </Documentation>
       </IntVectorProperty>
+      <IntVectorProperty name="BandCoder"
+                         command="SetBandCoder"
+                         number_of_elements="1"
+                         default_values="0"
+                         panel_visibility="advanced">
+        <EnumerationDomain name="enum">
+          <Entry value="0" text="Grouped (format 5.0)" />
+          <Entry value="1" text="Binary (formats 1.0-3.0)" />
+        </EnumerationDomain>
+        <Documentation>
+          The entropy coder of the geometry. Grouped (the default) decodes about 1.7 times
+          faster at the same size; Binary writes the files of formats 1.0-3.0, which earlier
+          TWC releases read.
+        </Documentation>
+      </IntVectorProperty>
       <IntVectorProperty name="Levels"
                          command="SetLevels"
                          number_of_elements="1"

@@ -1102,6 +1102,15 @@ int TestStream(const std::string& work)
     const twc::FileDecoder decoder(file);
     CHECK(decoder.versionMajor() == twc::format::GroupedMajor && decoder.numSegments() == 1);
   }
+  // The binary band coder: the 1.0 file earlier releases read, at the rate.
+  writer->SetBandCoder(vtkTWCWriter::BAND_CODER_BINARY);
+  CHECK(writer->Write() == 1);
+  {
+    const twc::FileDecoder decoder(file);
+    CHECK(decoder.versionMajor() == 1);
+    CHECK(std::abs(writer->GetBitsPerVertexPerFrame() / writer->GetRate() - 1) < 0.03);
+  }
+  writer->SetBandCoder(vtkTWCWriter::BAND_CODER_GROUPED);
   return 0;
 }
 
