@@ -20,7 +20,7 @@
 // by side.
 //
 // Band coding 4 of format 5.0 (docs/FORMAT.md), the geometry's default;
-// `twc_bench --segment 0` times it beside the binary coder.
+// `twc_bench` times it beside the binary coder.
 #ifndef twcGroupCoder_h
 #define twcGroupCoder_h
 
