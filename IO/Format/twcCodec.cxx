@@ -140,7 +140,7 @@ EncodeResult encodeWithLevels(const Sequence& seq, const EncoderOptions& opt, in
   const bool hasBlocks = !seq.blocks.empty();
   // The grouped band coder makes a 5.x file (with the 2.x layout, even for
   // one segment).
-  const bool grouped = !opt.paperCoding && opt.bandCoder == BandCoder::Grouped;
+  const bool grouped = opt.groupedBands();
   const bool segmented = segments.size() > 1 || lossy || displacement || hasBlocks || grouped;
   if (segments.size() == 1)
     segments = splitSegments(seq.numFrames, 0, levels);

@@ -92,6 +92,9 @@ struct EncoderOptions
   /// models, faster to decode and encode than the Binary context coder of
   /// the 1.0-3.0 formats, which older readers read (`--band-coder binary`).
   BandCoder bandCoder = BandCoder::Grouped;
+  /// Whether the geometry's bands are grouped-coded (a 5.x file): the
+  /// grouped coder codes in mesh order, so not with the paper's coding.
+  bool groupedBands() const { return !paperCoding && bandCoder == BandCoder::Grouped; }
   /// Keep the mesh and its motion but not the point ids (nor, when there
   /// are no cell arrays, the cell order): the decoder numbers the points in
   /// the valence coder's traversal order. Saves the permutation's bits

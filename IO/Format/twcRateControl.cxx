@@ -240,7 +240,7 @@ public:
         out.push_back(static_cast<std::uint8_t>(Refs[b].local));
         const std::size_t first = Refs[b].begin * FrameSize;
         const BandView view{ Refs[b].count, FrameSize / 3 };
-        if (Mesh && Opt.bandCoder == BandCoder::Grouped)
+        if (Mesh && Opt.groupedBands())
         {
           out.push_back(static_cast<std::uint8_t>(format::BandCoding::Grouped));
           encodeGroupedBand(Indices.data() + first, view, *Mesh, out);

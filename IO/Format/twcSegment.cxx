@@ -125,7 +125,8 @@ FileIndex readIndex(const std::uint8_t* data, std::size_t size, const Header& h,
   // the spans are made: a forged header could ask for 2^24 segments of one
   // step, and listing them would take seconds for a file of a few bytes.
   const std::uint64_t length = h.segmentFrames == 0 ? h.numFrames : h.segmentFrames;
-  if (r.remaining() != n * format::IndexEntrySize + 8 || (length > 0 && h.numFrames / length > n + 1))
+  if (n > r.remaining() / format::IndexEntrySize || r.remaining() != n * format::IndexEntrySize + 8 ||
+    (length > 0 && h.numFrames / length > n + 1))
   {
     throw Error("The segment index lists " + std::to_string(n) + " segments where " +
       std::to_string(h.numFrames) + " time steps in segments of " + std::to_string(h.segmentFrames) +

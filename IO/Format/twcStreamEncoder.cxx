@@ -357,7 +357,7 @@ struct Stream
     // The grouped band coder makes a 5.x file; else lossy arrays or a block
     // table (a composite input) make a 3.x file.
     writePreamble(out,
-      mesh() && Opt.bandCoder == BandCoder::Grouped ? format::GroupedMajor
+      Opt.groupedBands() ? format::GroupedMajor
         : anyLossy() || !Layout.blocks.empty()      ? 3
                                                     : 2,
       0);
