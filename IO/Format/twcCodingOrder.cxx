@@ -161,6 +161,7 @@ CodingOrder build(const CellArray& cells, std::size_t numPoints, const std::vect
       if (position[adjacency[k]] < i)
       {
         o.prior.push_back(adjacency[k]);
+        o.priorRank.push_back(position[adjacency[k]]);
       }
     }
     o.priorBegin[i + 1] = static_cast<std::uint32_t>(o.prior.size());

@@ -24,6 +24,10 @@ struct CodingOrder
   /// (as point ids, which is how the coder looks them up).
   std::vector<std::uint32_t> priorBegin;
   std::vector<std::uint32_t> prior;
+  /// The same neighbours as coding positions (priorRank[j] < i), for coders
+  /// that keep a frame in the coding order: their neighbours are then near
+  /// in memory, where point ids scatter them over the frame.
+  std::vector<std::uint32_t> priorRank;
 
   std::size_t size() const { return order.size(); }
 };

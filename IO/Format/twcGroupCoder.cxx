@@ -203,47 +203,145 @@ private:
   std::size_t Frame = 0;
 };
 
-/// The predictions of the i-th point coded in frame cur, its three
-/// coordinates at once (one walk over its prior neighbours), as
-/// prediction::predict gives them; 0 where the mode is NoPrediction.
-inline void predictPoint(const std::uint8_t* mode, const std::int32_t* cur, const std::int32_t* prev,
-  const CodingOrder& order, std::size_t i, std::int64_t* pred)
+/// The coder keeps a band's frames in the coding order, one plane per
+/// coordinate: value c of the i-th point coded is at [c V + i]. The walks
+/// over prior neighbours (CodingOrder::priorRank) then stay near in memory,
+/// where point ids would scatter them over the frame, and the residuals the
+/// coordinate coders take have the same layout.
+///
+/// What the predictions of the i-th point start from (as
+/// prediction::neighbourSums, the three coordinates in one walk): the sums,
+/// over its prior neighbours (or, with none, the point coded just before
+/// it), of their values in frame `cur` and of their change since `prev`
+/// (null for the band's first frame).
+struct PointSums
 {
   std::int64_t value[3] = { 0, 0, 0 }, change[3] = { 0, 0, 0 }, n = 0;
-  const auto add = [&](std::uint32_t point) {
-    const std::int32_t* at = cur + 3 * std::size_t(point);
-    const std::int32_t* was = prev ? prev + 3 * std::size_t(point) : nullptr;
+};
+
+inline PointSums sumNeighbours(
+  const std::int32_t* cur, const std::int32_t* prev, std::size_t V, const CodingOrder& order, std::size_t i)
+{
+  PointSums s;
+  const auto add = [&](std::size_t p) {
     for (int c = 0; c < 3; ++c)
     {
-      value[c] += at[c];
-      change[c] += was ? std::int64_t(at[c]) - was[c] : 0;
+      const std::int64_t v = cur[c * V + p];
+      s.value[c] += v;
+      if (prev)
+        s.change[c] += v - prev[c * V + p];
     }
-    ++n;
+    ++s.n;
   };
   for (std::uint32_t j = order.priorBegin[i]; j < order.priorBegin[i + 1]; ++j)
-    add(order.prior[j]);
-  if (n == 0 && i > 0)
-    add(order.order[i - 1]);
-  const std::size_t k = 3 * std::size_t(order.order[i]);
-  for (int c = 0; c < 3; ++c)
-  {
-    std::int64_t p = 0;
-    if (mode[c] == Spatial && n > 0)
-      p = roundedMean(value[c], n);
-    else if (mode[c] == Motion)
-      p = prev[k + c] + (n > 0 ? roundedMean(change[c], n) : 0);
-    pred[c] = std::clamp<std::int64_t>(p, -MaxQuantizedMagnitude, MaxQuantizedMagnitude);
-  }
+    add(order.priorRank[j]);
+  if (s.n == 0 && i > 0)
+    add(i - 1);
+  return s;
 }
 
+/// prediction::predict's Spatial and Motion predictions from those sums.
+inline std::int64_t spatialPrediction(const PointSums& s, int c)
+{
+  return std::clamp<std::int64_t>(
+    s.n > 0 ? roundedMean(s.value[c], s.n) : 0, -MaxQuantizedMagnitude, MaxQuantizedMagnitude);
+}
+
+inline std::int64_t motionPrediction(const PointSums& s, int c, std::int64_t previous)
+{
+  return std::clamp<std::int64_t>(
+    previous + (s.n > 0 ? roundedMean(s.change[c], s.n) : 0), -MaxQuantizedMagnitude, MaxQuantizedMagnitude);
+}
+
+/// Which coordinates hold a nonzero index (the others are not coded).
 std::array<bool, 3> codedCoordinates(const std::int32_t* q, const BandView& band)
 {
-  std::array<bool, 3> coded{ false, false, false };
-  for (std::size_t i = 0; i < band.size(); ++i)
-    coded[i % 3] = coded[i % 3] || q[i] != 0;
-  return coded;
+  bool any[3] = { false, false, false };
+  const std::size_t n = band.size() / 3;
+  for (std::size_t i = 0; i < n; ++i)
+    for (int c = 0; c < 3; ++c)
+      any[c] |= q[3 * i + c] != 0;
+  return { any[0], any[1], any[2] };
 }
 
+} // namespace
+
+namespace
+{
+/// The encoder's view of a band, a frame at a time: the frame and the one
+/// before in the coding order, its residuals under each predictor the
+/// grouped coder offers, and the choice among them, from one walk over each
+/// point's prior neighbours for its three coordinates. The choice is
+/// prediction::choosePredictors' (the smallest sum of absolute residuals,
+/// the first of equals), which would walk the neighbours three times more
+/// and leave the coder a fourth walk for the residuals.
+class FramePredictions
+{
+public:
+  explicit FramePredictions(std::size_t points)
+    : V(points)
+    , Cur(3 * points)
+    , Prev(3 * points)
+    , Spatial(3 * points)
+    , Motion(3 * points)
+  {
+  }
+
+  /// Takes the band's next frame (point-id order, 3 values a point), and
+  /// chooses the predictors of its coordinates: `mode` receives them
+  /// (NoPrediction where not `coded`).
+  void next(const std::int32_t* frame, bool first, const CodingOrder& order, const std::array<bool, 3>& coded,
+    std::uint8_t* mode)
+  {
+    Cur.swap(Prev);
+    for (std::size_t i = 0; i < V; ++i)
+    {
+      const std::int32_t* at = frame + 3 * std::size_t(order.order[i]);
+      for (int c = 0; c < 3; ++c)
+        Cur[c * V + i] = at[c];
+    }
+    const std::int32_t* prev = first ? nullptr : Prev.data();
+    std::int64_t cost[3][3] = { { 0, 0, 0 }, { 0, 0, 0 }, { 0, 0, 0 } };
+    for (std::size_t i = 0; i < V; ++i)
+    {
+      const PointSums sums = sumNeighbours(Cur.data(), prev, V, order, i);
+      for (int c = 0; c < 3; ++c)
+      {
+        const std::int64_t x = Cur[c * V + i];
+        const std::int64_t s = x - spatialPrediction(sums, c);
+        Spatial[c * V + i] = static_cast<std::int32_t>(s);
+        cost[c][NoPrediction] += x < 0 ? -x : x;
+        cost[c][prediction::Spatial] += s < 0 ? -s : s;
+        if (prev)
+        {
+          const std::int64_t m = x - motionPrediction(sums, c, prev[c * V + i]);
+          Motion[c * V + i] = static_cast<std::int32_t>(m);
+          cost[c][prediction::Motion] += m < 0 ? -m : m;
+        }
+      }
+    }
+    for (int c = 0; c < 3; ++c)
+    {
+      int best = NoPrediction;
+      for (int m = prediction::Spatial; m <= (prev ? prediction::Motion : prediction::Spatial); ++m)
+        if (cost[c][m] < cost[c][best])
+          best = m;
+      mode[c] = static_cast<std::uint8_t>(coded[c] ? best : NoPrediction);
+    }
+  }
+
+  /// Coordinate c's residuals under `mode`: the coordinate coder's input,
+  /// which it rewrites with the same values.
+  std::int32_t* residuals(int c, int mode)
+  {
+    std::vector<std::int32_t>& r = mode == prediction::Spatial ? Spatial : mode == prediction::Motion ? Motion : Cur;
+    return r.data() + c * V;
+  }
+
+private:
+  std::size_t V;
+  std::vector<std::int32_t> Cur, Prev, Spatial, Motion;
+};
 } // namespace
 
 void encodeGroupedBand(
@@ -253,33 +351,19 @@ void encodeGroupedBand(
   const std::array<bool, 3> coded = codedCoordinates(q, band);
   for (int c = 0; c < 3; ++c)
     out.push_back(coded[c] ? 1 : 0);
-  const std::vector<std::uint8_t> chosen = choosePredictors(q, band, order);
   std::vector<std::vector<std::uint8_t>> streams(3);
   std::vector<std::unique_ptr<CoordinateCoder<EncodeIo>>> coders(3);
   for (int c = 0; c < 3; ++c)
     if (coded[c])
       coders[c] = std::make_unique<CoordinateCoder<EncodeIo>>(EncodeIo{ SymbolEncoder(streams[c]) }, V);
-  std::vector<std::int32_t> res(3 * V);
+  FramePredictions frames(V);
   for (std::size_t f = 0; f < F; ++f)
   {
-    const std::int32_t* cur = q + f * fs;
-    const std::int32_t* prev = f > 0 ? cur - fs : nullptr;
     std::uint8_t mode[3];
-    for (int c = 0; c < 3; ++c)
-      mode[c] = coded[c] ? chosen[3 * f + c] : std::uint8_t(NoPrediction);
-    const bool predicted = mode[0] != NoPrediction || mode[1] != NoPrediction || mode[2] != NoPrediction;
-    std::int64_t pred[3] = { 0, 0, 0 };
-    for (std::size_t i = 0; i < V; ++i)
-    {
-      if (predicted)
-        predictPoint(mode, cur, prev, order, i, pred);
-      const std::size_t k = 3 * std::size_t(order.order[i]);
-      for (int c = 0; c < 3; ++c)
-        res[c * V + i] = static_cast<std::int32_t>(cur[k + c] - pred[c]);
-    }
+    frames.next(q + f * fs, f == 0, order, coded, mode);
     for (int c = 0; c < 3; ++c)
       if (coded[c])
-        coders[c]->frame(f, mode[c], res.data() + c * V);
+        coders[c]->frame(f, mode[c], frames.residuals(c, mode[c]));
   }
   for (int c = 0; c < 3; ++c)
     if (coded[c])
@@ -373,44 +457,58 @@ void decodeGroupedBand(
     if (streams.coded[c])
       coders[c] = std::make_unique<CoordinateCoder<DecodeIo>>(
         DecodeIo{ SymbolDecoder(data + streams.offset[c], streams.length[c]) }, V);
-  std::vector<std::int32_t> res(3 * V);
+  // The frame being decoded and the one before, in the coding order
+  // (planes, as the encoder's FramePredictions), and the residuals.
+  std::vector<std::int32_t> cur(3 * V), prev(3 * V), res(3 * V);
   const std::size_t groups = (V + GroupSize - 1) / GroupSize;
+  const auto check = [](std::int64_t value) {
+    if (value > MaxQuantizedMagnitude || value < -MaxQuantizedMagnitude)
+      throw Error("A coefficient stream holds an impossible value: the file is corrupt.");
+    return static_cast<std::int32_t>(value);
+  };
   for (std::size_t f = 0; f < F; ++f)
   {
-    std::int32_t* cur = q + f * fs;
-    const std::int32_t* prev = f > 0 ? cur - fs : nullptr;
+    std::int32_t* out = q + f * fs;
+    cur.swap(prev);
     std::uint8_t mode[3] = { NoPrediction, NoPrediction, NoPrediction };
     std::fill(res.begin(), res.end(), 0);
     for (int c = 0; c < 3; ++c)
       if (streams.coded[c])
         coders[c]->frame(f, mode[c], res.data() + c * V);
-    const auto store = [&](std::size_t i, int c, std::int64_t value) {
-      if (value > MaxQuantizedMagnitude || value < -MaxQuantizedMagnitude)
-        throw Error("A coefficient stream holds an impossible value: the file is corrupt.");
-      cur[3 * std::size_t(order.order[i]) + c] = static_cast<std::int32_t>(value);
-    };
     if (mode[0] == NoPrediction && mode[1] == NoPrediction && mode[2] == NoPrediction)
     {
       // The indices are the residuals: only the nonzero groups to store.
+      cur.swap(res);
       for (int c = 0; c < 3; ++c)
       {
         if (!streams.coded[c])
           continue;
         const std::uint8_t* cls = coders[c]->classes();
-        const std::int32_t* r = res.data() + c * V;
+        const std::int32_t* r = cur.data() + c * V;
         for (std::size_t g = 0; g < groups; ++g)
           if (cls[g] != 0)
             for (std::size_t i = g * GroupSize; i < std::min(V, (g + 1) * GroupSize); ++i)
-              store(i, c, r[i]);
+              out[3 * std::size_t(order.order[i]) + c] = check(r[i]);
       }
       continue;
     }
-    std::int64_t pred[3];
+    const std::int32_t* before = f > 0 ? prev.data() : nullptr;
     for (std::size_t i = 0; i < V; ++i)
     {
-      predictPoint(mode, cur, prev, order, i, pred);
+      const PointSums sums = sumNeighbours(cur.data(), before, V, order, i);
       for (int c = 0; c < 3; ++c)
-        store(i, c, pred[c] + res[c * V + i]);
+      {
+        const std::int64_t p = mode[c] == prediction::Spatial ? spatialPrediction(sums, c)
+          : mode[c] == prediction::Motion                     ? motionPrediction(sums, c, prev[c * V + i])
+                                                              : 0;
+        cur[c * V + i] = check(p + res[c * V + i]);
+      }
+    }
+    for (std::size_t i = 0; i < V; ++i)
+    {
+      std::int32_t* at = out + 3 * std::size_t(order.order[i]);
+      for (int c = 0; c < 3; ++c)
+        at[c] = cur[c * V + i];
     }
   }
   for (int c = 0; c < 3; ++c)

@@ -65,10 +65,32 @@ inline std::int64_t predictSimilar(const std::int32_t* cur, const std::int32_t* 
   return std::clamp<std::int64_t>(pred, -MaxQuantizedMagnitude, MaxQuantizedMagnitude);
 }
 
-/// round(sum / n) in integers, the same on every machine.
+/// 1/n for the small counts of neighbours (roundedMean).
+struct Reciprocals
+{
+  double of[65];
+  constexpr Reciprocals()
+    : of()
+  {
+    for (int n = 1; n <= 64; ++n)
+      of[n] = 1.0 / n;
+  }
+};
+inline constexpr Reciprocals MeanReciprocals{};
+
+/// round(sum / n) in integers, the same on every machine: the sign of sum
+/// times floor((|sum| + floor(n/2)) / n). For n <= 64 and a dividend below
+/// 2^40 (every mean of quantized indices) a multiplication by 1/n in double
+/// gives the same integer as the division, several times faster: the
+/// product is within 2^-12 of the quotient, whose fraction is 0 or at least
+/// 1/64, so adding 2^-10 before truncating lands on the quotient's floor.
 inline std::int64_t roundedMean(std::int64_t sum, std::int64_t n)
 {
-  return sum >= 0 ? (sum + n / 2) / n : -((-sum + n / 2) / n);
+  const std::int64_t a = (sum >= 0 ? sum : -sum) + n / 2;
+  const std::int64_t m = n <= 64 && a < (std::int64_t(1) << 40)
+    ? static_cast<std::int64_t>(static_cast<double>(a) * MeanReciprocals.of[n] + 0x1p-10)
+    : a / n;
+  return sum >= 0 ? m : -m;
 }
 
 /// What the predictors of point `order[i]`, coordinate c, start from: the

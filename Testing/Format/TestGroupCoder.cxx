@@ -7,6 +7,7 @@
 #include "twcCodingOrder.h"
 #include "twcFormat.h"
 #include "twcGroupCoder.h"
+#include "twcMeshPrediction.h"
 #include "twcMetrics.h"
 #include "twcQuantizer.h"
 #include "twcTestSheet.h"
@@ -147,4 +148,33 @@ TEST(GroupCoder, DamagedStreamsAreRefusedInWords)
   // A huge band in a few bytes is refused before anything is decoded.
   const twc::BandView huge{ 1u << 20, s.numPoints };
   EXPECT_THROW(twc::checkGroupedBandStream(bytes.data(), bytes.size(), huge), twc::Error);
+}
+
+TEST(Prediction, TheRoundedMeanIsTheIntegerDivisionsEverywhere)
+{
+  // The multiplication by 1/n stands for the division the format defines:
+  // every n it takes, dividends around each multiple of n and up to its
+  // limit of 2^40, and the division beyond.
+  const auto exact = [](std::int64_t sum, std::int64_t n) {
+    return sum >= 0 ? (sum + n / 2) / n : -((-sum + n / 2) / n);
+  };
+  std::mt19937_64 rng(7);
+  std::size_t checked = 0;
+  for (std::int64_t n = 1; n <= 70; ++n)
+  {
+    for (std::int64_t sum = -5000; sum <= 5000; ++sum, ++checked)
+      ASSERT_EQ(twc::prediction::roundedMean(sum, n), exact(sum, n)) << sum << " / " << n;
+    for (int k = 0; k < 20000; ++k, ++checked)
+    {
+      const std::int64_t m = static_cast<std::int64_t>(rng() % ((std::int64_t(1) << 40) / n));
+      for (std::int64_t d : { -1, 0, 1 })
+      {
+        const std::int64_t sum = (m * n + d - n / 2) * (k % 2 ? 1 : -1);
+        ASSERT_EQ(twc::prediction::roundedMean(sum, n), exact(sum, n)) << sum << " / " << n;
+      }
+    }
+    const std::int64_t far = std::int64_t(1) << 45;
+    ASSERT_EQ(twc::prediction::roundedMean(far + 3, n), exact(far + 3, n));
+  }
+  EXPECT_GT(checked, 1000000u);
 }
