@@ -45,6 +45,7 @@ Allocator::Allocator(std::vector<SubbandModel> subbands)
         }
         c.logStep.push_back(l);
         c.rate.push_back(r);
+        c.modelRate.push_back(r);
         c.distortion.push_back(d);
       }
     }
@@ -80,18 +81,42 @@ void Allocator::scaleRates(const std::vector<double>& factor)
   }
 }
 
-double Allocator::rateAt(std::size_t i, double q) const
+namespace
 {
-  const Curve& c = Curves[i];
-  if (c.logStep.empty())
+/// Linear interpolation of a curve on the log2 step grid, clamped at its ends.
+double interpolate(const std::vector<double>& logStep, const std::vector<double>& y, double q, double pointsPerOctave)
+{
+  if (logStep.empty())
   {
     return 0;
   }
-  const double pos = std::clamp((std::log2(q) - c.logStep.front()) * PointsPerOctave, 0.0,
-    static_cast<double>(c.logStep.size() - 1));
-  const std::size_t k0 = std::min(static_cast<std::size_t>(pos), c.logStep.size() - 2);
+  const double pos = std::clamp((std::log2(q) - logStep.front()) * pointsPerOctave, 0.0,
+    static_cast<double>(logStep.size() - 1));
+  const std::size_t k0 = std::min(static_cast<std::size_t>(pos), logStep.size() - 2);
   const double f = pos - static_cast<double>(k0);
-  return c.rate[k0] + f * (c.rate[k0 + 1] - c.rate[k0]);
+  return y[k0] + f * (y[k0 + 1] - y[k0]);
+}
+} // namespace
+
+double Allocator::rateAt(std::size_t i, double q) const
+{
+  return interpolate(Curves[i].logStep, Curves[i].rate, q, PointsPerOctave);
+}
+
+double Allocator::modelRateAt(std::size_t i, double q) const
+{
+  return interpolate(Curves[i].logStep, Curves[i].modelRate, q, PointsPerOctave);
+}
+
+void Allocator::correctRates(
+  std::size_t i, double logFactor, double slope, double log2At, double log2From, double log2To)
+{
+  Curve& c = Curves[i];
+  for (std::size_t k = 0; k < c.rate.size(); ++k)
+  {
+    const double l = std::clamp(c.logStep[k], log2From, log2To);
+    c.rate[k] = c.modelRate[k] * std::clamp(std::exp(logFactor + slope * (l - log2At)), 0.02, 3.0);
+  }
 }
 
 Allocator::Result Allocator::forLambda(double lambda) const

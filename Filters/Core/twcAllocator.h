@@ -55,6 +55,14 @@ public:
   void scaleRates(const std::vector<double>& factor);
   /// The model's rate (bits per coefficient of subband i) at step q.
   double rateAt(std::size_t i, double q) const;
+  /// The same before any correction (scaleRates, correctRates).
+  double modelRateAt(std::size_t i, double q) const;
+  /// Sets subband i's rate curve to the model's own times
+  /// exp(logFactor + slope (log2 q - log2At)), log2 q held within
+  /// [log2From, log2To] (constant beyond): a correction measured on the real
+  /// coder at up to two steps, whose saving over the model's zeroth-order
+  /// entropy changes with the step. Replaces earlier ones.
+  void correctRates(std::size_t i, double logFactor, double slope, double log2At, double log2From, double log2To);
 
   /// The lambda range worth searching: from near-lossless to all-zero.
   double minLambda() const { return MinLambda; }
@@ -64,6 +72,7 @@ private:
   struct Curve
   {
     std::vector<double> logStep, rate, distortion; // on a log2 grid
+    std::vector<double> modelRate;                 // rate before any correction
   };
   std::vector<SubbandModel> Subbands;
   std::vector<Curve> Curves;

@@ -594,6 +594,8 @@ public:
                                                : Target * Target / 12;
   }
   double numCoefficients() const { return NumCoefficients; }
+  /// The KG error's denominator (KG targets).
+  double deviation() const { return Deviation; }
 
   /// Where a shared search starts: the pieces' own guesses `x`, averaged
   /// in log weighted by their coefficients (the same on every piece).
@@ -657,6 +659,92 @@ public:
     const SearchResult rb = searchParameter(1.5, Target, !rate, tolerance, atMost, 20, Passes,
       [&](double x) { return measure(bridge(x)); }, Opt);
     return bridge(rb.best);
+  }
+
+  /// The steps of the model family (lambda to the allocator's steps) that
+  /// meet the target, the model's own prediction steering the search. The
+  /// measured value of a probe over the model's prediction at its lambda
+  /// (bytes, or the KG error) is a correction that changes slowly along the
+  /// family; the next lambda is where the prediction times the correction
+  /// (through the last two probes, in log lambda) meets the target. Probes
+  /// land within the tolerance in one to three passes where the bracketing
+  /// of solve() took three to five. Falls back on solve(), from the probe
+  /// nearest the target, where the correction does not converge. Rate and
+  /// KG targets of one piece: a maximum error has no prediction, and the
+  /// pieces' shared target keeps solve() (every piece must probe alike).
+  std::vector<double> solveModel(const Allocator& allocator, const StepFamily& family, double lambda0)
+  {
+    const bool rate = Opt.control == RateControl::Rate;
+    if (Shared || !(rate || Opt.control == RateControl::KGError))
+      return solve(family, lambda0);
+    const double tolerance = rate ? Opt.rateTolerance : 0.01;
+    // log of the model's prediction of the measured value at log lambda u.
+    const auto predicted = [&](double u) {
+      const Allocator::Result r = allocator.forLambda(std::exp(u));
+      return rate ? std::log(static_cast<double>(Fixed) + r.rate * NumCoefficients / 8)
+                  : std::log(100 * std::sqrt(std::max(r.distortion, 1e-300) * NumCoefficients / Deviation));
+    };
+    struct ModelProbe
+    {
+      double u, correction, value;
+    };
+    std::vector<ModelProbe> probes;
+    constexpr int MaxProbes = 6;
+    double u = std::log(lambda0);
+    for (int k = 0; k < MaxProbes; ++k)
+    {
+      Opt.reportPhase("rate control, pass " + std::to_string(Passes + 1));
+      const double value = measure(family(std::exp(u)));
+      ++Passes;
+      Opt.reportPasses(Passes);
+      if (std::isnan(value) || !(value > 0))
+        break;
+      probes.push_back({ u, std::log(value) - predicted(u), value });
+      if (std::abs(value / Target - 1) <= tolerance)
+      {
+        Parameter = std::exp(u);
+        return family(Parameter);
+      }
+      // The correction through the last two probes, its slope bounded (a
+      // steep one would be noise: the value itself moves by about 0.3 per
+      // unit of log lambda); constant with one probe.
+      const ModelProbe& a = probes.back();
+      double slope = 0;
+      if (probes.size() > 1)
+      {
+        const ModelProbe& b = probes[probes.size() - 2];
+        if (std::abs(a.u - b.u) > 1e-9)
+          slope = std::clamp((a.correction - b.correction) / (a.u - b.u), -0.15, 0.15);
+      }
+      const auto miss = [&](double x) {
+        const double d = predicted(x) + a.correction + slope * (x - a.u) - std::log(Target);
+        return rate ? -d : d; // increasing in x
+      };
+      // Bisection over 20 e-folds either side (the value moves by a few
+      // percent per e-fold near the target).
+      double lo = a.u - 20, hi = a.u + 20;
+      if (miss(lo) > 0 || miss(hi) < 0)
+        break;
+      for (int it = 0; it < 60; ++it)
+      {
+        const double m = 0.5 * (lo + hi);
+        (miss(m) < 0 ? lo : hi) = m;
+      }
+      const double next = 0.5 * (lo + hi);
+      if (std::abs(next - u) < 1e-6)
+        break;
+      u = next;
+    }
+    // The probe nearest the target starts the bracketing search.
+    double start = lambda0;
+    double nearest = std::numeric_limits<double>::infinity();
+    for (const ModelProbe& q : probes)
+      if (std::abs(std::log(q.value / Target)) < nearest)
+      {
+        nearest = std::abs(std::log(q.value / Target));
+        start = std::exp(q.u);
+      }
+    return solve(family, start);
   }
 
   /// The parameter of the last solve (before any bridge), for reports.
@@ -733,6 +821,162 @@ bool calibrateAt(Bands<Real>& bands, Allocator& allocator, double lambda, int& p
       factor[3 * b + c] = bandFactor[b] > 0 ? bandFactor[b] : median;
   allocator.scaleRates(factor);
   return true;
+}
+
+/// The model-based allocation for a rate or KG target with the real coder
+/// in the loop. Each pass codes the allocation the model gives for the
+/// target (a rate, or the MSE of the KG error) and measures it (bytes, or
+/// the reconstruction's error); unless it meets the target, every band's
+/// rate curve is corrected by what the band really took against the model's
+/// own prediction, through its last two passes in log step (the coder's
+/// saving over the model's zeroth-order entropy grows as the steps coarsen:
+/// a constant factor measured at one rate is 10-40 % off at another), and the
+/// next pass codes the corrected model's allocation. Two or three passes
+/// meet the target where a factor measured twice and a bracketing search
+/// took five or six, and the correction is measured where the answer lies
+/// (the allocation trades the bands better: KG 0-4 % lower at equal rate).
+/// Returns the steps coded last (bands.CodedSteps) if they meet the target
+/// within the tolerance, else empty: `lambda` is then the corrected model's
+/// for the target, and `quantized` false if a pass's steps were too fine to
+/// quantize (the corrections went astray).
+template <class Real>
+std::vector<double> meetTargetByModel(Bands<Real>& bands, Allocator& allocator, const TargetSolver<Real>& solver,
+  double fixedBytes, int maxPasses, double& lambda, bool& quantized, int& passes, double& codingSeconds)
+{
+  quantized = true;
+  const int nb = bands.numBands();
+  const bool rate = bands.Opt.control == RateControl::Rate;
+  const double numCoefficients = solver.numCoefficients();
+  const double bandBits = solver.bandBits(), mse = solver.targetMSE();
+  const double target = rate ? fixedBytes + bandBits / 8 : bands.Opt.kgError;
+  const double tolerance = rate ? bands.Opt.rateTolerance : 0.01;
+  // The MSE asked of the model for a KG target: the target's own,
+  // corrected by each pass's measured error (the distortion model is a few
+  // percent off in some sequences, and the rate corrections do not move it).
+  double mseGoal = mse;
+  const auto chooseLambda = [&](double guess) {
+    if (rate)
+      allocator.forRate(bandBits / numCoefficients / guess, &lambda);
+    else
+      allocator.forDistortion(mseGoal, &lambda);
+  };
+  // Per band, the last two measurements: mean log2 step, log(actual / model).
+  struct Measured
+  {
+    double x, logFactor;
+  };
+  std::vector<std::vector<Measured>> history(nb);
+  // A first guess: the coder spends about a quarter of the model's entropy
+  // up to 2 bpvf on the shared sequences, a larger share above (0.35 at 4
+  // bpvf, 0.5 at 8: fewer groups of zeros to skip).
+  chooseLambda(0.25 * std::pow(std::max(1.0, 1.5 * bandBits / numCoefficients), 0.55));
+  for (int pass = 0; pass < maxPasses; ++pass)
+  {
+    const std::vector<double> s = allocator.forLambda(lambda).steps;
+    const auto t0 = std::chrono::steady_clock::now();
+    bands.Opt.reportPhase("rate control, pass " + std::to_string(passes + 1));
+    const bool ok = bands.quantizeAll(s);
+    double value = ok ? fixedBytes + static_cast<double>(bands.codeAll()) : 0;
+    codingSeconds += since(t0);
+    if (ok && !rate)
+    {
+      double sse = 0, largest = 0;
+      bands.measureError(sse, largest);
+      value = 100 * std::sqrt(sse / solver.deviation());
+    }
+    if (!ok)
+    {
+      quantized = false;
+      return {};
+    }
+    ++passes;
+    bands.Opt.reportPasses(passes);
+    // Each band's mean log2 step, and how far the steps moved since the
+    // pass before (a mean over the bands weighted by their bytes).
+    std::vector<double> xs(nb, 0.0);
+    double moved = 0, weight = 0;
+    for (int b = 0; b < nb; ++b)
+    {
+      for (int c = 0; c < 3; ++c)
+        xs[b] += std::log2(s[3 * b + c]) / 3;
+      if (!history[b].empty())
+      {
+        const double w = static_cast<double>(bands.Payloads[b].size());
+        moved += w * std::abs(xs[b] - history[b].back().x);
+        weight += w;
+      }
+    }
+    moved = weight > 0 ? moved / weight : 0;
+    // Met: unless this is the first pass, whose allocation by the model
+    // alone trades the bands worse (it only measures), or the steps moved
+    // far from where the corrections were measured (then the corrections
+    // at these steps are measured too, one pass more, unless this is the
+    // last: a KG target accepted there took 3 % more bytes on vlasic-crane).
+    if (pass > 0 && std::abs(value / target - 1) <= tolerance && (moved <= 0.35 || pass + 1 == maxPasses))
+      return s;
+    if (!rate && value > 0)
+      mseGoal *= target / value; // half the correction in KG: the rates move it too
+    // What each band took against the model; a band the steps leave
+    // (nearly) empty tells nothing and takes the median of the others.
+    std::vector<double> known;
+    for (int b = 0; b < nb; ++b)
+    {
+      double predicted = 0;
+      const double x = xs[b];
+      for (int c = 0; c < 3; ++c)
+        predicted += allocator.modelRateAt(3 * b + c, s[3 * b + c]);
+      predicted *= static_cast<double>(bands.Refs[b].count * bands.Seq.numPoints);
+      const double overhead = 8.0 * (format::BandPreambleSize + 5);
+      const double actual = std::max(0.0, 8.0 * static_cast<double>(bands.Payloads[b].size()) - overhead);
+      if (predicted < 256)
+        continue;
+      const double f = std::log(std::clamp(actual / predicted, 0.02, 3.0));
+      std::vector<Measured>& h = history[b];
+      if (h.size() == 2)
+        h.erase(h.begin());
+      h.push_back({ x, f });
+      if (bands.Refs[b].local > 0)
+        known.push_back(f);
+    }
+    double median = std::log(0.3);
+    if (!known.empty())
+    {
+      std::nth_element(known.begin(), known.begin() + known.size() / 2, known.end());
+      median = known[known.size() / 2];
+    }
+    for (int b = 0; b < nb; ++b)
+    {
+      // The factor through the band's last two passes, held constant
+      // beyond half an octave outside them: the allocator seeks out
+      // whatever a curve gets wrong, and an extrapolated slope would send a
+      // band's step far from anything measured. The slope is bounded to the
+      // one physical direction, the saving growing as the steps coarsen
+      // (and slightly the other way, for the bands' fixed bytes).
+      const std::vector<Measured>& h = history[b];
+      double f = median, slope = 0, at = 0, from = -1e9, to = 1e9;
+      if (!h.empty())
+      {
+        f = h.back().logFactor;
+        at = h.back().x;
+        // One pass: the slope the shared sequences show (-0.12 to -0.20 per
+        // octave of step in detail bands, -0.02 to -0.06 in the
+        // approximation), which halves the second pass's miss.
+        slope = bands.Refs[b].local > 0 ? -0.15 : -0.04;
+        from = at - 1.5;
+        to = at + 1.5;
+        if (h.size() == 2 && std::abs(h[1].x - h[0].x) > 0.05)
+        {
+          slope = std::clamp((h[1].logFactor - h[0].logFactor) / (h[1].x - h[0].x), -0.5, 0.1);
+          from = std::min(h[0].x, h[1].x) - 0.5;
+          to = std::max(h[0].x, h[1].x) + 0.5;
+        }
+      }
+      for (int c = 0; c < 3; ++c)
+        allocator.correctRates(3 * b + c, f, slope, at, from, to);
+    }
+    chooseLambda(1.0);
+  }
+  return {};
 }
 
 /// The model-based allocation for a rate, calibrated on the real coder near
@@ -858,10 +1102,35 @@ CodedBands codeBandsTyped(const Sequence& seq, const EncoderOptions& opt,
         t0 = std::chrono::steady_clock::now();
         Allocator allocator(bands.models());
         double lambda, coding = 0; // the calibration's coding passes are the coder's time
-        if (rate)
+        // A rate or KG target of one piece: the corrected model in the loop.
+        // (The pieces' shared target keeps the calibration and the search,
+        // which every piece runs alike.)
+        bool byModel = !opt.sharesTarget() && (rate || opt.control == RateControl::KGError);
+        bool quantized = true;
+        if (byModel)
+        {
+          steps = meetTargetByModel(bands, allocator, solver, static_cast<double>(fixedBytes), 3, lambda,
+            quantized, out.passes, coding);
+          if (!steps.empty())
+          {
+            out.parameter = lambda;
+            out.allocationSeconds = since(t0) - coding;
+            break;
+          }
+          // Not met in 3 passes (a family that jumps near the target): the
+          // search below, on the corrected model. Steps too fine to
+          // quantize: the corrections went astray, and the calibration
+          // starts again on a fresh model.
+          if (!quantized)
+          {
+            allocator = Allocator(bands.models());
+            byModel = false;
+          }
+        }
+        if (!byModel && rate)
           lambda = calibrateModel(bands, allocator, solver.bandBits() / solver.numCoefficients(),
             2, out.passes, coding);
-        else
+        else if (!byModel)
         {
           // Calibrated too: the trade between subbands rests on their rate
           // curves, which the raw models put off by a factor that differs
@@ -882,7 +1151,7 @@ CodedBands codeBandsTyped(const Sequence& seq, const EncoderOptions& opt,
           out.allocationSeconds += since(t1);
           return s;
         };
-        steps = solver.solve(model, solver.commonStart(lambda));
+        steps = solver.solveModel(allocator, model, solver.commonStart(lambda));
         break;
       }
       case Allocation::Operational:

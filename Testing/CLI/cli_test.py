@@ -8,6 +8,7 @@ Exit 0 on success, 1 on failure, 77 when the data a case needs is absent.
 import glob
 import json
 import os
+import re
 import shutil
 import subprocess
 import sys
@@ -17,11 +18,19 @@ import twc_cli
 from twc_cli import SKIP, check  # noqa: E402
 
 
-def round_trip(cli, source, rate, max_kg, extra=()):
-    """encode at `rate`, check the rate within 5 %, decode, compare both ways."""
+def round_trip(cli, source, rate, max_kg, extra=(), max_passes=None):
+    """encode at `rate`, check the rate within 5 %, decode, compare both ways.
+    With `max_passes`, the rate within 0.5 % in at most that many coding passes."""
     twc = cli.path("rt.twc")
-    cli.run("encode", source, "-o", twc, "--rate", str(rate), *extra)
+    p = cli.run("encode", source, "-o", twc, "--rate", str(rate), *extra)
     info = cli.json("info", twc)
+    if max_passes is not None:
+        m = re.search(r"(\d+) passes? of the rate control", p.stdout)
+        check(m is not None, "encode does not report its passes")
+        passes = int(m.group(1))
+        print(f"rate {rate}: {passes} passes, {info['bpvf']:.4f} bpvf")
+        check(passes <= max_passes, f"{passes} coding passes at rate {rate}, more than {max_passes}")
+        check(abs(info["bpvf"] - rate) <= 0.005 * rate, f"rate {info['bpvf']} is not within 0.5 % of {rate}")
     check(abs(info["bpvf"] - rate) <= 0.05 * rate, f"rate {info['bpvf']} is not within 5% of {rate}")
     check(sum(s["bytes"] for s in info["sections"]) == info["bytes"], "info sections do not add up")
     check(info["bytes"] == os.path.getsize(twc), "info reports the wrong file size")
@@ -165,7 +174,7 @@ def case_cow(cli, a):
     # No worse than the straightforward prototype of the paper measured for us
     # (entropy-estimated, operational allocation, zstd connectivity).
     for rate, max_kg in ((2, 6.4), (4, 2.6), (8, 0.77)):
-        info, _ = round_trip(cli, pattern, rate, max_kg)
+        info, _ = round_trip(cli, pattern, rate, max_kg, max_passes=4)
         check(info["points"] == 2904 and info["time_steps"] == 204, "cow has the wrong size")
     return 0
 
@@ -176,7 +185,7 @@ def case_horse(cli, a):
         print(f"SKIP: {a.shared}/horse-gallop is absent")
         return SKIP
     for rate, max_kg in ((2, 8.3), (4, 2.7), (8, 0.82)):
-        info, _ = round_trip(cli, pattern, rate, max_kg)
+        info, _ = round_trip(cli, pattern, rate, max_kg, max_passes=4)
         check(info["points"] == 8431 and info["time_steps"] == 48, "horse has the wrong size")
     return 0
 
@@ -191,7 +200,7 @@ def case_dance(cli, a):
         subprocess.run(["/usr/bin/python3", os.path.join(os.path.dirname(__file__), "..", "tools",
                         "npz_to_series.py"), npz, pvd], check=True, capture_output=True)
     for rate, max_kg in ((2, 2.8), (4, 1.2), (8, 0.43)):
-        info, _ = round_trip(cli, pvd, rate, max_kg)
+        info, _ = round_trip(cli, pvd, rate, max_kg, max_passes=4)
         check(info["points"] == 7061 and info["time_steps"] == 201, "dance has the wrong size")
     return 0
 
