@@ -62,16 +62,18 @@ DataArray sliceFrames(const DataArray& a, std::size_t tuples, std::size_t first,
 }
 
 /// The bytes a 2.x file spends around the band payloads of its segments:
-/// each SEGM's section header, span, quantizers and piece sizes (varints
-/// counted at their largest likely size, 4 bytes), and the TIME and INDX
-/// sections at the end.
+/// each SEGM's section header, span, quantizers and the count of its
+/// arrays (4 bytes, at most what its varint takes), and the TIME and INDX
+/// sections at the end. The bands' length varints are not in it: the rate
+/// control counts them with the payloads (exactly, as it measures them).
 std::size_t segmentedOverhead(const std::vector<SegmentSpan>& segments, std::size_t numFrames)
 {
   std::size_t bytes = 2 * format::SectionHeaderSize + 8 * numFrames + 8 + 4 +
     segments.size() * format::IndexEntrySize + format::EndPayloadSize;
   for (const SegmentSpan& g : segments)
   {
-    bytes += format::SectionHeaderSize + 17 + (g.levels + 1) * (3 * format::HeaderPerQuantizer + 4) + 4;
+    // (each band's length varint is counted with its payload, codeBands)
+    bytes += format::SectionHeaderSize + 17 + (g.levels + 1) * 3 * format::HeaderPerQuantizer + 4;
   }
   return bytes;
 }

@@ -257,12 +257,22 @@ public:
     return payloadBytes();
   }
 
+  /// The bytes the payloads take in the file: in the 2.x layout (Counted)
+  /// each follows its length as a varint inside its segment's section,
+  /// which the caller's fixed bytes leave out (1 to 5 bytes a band: an
+  /// estimate there missed a 0.5 % rate target on a small grid).
   std::size_t payloadBytes() const
   {
     std::size_t bytes = 0;
     for (const auto& p : Payloads)
     {
       bytes += p.size();
+      for (std::size_t n = p.size(); Counted; n >>= 7)
+      {
+        ++bytes;
+        if (n < 0x80)
+          break;
+      }
     }
     return bytes;
   }

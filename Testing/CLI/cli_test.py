@@ -185,7 +185,8 @@ def case_horse(cli, a):
         print(f"SKIP: {a.shared}/horse-gallop is absent")
         return SKIP
     for rate, max_kg in ((2, 8.3), (4, 2.7), (8, 0.82)):
-        info, _ = round_trip(cli, pattern, rate, max_kg, max_passes=4)
+        # (48 frames: few and small bands, whose steps jump; 5 passes at 2 bpvf)
+        info, _ = round_trip(cli, pattern, rate, max_kg, max_passes=5)
         check(info["points"] == 8431 and info["time_steps"] == 48, "horse has the wrong size")
     return 0
 
