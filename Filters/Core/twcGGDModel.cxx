@@ -11,6 +11,16 @@ namespace twc
 
 namespace
 {
+/// Boost's special functions in double throughout: by default they work in
+/// long double (x87, several times slower), which the models do not need
+/// (their rates are corrected on the real coder anyway), and which made the
+/// rate-distortion curves 30 % of a cow encoding.
+using DoublePolicy = boost::math::policies::policy<boost::math::policies::promote_double<false>>;
+double lgamma(double x)
+{
+  return boost::math::lgamma(x, DoublePolicy());
+}
+
 constexpr double MinShape = 0.25, MaxShape = 4.0;
 /// Below this step (in units of sigma) the high-resolution formulas are
 /// within a few percent and far cheaper than summing bins.
@@ -20,7 +30,6 @@ constexpr double HighResolution = 0.5;
 /// through 1/2 (Laplacian) and 2/pi (Gaussian) towards 3/4.
 double momentRatio(double a)
 {
-  using boost::math::lgamma;
   return std::exp(2 * lgamma(2 / a) - lgamma(1 / a) - lgamma(3 / a));
 }
 
@@ -31,7 +40,6 @@ struct UnitGGD
   explicit UnitGGD(double a)
     : a(a)
   {
-    using boost::math::lgamma;
     beta = std::exp(0.5 * (lgamma(1 / a) - lgamma(3 / a)));
     for (int n = 0; n < 3; ++n)
     {
@@ -40,7 +48,7 @@ struct UnitGGD
   }
   double partial(int n, double t) const
   {
-    return t <= 0 ? 0.0 : scale[n] * boost::math::gamma_p((n + 1) / a, std::pow(t / beta, a));
+    return t <= 0 ? 0.0 : scale[n] * boost::math::gamma_p((n + 1) / a, std::pow(t / beta, a), DoublePolicy());
   }
   double a, beta, scale[3];
 };
@@ -122,7 +130,7 @@ void GGDModel::rateDistortion(double q, double& rate, double& distortion) const
     // h the differential entropy of the unit-variance GGD in bits.
     const UnitGGD g(shape);
     const double h =
-      (1 / shape - std::log(shape / (2 * g.beta * boost::math::tgamma(1 / shape)))) / std::log(2.0);
+      (1 / shape - std::log(shape / (2 * g.beta * boost::math::tgamma(1 / shape, DoublePolicy())))) / std::log(2.0);
     rate = std::max(0.0, h - std::log2(d));
     distortion = q * q / 12;
     return;

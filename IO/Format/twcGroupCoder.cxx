@@ -290,43 +290,90 @@ public:
   /// Takes the band's next frame (point-id order, 3 values a point), and
   /// chooses the predictors of its coordinates: `mode` receives them
   /// (NoPrediction where not `coded`).
+  ///
+  /// The walk over the neighbours costs as much as the coding, and most
+  /// frames are clear cases (on the shared sequences the mean of the
+  /// neighbours wins 94 % of them): first on a sample of the points (one in
+  /// 8), where a predictor's residuals cost under 3/4 of every other's it is
+  /// chosen, and only its residuals are computed; an all-zero coordinate
+  /// takes no prediction (no residual beats zeros, and the first of equals
+  /// is NoPrediction). Otherwise, and for fewer than 256 points, the full
+  /// comparison decides. Coded with --step 0.004 and 0.0015, cow, dance,
+  /// horse-gallop and vlasic-crane gave the same files as with the full
+  /// comparison on every frame but for one byte less in one of the eight.
   void next(const std::int32_t* frame, bool first, const CodingOrder& order, const std::array<bool, 3>& coded,
     std::uint8_t* mode)
   {
     Cur.swap(Prev);
+    bool nonzero[3] = { false, false, false };
     for (std::size_t i = 0; i < V; ++i)
     {
       const std::int32_t* at = frame + 3 * std::size_t(order.order[i]);
       for (int c = 0; c < 3; ++c)
+      {
         Cur[c * V + i] = at[c];
+        nonzero[c] |= at[c] != 0;
+      }
     }
     const std::int32_t* prev = first ? nullptr : Prev.data();
-    std::int64_t cost[3][3] = { { 0, 0, 0 }, { 0, 0, 0 }, { 0, 0, 0 } };
+    const int last = prev ? prediction::Motion : prediction::Spatial; // the predictors on offer
+    constexpr std::size_t Stride = 8;
+    bool decided = true;
+    bool sampled = false;
+    for (int c = 0; c < 3; ++c)
+    {
+      mode[c] = NoPrediction;
+      sampled = sampled || (coded[c] && nonzero[c]);
+    }
+    if (sampled && V >= 32 * Stride)
+    {
+      std::int64_t cost[3][3];
+      costs(prev, order, Stride, false, cost);
+      for (int c = 0; c < 3 && decided; ++c)
+      {
+        if (!coded[c] || !nonzero[c])
+          continue;
+        int best = NoPrediction;
+        for (int m = prediction::Spatial; m <= last; ++m)
+          if (cost[c][m] < cost[c][best])
+            best = m;
+        for (int m = NoPrediction; m <= last; ++m)
+          decided = decided && (m == best || 4 * cost[c][best] < 3 * cost[c][m]);
+        mode[c] = static_cast<std::uint8_t>(best);
+      }
+    }
+    else
+      decided = !sampled;
+    if (!decided)
+    {
+      std::int64_t cost[3][3];
+      costs(prev, order, 1, true, cost);
+      for (int c = 0; c < 3; ++c)
+      {
+        int best = NoPrediction;
+        for (int m = prediction::Spatial; m <= last; ++m)
+          if (cost[c][m] < cost[c][best])
+            best = m;
+        mode[c] = static_cast<std::uint8_t>(coded[c] ? best : NoPrediction);
+      }
+      return;
+    }
+    // Only the residuals of the chosen predictors.
+    const bool spatial = mode[0] == prediction::Spatial || mode[1] == prediction::Spatial || mode[2] == prediction::Spatial;
+    const bool motion = mode[0] == prediction::Motion || mode[1] == prediction::Motion || mode[2] == prediction::Motion;
+    if (!spatial && !motion)
+      return;
     for (std::size_t i = 0; i < V; ++i)
     {
-      const PointSums sums = sumNeighbours(Cur.data(), prev, V, order, i);
+      const PointSums sums = sumNeighbours(Cur.data(), motion ? prev : nullptr, V, order, i);
       for (int c = 0; c < 3; ++c)
       {
         const std::int64_t x = Cur[c * V + i];
-        const std::int64_t s = x - spatialPrediction(sums, c);
-        Spatial[c * V + i] = static_cast<std::int32_t>(s);
-        cost[c][NoPrediction] += x < 0 ? -x : x;
-        cost[c][prediction::Spatial] += s < 0 ? -s : s;
-        if (prev)
-        {
-          const std::int64_t m = x - motionPrediction(sums, c, prev[c * V + i]);
-          Motion[c * V + i] = static_cast<std::int32_t>(m);
-          cost[c][prediction::Motion] += m < 0 ? -m : m;
-        }
+        if (mode[c] == prediction::Spatial)
+          Spatial[c * V + i] = static_cast<std::int32_t>(x - spatialPrediction(sums, c));
+        else if (mode[c] == prediction::Motion)
+          Motion[c * V + i] = static_cast<std::int32_t>(x - motionPrediction(sums, c, prev[c * V + i]));
       }
-    }
-    for (int c = 0; c < 3; ++c)
-    {
-      int best = NoPrediction;
-      for (int m = prediction::Spatial; m <= (prev ? prediction::Motion : prediction::Spatial); ++m)
-        if (cost[c][m] < cost[c][best])
-          best = m;
-      mode[c] = static_cast<std::uint8_t>(coded[c] ? best : NoPrediction);
     }
   }
 
@@ -339,6 +386,34 @@ public:
   }
 
 private:
+  /// The sums of absolute residuals of every predictor (cost[c][mode]) over
+  /// every `stride`-th point; with `store`, the residuals too.
+  void costs(const std::int32_t* prev, const CodingOrder& order, std::size_t stride, bool store, std::int64_t cost[3][3])
+  {
+    for (int c = 0; c < 3; ++c)
+      cost[c][0] = cost[c][1] = cost[c][2] = 0;
+    for (std::size_t i = 0; i < V; i += stride)
+    {
+      const PointSums sums = sumNeighbours(Cur.data(), prev, V, order, i);
+      for (int c = 0; c < 3; ++c)
+      {
+        const std::int64_t x = Cur[c * V + i];
+        const std::int64_t s = x - spatialPrediction(sums, c);
+        if (store)
+          Spatial[c * V + i] = static_cast<std::int32_t>(s);
+        cost[c][NoPrediction] += x < 0 ? -x : x;
+        cost[c][prediction::Spatial] += s < 0 ? -s : s;
+        if (prev)
+        {
+          const std::int64_t m = x - motionPrediction(sums, c, prev[c * V + i]);
+          if (store)
+            Motion[c * V + i] = static_cast<std::int32_t>(m);
+          cost[c][prediction::Motion] += m < 0 ? -m : m;
+        }
+      }
+    }
+  }
+
   std::size_t V;
   std::vector<std::int32_t> Cur, Prev, Spatial, Motion;
 };
