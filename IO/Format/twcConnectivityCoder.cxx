@@ -5,6 +5,7 @@
 #include "twcCellCoder.h"
 #include "twcFormat.h"
 #include "twcMemory.h"
+#include "twcParallel.h"
 #include "twcValenceCoder.h"
 
 #include <zstd.h>
@@ -155,34 +156,42 @@ ConnectivityChoice encodeConnectivity(const CellArray& cells, std::size_t numPoi
   std::vector<std::uint8_t> valence, general, zstd;
   std::vector<std::int64_t> traversal;
   auto wanted = [&](Coder c) { return !onlyCoder || *onlyCoder == c; };
-  if (wanted(Coder::Valence))
-  {
-    const ValenceAnalysis a = analyzeForValence(cells, numPoints);
-    if (a.applicable)
+  // The three coders are independent: side by side on the codec's threads
+  // (on one thread they were a quarter of an encoding of vlasic-crane after
+  // its three coding passes), each into its own stream.
+  parallelFor(3, 1, [&](std::size_t k0, std::size_t k1) {
+    for (std::size_t k = k0; k < k1; ++k)
     {
-      ValenceOptions options;
-      options.keepPointIds = !renumber;
-      options.keepCellOrder = !reorderCells;
-      ValenceEncoding v = encodeValence(cells, numPoints, options);
-      valence = std::move(v.bytes);
-      traversal = std::move(v.order);
-      choice.valenceBytes = valence.size() + 1;
+      if (k == 0 && wanted(Coder::Valence))
+      {
+        const ValenceAnalysis a = analyzeForValence(cells, numPoints);
+        if (a.applicable)
+        {
+          ValenceOptions options;
+          options.keepPointIds = !renumber;
+          options.keepCellOrder = !reorderCells;
+          ValenceEncoding v = encodeValence(cells, numPoints, options);
+          valence = std::move(v.bytes);
+          traversal = std::move(v.order);
+          choice.valenceBytes = valence.size() + 1;
+        }
+        else if (onlyCoder)
+        {
+          throw Error("The valence coder does not apply to these cells: " + a.reason);
+        }
+      }
+      if (k == 1 && wanted(Coder::Cells))
+      {
+        encodeCells(cells, numPoints, general);
+        choice.cellBytes = general.size() + 1;
+      }
+      if (k == 2 && wanted(Coder::Zstd))
+      {
+        encodeZstd(cells, zstd);
+        choice.zstdBytes = zstd.size() + 1;
+      }
     }
-    else if (onlyCoder)
-    {
-      throw Error("The valence coder does not apply to these cells: " + a.reason);
-    }
-  }
-  if (wanted(Coder::Cells))
-  {
-    encodeCells(cells, numPoints, general);
-    choice.cellBytes = general.size() + 1;
-  }
-  if (wanted(Coder::Zstd))
-  {
-    encodeZstd(cells, zstd);
-    choice.zstdBytes = zstd.size() + 1;
-  }
+  });
   // The smallest stream that applies.
   const std::vector<std::uint8_t>* best = nullptr;
   for (auto [coder, bytes] : { std::pair<Coder, const std::vector<std::uint8_t>*>{ Coder::Valence, &valence },
