@@ -47,49 +47,23 @@ void decodeBands(const Header& file, const SegmentSpan& span,
   const std::size_t fs = 3 * file.numPoints;
   std::vector<std::int32_t> q(layout.framesUpToBand(keptBands - 1) * fs);
   out.assign(q.size(), Real(0));
-  // The tasks: a band of the binary coder, or one coordinate of a grouped
-  // band (its three streams decode apart: the finest band, half of the
-  // coefficients, is then three tasks, which two threads share evenly),
-  // largest first.
-  struct Task
-  {
-    std::size_t band;
-    int coordinate; ///< -1: every coordinate
-  };
-  std::vector<Task> tasks;
-  std::vector<std::size_t> sizes;
-  for (int b = 0; b < keptBands; ++b)
-  {
-    const bool grouped = bands[b].data[1] == static_cast<std::uint8_t>(format::BandCoding::Grouped);
-    for (int c = grouped ? 0 : -1; c < (grouped ? 3 : 0); ++c)
-    {
-      tasks.push_back({ static_cast<std::size_t>(b), c });
-      sizes.push_back(layout.count[b] * (grouped ? 1 : 3));
-    }
-  }
-  const std::vector<std::size_t> order = largestFirst(sizes);
-  parallelFor(tasks.size(), 1, [&](std::size_t k0, std::size_t k1) {
+  const std::vector<std::size_t> order = largestFirst(
+    std::vector<std::size_t>(layout.count.begin(), layout.count.begin() + keptBands));
+  parallelFor(keptBands, 1, [&](std::size_t k0, std::size_t k1) {
     for (std::size_t k = k0; k < k1; ++k)
     {
-      const Task& t = tasks[order[k]];
-      const std::size_t b = t.band;
+      const std::size_t b = order[k];
       const Piece& s = bands[b];
       const std::size_t first = layout.begin[b] * fs;
       const BandView view{ layout.count[b], file.numPoints };
-      if (t.coordinate >= 0)
-        decodeGroupedCoordinate(s.data + 2, s.size - 2, view, *mesh, t.coordinate, q.data() + first);
+      if (s.data[1] == static_cast<std::uint8_t>(format::BandCoding::Grouped))
+        decodeGroupedBand(s.data + 2, s.size - 2, view, *mesh, q.data() + first);
       else
       {
         const bool meshCoded = (s.data[1] & format::BandCodingMeshBit) != 0;
         const bool counted = (s.data[1] & format::BandCodingCountedBit) != 0;
         decodeBand(s.data + 2, s.size - 2, view, b == 0, q.data() + first, meshCoded ? mesh : nullptr, counted);
       }
-    }
-  });
-  parallelFor(static_cast<std::size_t>(keptBands), 1, [&](std::size_t b0, std::size_t b1) {
-    for (std::size_t b = b0; b < b1; ++b)
-    {
-      const std::size_t first = layout.begin[b] * fs;
       dequantize(q.data() + first, layout.count[b] * fs, quantizers[b].data(), out.data() + first);
     }
   });

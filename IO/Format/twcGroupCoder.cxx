@@ -519,24 +519,22 @@ void checkGroupedBandStream(const std::uint8_t* data, std::size_t size, const Ba
   groupedStreams(data, size, band);
 }
 
-void decodeGroupedCoordinate(const std::uint8_t* data, std::size_t size, const BandView& band,
-  const CodingOrder& order, int c, std::int32_t* q)
+void decodeGroupedBand(
+  const std::uint8_t* data, std::size_t size, const BandView& band, const CodingOrder& order, std::int32_t* q)
 {
   const std::size_t V = band.points, F = band.frames, fs = 3 * V;
   if (order.size() != V)
     throw Error("The coding order does not match the band.");
-  if (c < 0 || c > 2)
-    throw Error("A point has three coordinates (an internal error).");
   const GroupedStreams streams = groupedStreams(data, size, band);
-  for (std::size_t k = static_cast<std::size_t>(c); k < band.size(); k += 3)
-    q[k] = 0;
-  if (!streams.coded[c])
-    return;
-  CoordinateCoder<DecodeIo> coder(DecodeIo{ SymbolDecoder(data + streams.offset[c], streams.length[c]) }, V);
-  // The coordinate's plane of the frame being decoded and of the one
-  // before, in the coding order (as the encoder's FramePredictions), and
-  // its residuals. Its predictions read this coordinate alone.
-  std::vector<std::int32_t> cur(V), prev(V), res(V);
+  std::fill(q, q + band.size(), 0);
+  std::vector<std::unique_ptr<CoordinateCoder<DecodeIo>>> coders(3);
+  for (int c = 0; c < 3; ++c)
+    if (streams.coded[c])
+      coders[c] = std::make_unique<CoordinateCoder<DecodeIo>>(
+        DecodeIo{ SymbolDecoder(data + streams.offset[c], streams.length[c]) }, V);
+  // The frame being decoded and the one before, in the coding order
+  // (planes, as the encoder's FramePredictions), and the residuals.
+  std::vector<std::int32_t> cur(3 * V), prev(3 * V), res(3 * V);
   const std::size_t groups = (V + GroupSize - 1) / GroupSize;
   const auto check = [](std::int64_t value) {
     if (value > MaxQuantizedMagnitude || value < -MaxQuantizedMagnitude)
@@ -545,51 +543,52 @@ void decodeGroupedCoordinate(const std::uint8_t* data, std::size_t size, const B
   };
   for (std::size_t f = 0; f < F; ++f)
   {
-    std::int32_t* out = q + f * fs + c;
+    std::int32_t* out = q + f * fs;
     cur.swap(prev);
-    std::uint8_t mode = NoPrediction;
+    std::uint8_t mode[3] = { NoPrediction, NoPrediction, NoPrediction };
     std::fill(res.begin(), res.end(), 0);
-    coder.frame(f, mode, res.data());
-    if (mode == NoPrediction)
+    for (int c = 0; c < 3; ++c)
+      if (streams.coded[c])
+        coders[c]->frame(f, mode[c], res.data() + c * V);
+    if (mode[0] == NoPrediction && mode[1] == NoPrediction && mode[2] == NoPrediction)
     {
       // The indices are the residuals: only the nonzero groups to store.
       cur.swap(res);
-      const std::uint8_t* cls = coder.classes();
-      for (std::size_t g = 0; g < groups; ++g)
-        if (cls[g] != 0)
-          for (std::size_t i = g * GroupSize; i < std::min(V, (g + 1) * GroupSize); ++i)
-            out[3 * std::size_t(order.order[i])] = check(cur[i]);
+      for (int c = 0; c < 3; ++c)
+      {
+        if (!streams.coded[c])
+          continue;
+        const std::uint8_t* cls = coders[c]->classes();
+        const std::int32_t* r = cur.data() + c * V;
+        for (std::size_t g = 0; g < groups; ++g)
+          if (cls[g] != 0)
+            for (std::size_t i = g * GroupSize; i < std::min(V, (g + 1) * GroupSize); ++i)
+              out[3 * std::size_t(order.order[i]) + c] = check(r[i]);
+      }
       continue;
     }
-    const bool motion = mode == prediction::Motion; // (never in a band's first frame)
+    const std::int32_t* before = f > 0 ? prev.data() : nullptr;
     for (std::size_t i = 0; i < V; ++i)
     {
-      std::int64_t value = 0, change = 0, n = 0;
-      const auto add = [&](std::size_t p) {
-        value += cur[p];
-        change += motion ? std::int64_t(cur[p]) - prev[p] : 0;
-        ++n;
-      };
-      for (std::uint32_t j = order.priorBegin[i]; j < order.priorBegin[i + 1]; ++j)
-        add(order.priorRank[j]);
-      if (n == 0 && i > 0)
-        add(i - 1);
-      const std::int64_t p = motion ? std::int64_t(prev[i]) + (n > 0 ? roundedMean(change, n) : 0)
-                                    : (n > 0 ? roundedMean(value, n) : 0);
-      cur[i] = check(std::clamp<std::int64_t>(p, -MaxQuantizedMagnitude, MaxQuantizedMagnitude) + res[i]);
+      const PointSums sums = sumNeighbours(cur.data(), before, V, order, i);
+      for (int c = 0; c < 3; ++c)
+      {
+        const std::int64_t p = mode[c] == prediction::Spatial ? spatialPrediction(sums, c)
+          : mode[c] == prediction::Motion                     ? motionPrediction(sums, c, prev[c * V + i])
+                                                              : 0;
+        cur[c * V + i] = check(p + res[c * V + i]);
+      }
     }
     for (std::size_t i = 0; i < V; ++i)
-      out[3 * std::size_t(order.order[i])] = cur[i];
+    {
+      std::int32_t* at = out + 3 * std::size_t(order.order[i]);
+      for (int c = 0; c < 3; ++c)
+        at[c] = cur[c * V + i];
+    }
   }
-  if (coder.io().rc.overrun() || coder.io().rc.damaged())
-    throw Error("A subband section ends before its values: the file is truncated or corrupt.");
-}
-
-void decodeGroupedBand(
-  const std::uint8_t* data, std::size_t size, const BandView& band, const CodingOrder& order, std::int32_t* q)
-{
   for (int c = 0; c < 3; ++c)
-    decodeGroupedCoordinate(data, size, band, order, c, q);
+    if (streams.coded[c] && (coders[c]->io().rc.overrun() || coders[c]->io().rc.damaged()))
+      throw Error("A subband section ends before its values: the file is truncated or corrupt.");
 }
 
 } // namespace twc

@@ -50,11 +50,6 @@ void checkGroupedBandStream(const std::uint8_t* data, std::size_t size, const Ba
 /// decoding when their sizes say so, else when a stream runs out.
 void decodeGroupedBand(
   const std::uint8_t* data, std::size_t size, const BandView& band, const CodingOrder& order, std::int32_t* q);
-/// The same for coordinate c (0, 1, 2) alone: its values in q (every third),
-/// the others untouched. The coordinates' streams and predictions are
-/// independent, so that a decoder takes them on three threads.
-void decodeGroupedCoordinate(const std::uint8_t* data, std::size_t size, const BandView& band,
-  const CodingOrder& order, int c, std::int32_t* q);
 
 } // namespace twc
 

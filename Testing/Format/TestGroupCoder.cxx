@@ -65,14 +65,6 @@ TEST(GroupCoder, AnyIndicesComeBackExactly)
       std::vector<std::int32_t> back(band.size(), 7);
       twc::decodeGroupedBand(bytes.data(), bytes.size(), band, order, back.data());
       EXPECT_EQ(back, q) << frames << " frames, coordinate " << silent << " silent";
-      // Each coordinate alone (the decoder's tasks): its values, the others untouched.
-      for (int c = 0; c < 3; ++c)
-      {
-        std::vector<std::int32_t> one(band.size(), 7);
-        twc::decodeGroupedCoordinate(bytes.data(), bytes.size(), band, order, c, one.data());
-        for (std::size_t k = 0; k < one.size(); ++k)
-          ASSERT_EQ(one[k], static_cast<int>(k % 3) == c ? q[k] : 7) << frames << " frames, coordinate " << c;
-      }
     }
 }
 
