@@ -156,9 +156,10 @@ ConnectivityChoice encodeConnectivity(const CellArray& cells, std::size_t numPoi
   std::vector<std::uint8_t> valence, general, zstd;
   std::vector<std::int64_t> traversal;
   auto wanted = [&](Coder c) { return !onlyCoder || *onlyCoder == c; };
-  // The three coders are independent: side by side on the codec's threads
-  // (on one thread they were a quarter of an encoding of vlasic-crane after
-  // its three coding passes), each into its own stream.
+  // The three coders are independent: side by side on the codec's threads,
+  // each into its own stream. (On vlasic-crane the valence coder takes most
+  // of the 0.08 s they take together, so that little is gained: the others
+  // no longer wait behind it.)
   parallelFor(3, 1, [&](std::size_t k0, std::size_t k1) {
     for (std::size_t k = k0; k < k1; ++k)
     {
