@@ -292,8 +292,9 @@ public:
   /// (NoPrediction where not `coded`).
   ///
   /// The walk over the neighbours costs as much as the coding, and most
-  /// frames are clear cases (on the shared sequences the mean of the
-  /// neighbours wins 94 % of them): first on a sample of the points (one in
+  /// frames are clear cases (the mean of the neighbours won 492 of the 525
+  /// frames and coordinates of vlasic-crane at --step 0.0015): first on a
+  /// sample of the points (one in
   /// 8), where a predictor's residuals cost under 3/4 of every other's it is
   /// chosen, and only its residuals are computed; an all-zero coordinate
   /// takes no prediction (no residual beats zeros, and the first of equals
