@@ -777,6 +777,41 @@ double since(std::chrono::steady_clock::time_point t0)
   return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
 }
 
+/// Per band, the bits its stream took at steps `s` (without the band's fixed
+/// bytes and the coder's flush) over the bits rateAt(subband, step) (per
+/// coefficient) predicts; -1 where the prediction is under 256 bits: a band
+/// the steps leave (nearly) empty tells nothing about its curve, and its
+/// overhead would read as a huge factor that keeps it empty. `median`: the
+/// median over the detail bands measured (-1 if none), for the others.
+template <class Real, class RateAt>
+std::vector<double> codedOverPredicted(
+  const Bands<Real>& bands, const std::vector<double>& s, RateAt&& rateAt, double& median)
+{
+  const int nb = bands.numBands();
+  std::vector<double> ratio(nb, -1.0), known;
+  for (int b = 0; b < nb; ++b)
+  {
+    double predicted = 0;
+    for (int c = 0; c < 3; ++c)
+      predicted += rateAt(3 * b + c, s[3 * b + c]);
+    predicted *= static_cast<double>(bands.Refs[b].count * bands.Seq.numPoints);
+    const double overhead = 8.0 * (format::BandPreambleSize + 5);
+    const double actual = std::max(0.0, 8.0 * static_cast<double>(bands.Payloads[b].size()) - overhead);
+    if (predicted < 256)
+      continue;
+    ratio[b] = actual / predicted;
+    if (bands.Refs[b].local > 0)
+      known.push_back(ratio[b]);
+  }
+  median = -1;
+  if (!known.empty())
+  {
+    std::nth_element(known.begin(), known.begin() + known.size() / 2, known.end());
+    median = known[known.size() / 2];
+  }
+  return ratio;
+}
+
 /// Corrects the allocator's rate curves by what the real coder spends: the
 /// context coder takes less than the zeroth-order entropy the models
 /// predict, by a factor that differs from band to band. Codes once with the
@@ -797,34 +832,17 @@ bool calibrateAt(Bands<Real>& bands, Allocator& allocator, double lambda, int& p
     return false;
   ++passes;
   bands.Opt.reportPasses(passes);
-  // A band's factor: its stream's bits (without the band's fixed bytes and
-  // the coder's flush) over the model's. A band the steps leave (nearly)
-  // empty tells nothing about its curve, and its overhead would read as a
-  // huge factor that keeps it empty: it takes the median of the other
-  // detail bands' factors instead.
+  // A band's factor: its stream's bits over the model's; a band the steps
+  // leave (nearly) empty takes the median of the detail bands' factors.
   const int nb = bands.numBands();
-  std::vector<double> bandFactor(nb, 0.0), known;
+  double median;
+  const std::vector<double> ratio = codedOverPredicted(
+    bands, s, [&](std::size_t i, double q) { return allocator.rateAt(i, q); }, median);
+  std::vector<double> bandFactor(nb, 0.0);
   for (int b = 0; b < nb; ++b)
-  {
-    double predicted = 0;
-    for (int c = 0; c < 3; ++c)
-      predicted += allocator.rateAt(3 * b + c, s[3 * b + c]);
-    predicted *= static_cast<double>(bands.Refs[b].count * bands.Seq.numPoints);
-    const double overhead = 8.0 * (format::BandPreambleSize + 5);
-    const double actual = std::max(0.0, 8.0 * static_cast<double>(bands.Payloads[b].size()) - overhead);
-    if (predicted >= 256)
-    {
-      bandFactor[b] = std::clamp(actual / predicted, 0.05, 2.0);
-      if (bands.Refs[b].local > 0)
-        known.push_back(bandFactor[b]);
-    }
-  }
-  double median = 1.0;
-  if (!known.empty())
-  {
-    std::nth_element(known.begin(), known.begin() + known.size() / 2, known.end());
-    median = known[known.size() / 2];
-  }
+    if (ratio[b] >= 0)
+      bandFactor[b] = std::clamp(ratio[b], 0.05, 2.0);
+  median = median >= 0 ? std::clamp(median, 0.05, 2.0) : 1.0;
   std::vector<double> factor(s.size(), 1.0);
   for (int b = 0; b < nb; ++b)
     for (int c = 0; c < 3; ++c)
@@ -926,34 +944,21 @@ std::vector<double> meetTargetByModel(Bands<Real>& bands, Allocator& allocator, 
       return s;
     if (!rate && value > 0)
       mseGoal *= target / value; // half the correction in KG: the rates move it too
-    // What each band took against the model; a band the steps leave
-    // (nearly) empty tells nothing and takes the median of the others.
-    std::vector<double> known;
+    // What each band took against the model's own curve; a band the steps
+    // leave (nearly) empty takes the median of the detail bands.
+    double median;
+    const std::vector<double> ratio = codedOverPredicted(
+      bands, s, [&](std::size_t i, double q) { return allocator.modelRateAt(i, q); }, median);
     for (int b = 0; b < nb; ++b)
     {
-      double predicted = 0;
-      const double x = xs[b];
-      for (int c = 0; c < 3; ++c)
-        predicted += allocator.modelRateAt(3 * b + c, s[3 * b + c]);
-      predicted *= static_cast<double>(bands.Refs[b].count * bands.Seq.numPoints);
-      const double overhead = 8.0 * (format::BandPreambleSize + 5);
-      const double actual = std::max(0.0, 8.0 * static_cast<double>(bands.Payloads[b].size()) - overhead);
-      if (predicted < 256)
+      if (ratio[b] < 0)
         continue;
-      const double f = std::log(std::clamp(actual / predicted, 0.02, 3.0));
       std::vector<Measured>& h = history[b];
       if (h.size() == 2)
         h.erase(h.begin());
-      h.push_back({ x, f });
-      if (bands.Refs[b].local > 0)
-        known.push_back(f);
+      h.push_back({ xs[b], std::log(std::clamp(ratio[b], 0.02, 3.0)) });
     }
-    double median = std::log(0.3);
-    if (!known.empty())
-    {
-      std::nth_element(known.begin(), known.begin() + known.size() / 2, known.end());
-      median = known[known.size() / 2];
-    }
+    median = std::log(median >= 0 ? std::clamp(median, 0.02, 3.0) : 0.3);
     for (int b = 0; b < nb; ++b)
     {
       // The factor through the band's last two passes, held constant
